@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# One command from a fresh Debian 12: install what is missing, build, and run
+# every test: the full build's suite, then the sanitizer builds
+# (ThreadSanitizer on the pipeline runtime, AddressSanitizer + UBSan on the
+# runtime, simulation and meshing core). CI runs exactly this (.ci/run).
+#
+#   bash scripts/test.sh
+#   ARFLUID_SKIP_SANITIZERS=1 bash scripts/test.sh   # quicker local loop
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${ARFLUID_JOBS:-$(nproc)}
+start=$(date +%s)
+
+bash scripts/setup.sh
+
+status=0
+echo "== tests: full build"
+(cd build && ctest --output-on-failure -j "$JOBS" --timeout 600) || status=1
+
+if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
+  echo "== tests: ThreadSanitizer (runtime)"
+  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARFLUID_SANITIZE=thread \
+    -DARFLUID_COMPONENTS=runtime -DARFLUID_BENCHMARKS=OFF >/dev/null
+  cmake --build build-tsan -j "$JOBS"
+  (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+    ctest --output-on-failure -j "$JOBS" -L sanitize --timeout 900) || status=1
+
+  echo "== tests: AddressSanitizer + UBSan (runtime, sim, mesh)"
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARFLUID_SANITIZE=address \
+    "-DARFLUID_COMPONENTS=runtime;sim;mesh" -DARFLUID_BENCHMARKS=OFF >/dev/null
+  cmake --build build-asan -j "$JOBS"
+  (cd build-asan && ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
+    ctest --output-on-failure -j "$JOBS" -L sanitize --timeout 900) || status=1
+fi
+
+echo "== tests finished in $(($(date +%s) - start)) s, status $status"
+exit $status

@@ -1,0 +1,28 @@
+# app: the `arfluid` executable — command-line parsing and one file per subcommand.
+add_executable(arfluid
+  main.cpp
+  version.cpp
+  cmd_demo.cpp
+  cmd_track.cpp
+  cmd_calibrate.cpp
+  cmd_markers.cpp
+  cmd_sim.cpp
+  cmd_mesh.cpp
+  cmd_render.cpp
+  cmd_bench_runtime.cpp
+  cmd_bench_sim.cpp
+  cmd_bench_mesh.cpp
+)
+target_include_directories(arfluid PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(arfluid PRIVATE
+  ARFLUID_VERSION="${PROJECT_VERSION}"
+  ARFLUID_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>
+  ARFLUID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(arfluid PRIVATE CLI11::CLI11 arfluid_runtime)
+# Each stage library, where this build has it.
+foreach(lib arfluid_sim arfluid_scene arfluid_mesh arfluid_cuda arfluid_capture arfluid_tracking arfluid_render)
+  if(TARGET ${lib})
+    target_link_libraries(arfluid PRIVATE ${lib})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+# mesh: filled in by its stage (see DESIGN.md).

@@ -1,0 +1,1 @@
+# render: filled in by its stage (see DESIGN.md).

@@ -1,0 +1,1 @@
+# sim: filled in by its stage (see DESIGN.md).
