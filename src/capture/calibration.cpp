@@ -1,0 +1,91 @@
+#include "capture/calibration.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "runtime/errors.hpp"
+
+namespace arfluid::capture {
+
+namespace {
+
+cv::FileStorage open_for_reading(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, "calibration file not found");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open calibration file");
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "malformed calibration file (" + std::string(e.err) + ")");
+  }
+  return fs;
+}
+
+}  // namespace
+
+CameraCalibration load_calibration(const std::string& path) {
+  cv::FileStorage fs = open_for_reading(path);
+  CameraCalibration c;
+  try {
+    if (fs["camera_matrix"].empty()) throw InputError(path, "missing key 'camera_matrix'");
+    if (fs["distortion_coefficients"].empty()) throw InputError(path, "missing key 'distortion_coefficients'");
+    if (fs["image_width"].empty()) throw InputError(path, "missing key 'image_width'");
+    if (fs["image_height"].empty()) throw InputError(path, "missing key 'image_height'");
+    cv::Mat K, d;
+    fs["camera_matrix"] >> K;
+    fs["distortion_coefficients"] >> d;
+    fs["image_width"] >> c.image_width;
+    fs["image_height"] >> c.image_height;
+    if (K.rows != 3 || K.cols != 3) throw InputError(path, "'camera_matrix' must be 3x3");
+    K.convertTo(K, CV_64F);
+    c.camera_matrix = cv::Matx33d(K);
+    if (!d.empty()) {
+      if (d.rows != 1 && d.cols != 1) throw InputError(path, "'distortion_coefficients' must be a vector");
+      d.convertTo(d, CV_64F);
+      c.distortion.assign(d.begin<double>(), d.end<double>());
+    }
+    if (c.distortion.size() != 0 && c.distortion.size() != 4 && c.distortion.size() != 5 &&
+        c.distortion.size() != 8 && c.distortion.size() != 12 && c.distortion.size() != 14)
+      throw InputError(path, "'distortion_coefficients' must have 4, 5, 8, 12 or 14 entries");
+    if (!fs["avg_reprojection_error"].empty()) fs["avg_reprojection_error"] >> c.avg_reprojection_error;
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "malformed calibration file (" + std::string(e.err) + ")");
+  }
+  if (c.image_width <= 0 || c.image_height <= 0) throw InputError(path, "image_width and image_height must be positive");
+  if (!(c.fx() > 0) || !(c.fy() > 0)) throw InputError(path, "focal lengths in 'camera_matrix' must be positive");
+  return c;
+}
+
+void save_calibration(const std::string& path, const CameraCalibration& c) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = target.parent_path() / (".tmp." + target.filename().string());
+  try {
+    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_AUTO);
+    if (!fs.isOpened()) throw InputError(path, "cannot write calibration file");
+    fs << "image_width" << c.image_width;
+    fs << "image_height" << c.image_height;
+    fs << "camera_matrix" << cv::Mat(c.camera_matrix);
+    fs << "distortion_coefficients" << cv::Mat(c.distortion, true).reshape(1, 1);
+    if (c.avg_reprojection_error >= 0) fs << "avg_reprojection_error" << c.avg_reprojection_error;
+    fs.release();
+  } catch (const cv::Exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError(path, "cannot write calibration file (" + std::string(e.err) + ")");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InputError(path, "cannot write calibration file (" + ec.message() + ")");
+  }
+}
+
+void check_image_size(const CameraCalibration& calib, int width, int height, const std::string& source) {
+  if (width != calib.image_width || height != calib.image_height) {
+    throw InputError(source, "frames are " + std::to_string(width) + "x" + std::to_string(height) +
+                                 " but the calibration is for " + std::to_string(calib.image_width) + "x" +
+                                 std::to_string(calib.image_height));
+  }
+}
+
+}  // namespace arfluid::capture
