@@ -114,7 +114,7 @@ if(_want_cuda AND NOT ARFLUID_CUDA STREQUAL "OFF" AND NOT ARFLUID_SANITIZE)
     endif()
     enable_language(CUDA)
     find_package(CUDAToolkit REQUIRED)
-    set(CMAKE_CUDA_STANDARD 20)
+    set(CMAKE_CUDA_STANDARD 17)  # CMake 3.25 knows no CUDA20 dialect for nvcc 13
     set(ARFLUID_HAVE_CUDA ON)
   elseif(ARFLUID_CUDA STREQUAL "ON")
     message(FATAL_ERROR "ARFLUID_CUDA=ON but no CUDA compiler was found")
