@@ -1,1 +1,18 @@
-# sim: filled in by its stage (see DESIGN.md).
+# sim: SPH liquid (Clavet et al. 2005 double density relaxation, SDF solids with
+# Harada 2007 wall weights). Two libraries:
+#   arfluid_sim    the core: Eigen + std (+ OpenMP), no OpenCV or Vulkan, so it
+#                  builds in core-only GPU builds and the CUDA backend can mirror it;
+#   arfluid_scene  the scene-file loader (cv::FileStorage YAML), where OpenCV exists.
+find_package(OpenMP)
+
+add_library(arfluid_sim
+  neighbour_grid.cpp
+)
+target_include_directories(arfluid_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(arfluid_sim PUBLIC arfluid_runtime Eigen3::Eigen)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(arfluid_sim PUBLIC OpenMP::OpenMP_CXX)
+endif()
+
+arfluid_add_test(NAME sim_neighbour_grid_test SOURCES tests/test_neighbour_grid.cpp
+  LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
