@@ -7,6 +7,7 @@ find_package(OpenMP)
 
 add_library(arfluid_sim
   neighbour_grid.cpp
+  scene.cpp
 )
 target_include_directories(arfluid_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(arfluid_sim PUBLIC arfluid_runtime Eigen3::Eigen)
@@ -16,3 +17,14 @@ endif()
 
 arfluid_add_test(NAME sim_neighbour_grid_test SOURCES tests/test_neighbour_grid.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
+
+# The scene loader needs OpenCV's FileStorage; core-only builds have no OpenCV.
+if(NOT ARFLUID_CORE_ONLY AND NOT OpenCV_FOUND)
+  find_package(OpenCV 4.5 QUIET COMPONENTS core)
+endif()
+if(OpenCV_FOUND)
+  add_library(arfluid_scene scene_file.cpp)
+  target_link_libraries(arfluid_scene PUBLIC arfluid_sim opencv_core)
+  arfluid_add_test(NAME sim_scene_file_test SOURCES tests/test_scene_file.cpp
+    LIBS arfluid_scene LABELS "sim;sanitize" TIMEOUT 60)
+endif()

@@ -1,0 +1,220 @@
+// Scene-file loader: cv::FileStorage YAML -> SceneDesc, every key checked.
+//
+// Each reader names the full key path ("solids[1].radius") in its error, so a
+// user can find the fault without reading code. After parsing, `validate`
+// (scene.cpp) checks what holds however a scene was made.
+#include "sim/scene_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "runtime/errors.hpp"
+
+namespace arfluid::sim {
+
+namespace {
+
+// OpenCV's parse errors span lines; the user gets one.
+std::string one_line(const cv::Exception& e) {
+  std::string s = e.err.empty() ? e.msg : e.err;
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+struct Reader {
+  const std::string& path;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& fault) const { throw InputError(path, key + ": " + fault); }
+
+  void only_keys(const cv::FileNode& map, const std::string& key, std::initializer_list<const char*> allowed) const {
+    if (!map.isMap()) fail(key.empty() ? "(top level)" : key, "expected a map of keys");
+    for (const std::string& k : map.keys()) {
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
+        std::string list;
+        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        fail(key.empty() ? k : key + "." + k, "unknown key (known here: " + list + ")");
+      }
+    }
+  }
+
+  double number(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isReal() && !n.isInt()) fail(key, "expected a number");
+    const double v = static_cast<double>(n);
+    if (!std::isfinite(v)) fail(key, "expected a finite number");
+    return v;
+  }
+
+  std::optional<float> opt_float(const cv::FileNode& map, const char* name, const std::string& prefix) const {
+    const cv::FileNode n = map[name];
+    if (n.empty()) return std::nullopt;
+    return static_cast<float>(number(n, prefix + name));
+  }
+
+  std::optional<bool> opt_bool(const cv::FileNode& map, const char* name, const std::string& prefix) const {
+    const cv::FileNode n = map[name];
+    if (n.empty()) return std::nullopt;
+    if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) return static_cast<int>(n) == 1;
+    if (n.isString()) {
+      const std::string s = static_cast<std::string>(n);
+      if (s == "true") return true;
+      if (s == "false") return false;
+    }
+    fail(prefix + name, "expected true or false");
+  }
+
+  Eigen::Vector3f vec3(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isSeq() || n.size() != 3) fail(key, "expected a sequence of 3 numbers [x, y, z]");
+    Eigen::Vector3f v;
+    for (int i = 0; i < 3; ++i) v[i] = static_cast<float>(number(n[i], key + "[" + std::to_string(i) + "]"));
+    return v;
+  }
+
+  Eigen::Quaternionf quat(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isSeq() || n.size() != 4) fail(key, "expected a unit quaternion [qw, qx, qy, qz]");
+    double q[4];
+    for (int i = 0; i < 4; ++i) q[i] = number(n[i], key + "[" + std::to_string(i) + "]");
+    Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
+    if (!(r.norm() > 1e-6)) fail(key, "quaternion has zero norm");
+    if (std::abs(r.norm() - 1.0) > 1e-3) fail(key, "quaternion is not of unit norm (|q| = " + std::to_string(r.norm()) + ")");
+    return r.normalized().cast<float>();
+  }
+
+  std::string text(const cv::FileNode& n, const std::string& key) const {
+    if (!n.isString()) fail(key, "expected a name");
+    return static_cast<std::string>(n);
+  }
+
+  Aabb box(const cv::FileNode& n, const std::string& key) const {
+    only_keys(n, key, {"min", "max"});
+    if (n["min"].empty()) fail(key + ".min", "missing");
+    if (n["max"].empty()) fail(key + ".max", "missing");
+    return Aabb{vec3(n["min"], key + ".min"), vec3(n["max"], key + ".max")};
+  }
+
+  SolidDesc solid(const cv::FileNode& n, const std::string& key) const {
+    only_keys(n, key, {"type", "radius", "half_extents", "half_length", "attach", "position", "rotation", "path"});
+    SolidDesc d;
+    if (n["type"].empty()) fail(key + ".type", "missing (sphere, box or capsule)");
+    const std::string type = text(n["type"], key + ".type");
+    if (type == "sphere") {
+      d.type = SolidType::sphere;
+    } else if (type == "box") {
+      d.type = SolidType::box;
+    } else if (type == "capsule") {
+      d.type = SolidType::capsule;
+    } else {
+      fail(key + ".type", "unknown solid type '" + type + "' (known: sphere, box, capsule)");
+    }
+    auto needs = [&](const char* name, bool wanted) {
+      if (wanted && n[name].empty()) fail(key + "." + name, std::string("missing (a ") + type + " needs it)");
+      if (!wanted && !n[name].empty()) fail(key + "." + name, std::string("does not apply to a ") + type);
+    };
+    needs("radius", d.type != SolidType::box);
+    needs("half_extents", d.type == SolidType::box);
+    needs("half_length", d.type == SolidType::capsule);
+    if (!n["radius"].empty()) d.radius = static_cast<float>(number(n["radius"], key + ".radius"));
+    if (!n["half_length"].empty()) d.half_length = static_cast<float>(number(n["half_length"], key + ".half_length"));
+    if (!n["half_extents"].empty()) d.half_extents = vec3(n["half_extents"], key + ".half_extents");
+    if (!n["attach"].empty()) {
+      const std::string a = text(n["attach"], key + ".attach");
+      if (a == "world") {
+        d.attach = Attach::world;
+      } else if (a == "tool") {
+        d.attach = Attach::tool;
+      } else {
+        fail(key + ".attach", "unknown attachment '" + a + "' (known: world, tool)");
+      }
+    }
+    if (!n["position"].empty()) d.position = vec3(n["position"], key + ".position");
+    if (!n["rotation"].empty()) d.rotation = quat(n["rotation"], key + ".rotation");
+    const cv::FileNode path = n["path"];
+    if (!path.empty()) {
+      if (!path.isSeq()) fail(key + ".path", "expected a sequence of keyframes {t, position, rotation}");
+      for (int k = 0; k < static_cast<int>(path.size()); ++k) {
+        const std::string kk = key + ".path[" + std::to_string(k) + "]";
+        only_keys(path[k], kk, {"t", "position", "rotation"});
+        if (path[k]["t"].empty()) fail(kk + ".t", "missing");
+        Keyframe f;
+        f.t_s = number(path[k]["t"], kk + ".t");
+        f.position = path[k]["position"].empty() ? d.position : vec3(path[k]["position"], kk + ".position");
+        f.rotation = path[k]["rotation"].empty() ? d.rotation : quat(path[k]["rotation"], kk + ".rotation");
+        d.path.push_back(f);
+      }
+    }
+    return d;
+  }
+
+  FluidOverrides fluid(const cv::FileNode& n) const {
+    only_keys(n, "fluid",
+              {"smoothing_radius", "rest_density", "stiffness", "near_stiffness", "viscosity_linear", "viscosity_quadratic",
+               "springs", "spring_stiffness", "plasticity", "yield_ratio", "friction", "restitution", "max_speed", "cfl",
+               "max_substeps"});
+    const std::string p = "fluid.";
+    FluidOverrides f;
+    f.smoothing_radius = opt_float(n, "smoothing_radius", p);
+    f.rest_density = opt_float(n, "rest_density", p);
+    f.stiffness = opt_float(n, "stiffness", p);
+    f.near_stiffness = opt_float(n, "near_stiffness", p);
+    f.viscosity_linear = opt_float(n, "viscosity_linear", p);
+    f.viscosity_quadratic = opt_float(n, "viscosity_quadratic", p);
+    f.springs = opt_bool(n, "springs", p);
+    f.spring_stiffness = opt_float(n, "spring_stiffness", p);
+    f.plasticity = opt_float(n, "plasticity", p);
+    f.yield_ratio = opt_float(n, "yield_ratio", p);
+    f.friction = opt_float(n, "friction", p);
+    f.restitution = opt_float(n, "restitution", p);
+    f.max_speed = opt_float(n, "max_speed", p);
+    f.cfl = opt_float(n, "cfl", p);
+    if (!n["max_substeps"].empty()) {
+      if (!n["max_substeps"].isInt()) fail("fluid.max_substeps", "expected a whole number");
+      f.max_substeps = static_cast<int>(n["max_substeps"]);
+    }
+    return f;
+  }
+};
+
+}  // namespace
+
+SceneDesc load_scene(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "no such scene file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open or parse the scene file");
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "malformed scene file: " + one_line(e));
+  }
+  const Reader r{path};
+  SceneDesc s;
+  try {
+    const cv::FileNode root = fs.root();
+    r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "solids", "fluid"});
+    if (root["particle_spacing"].empty()) r.fail("particle_spacing", "missing");
+    s.particle_spacing = static_cast<float>(r.number(root["particle_spacing"], "particle_spacing"));
+    if (!root["gravity"].empty()) s.gravity = r.vec3(root["gravity"], "gravity");
+    if (!root["rate"].empty()) s.rate = r.number(root["rate"], "rate");
+    if (root["container"].empty()) r.fail("container", "missing (a box {min, max} the fluid stays inside)");
+    s.container = r.box(root["container"], "container");
+    const cv::FileNode blocks = root["blocks"];
+    if (blocks.empty()) r.fail("blocks", "the scene has no fluid (no blocks)");
+    if (!blocks.isSeq()) r.fail("blocks", "expected a sequence of {min, max} boxes");
+    for (int i = 0; i < static_cast<int>(blocks.size()); ++i) s.blocks.push_back(r.box(blocks[i], "blocks[" + std::to_string(i) + "]"));
+    const cv::FileNode solids = root["solids"];
+    if (!solids.empty()) {
+      if (!solids.isSeq()) r.fail("solids", "expected a sequence of solids");
+      for (int i = 0; i < static_cast<int>(solids.size()); ++i) s.solids.push_back(r.solid(solids[i], "solids[" + std::to_string(i) + "]"));
+    }
+    if (!root["fluid"].empty()) s.fluid = r.fluid(root["fluid"]);
+  } catch (const cv::Exception& e) {
+    throw InputError(path, "malformed scene file: " + one_line(e));
+  }
+  validate(s, path);
+  return s;
+}
+
+}  // namespace arfluid::sim
