@@ -1,0 +1,1 @@
+# render benchmarks (Google Benchmark).

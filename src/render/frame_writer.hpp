@@ -1,0 +1,58 @@
+// Offscreen outputs: a PNG sequence (DIR/frame_NNNNNN.png, N = input frame id)
+// or a video file through OpenCV's VideoWriter.
+//
+// PNGs are written to a temporary name and renamed, so a crash or a full disk
+// never leaves a truncated image under a final name. A video is chosen by the
+// extension (.avi: MJPG, .mp4/.mov: mp4v, .mkv: MJPG); anything else is a folder.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "runtime/time.hpp"
+
+namespace arfluid::render {
+
+// Writes one image atomically (temporary file + rename); throws InputError naming the path.
+void write_image_atomically(const std::string& path, const cv::Mat& image);
+
+class FrameWriter {
+ public:
+  virtual ~FrameWriter() = default;
+  virtual void write(const cv::Mat& bgr, FrameId frame_id) = 0;
+  virtual std::string describe() const = 0;
+};
+
+class PngSequenceWriter final : public FrameWriter {
+ public:
+  explicit PngSequenceWriter(std::string directory);  // creates it; InputError when it cannot
+  void write(const cv::Mat& bgr, FrameId frame_id) override;
+  std::string describe() const override { return "PNG sequence in " + directory_; }
+  std::string path_for(FrameId frame_id) const;
+
+ private:
+  std::string directory_;
+};
+
+class VideoFileWriter final : public FrameWriter {
+ public:
+  VideoFileWriter(std::string path, double fps, cv::Size size);  // InputError when it cannot be opened
+  ~VideoFileWriter() override;
+  void write(const cv::Mat& bgr, FrameId frame_id) override;
+  std::string describe() const override { return "video " + path_; }
+
+ private:
+  std::string path_;
+  cv::Size size_;
+  cv::VideoWriter writer_;
+};
+
+bool is_video_path(const std::string& path);
+
+// A VideoFileWriter for video paths, else a PngSequenceWriter for the folder `out`.
+std::unique_ptr<FrameWriter> open_frame_writer(const std::string& out, double fps, cv::Size size);
+
+}  // namespace arfluid::render
