@@ -1,0 +1,29 @@
+// The liquids the mesh benchmarks time (`arfluid bench mesh`, mesh_bench), all
+// particles on a 1 cm lattice as a scene's blocks are laid out:
+//   block_10k   22^3 particles, a full cube: most of its box is liquid;
+//   ball_10k    a lattice ball of ~10k particles;
+//   sheet_10k   a two-spacing-thick slab across the diagonal of a 62 cm cube:
+//               the same particle count in a box 22x the block's volume, with
+//               3-4x the block's surface;
+//   block_100k  46^3 particles.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace arfluid::mesh {
+
+enum class BenchSceneKind { block_10k, ball_10k, sheet_10k, block_100k };
+inline constexpr int kBenchSceneCount = 4;
+
+struct BenchScene {
+  std::string name;
+  float spacing = 0;
+  std::vector<Eigen::Vector3f> positions;
+};
+
+BenchScene make_bench_scene(BenchSceneKind kind);
+
+}  // namespace arfluid::mesh

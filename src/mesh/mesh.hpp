@@ -1,0 +1,45 @@
+// The liquid's surface as the renderer consumes it: an indexed triangle mesh.
+//
+// Built by SurfaceMesher (surface_mesher.hpp) after each simulation step and
+// handed to the renderer through a newest-wins mailbox. Vertices are shared
+// between the triangles that meet at them (marching cubes puts one vertex on
+// each grid edge the surface crosses), so `indices` describes a connected,
+// closed surface, not a triangle soup.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "runtime/time.hpp"
+
+namespace arfluid::mesh {
+
+struct Mesh {
+  std::vector<Eigen::Vector3f> positions;  // world coordinates, metres
+  std::vector<Eigen::Vector3f> normals;    // unit, outward, per vertex
+  std::vector<uint32_t> indices;           // triangles, counter-clockwise seen from outside
+  Eigen::AlignedBox3f bounds;              // of positions (empty box when no vertices)
+  FrameId frame_id = kNoFrame;             // input frame / sim step it was built from
+  int64_t t_ns = 0;                        // time the surface describes
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// Empties the geometry but keeps the buffers' capacity (and the stamps).
+inline void clear_geometry(Mesh& m) noexcept {
+  m.positions.clear();
+  m.normals.clear();
+  m.indices.clear();
+  m.bounds.setEmpty();
+}
+
+// Sets `bounds` from `positions`.
+inline void update_bounds(Mesh& m) noexcept {
+  m.bounds.setEmpty();
+  for (const Eigen::Vector3f& p : m.positions) m.bounds.extend(p);
+}
+
+}  // namespace arfluid::mesh

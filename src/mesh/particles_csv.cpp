@@ -1,0 +1,96 @@
+// Particle CSV reader (see particles_csv.hpp).
+#include "mesh/particles_csv.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <string_view>
+
+#include "runtime/errors.hpp"
+
+namespace arfluid::mesh {
+
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Splits a line at commas into `fields` (views into `line`).
+void split(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  for (;;) {
+    const size_t comma = line.find(',');
+    fields.push_back(trim(line.substr(0, comma)));
+    if (comma == std::string_view::npos) return;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
+  auto fail = [&](size_t line, const std::string& fault) {
+    throw InputError(path, "line " + std::to_string(line) + ": " + fault);
+  };
+
+  std::string line;
+  std::vector<std::string_view> fields;
+  if (!std::getline(f, line) || trim(line).empty()) {
+    fail(1, "no header line (expected id,x,y,z,vx,vy,vz)");
+  }
+  split(line, fields);
+  static constexpr const char* kNeeded[3] = {"x", "y", "z"};
+  int column[3] = {-1, -1, -1};
+  for (size_t c = 0; c < fields.size(); ++c) {
+    for (int a = 0; a < 3; ++a) {
+      if (fields[c] == kNeeded[a]) column[a] = static_cast<int>(c);
+    }
+  }
+  std::string missing;
+  for (int a = 0; a < 3; ++a) {
+    if (column[a] < 0) missing += std::string(missing.empty() ? "" : ", ") + kNeeded[a];
+  }
+  if (!missing.empty()) {
+    fail(1, "the header lacks column " + missing + " (expected id,x,y,z,vx,vy,vz; got '" + std::string(trim(line)) + "')");
+  }
+  const size_t needed = static_cast<size_t>(*std::max_element(column, column + 3)) + 1;
+
+  std::vector<Eigen::Vector3f> positions;
+  size_t line_no = 1;
+  while (std::getline(f, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    split(line, fields);
+    if (fields.size() < needed) {
+      fail(line_no, std::to_string(fields.size()) + " fields, but column " + kNeeded[std::max_element(column, column + 3) - column] +
+                        " is field " + std::to_string(needed));
+    }
+    Eigen::Vector3f p;
+    for (int a = 0; a < 3; ++a) {
+      const std::string_view s = fields[static_cast<size_t>(column[a])];
+      double v = 0;
+      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
+        fail(line_no, std::string("column ") + kNeeded[a] + ": '" + std::string(s) + "' is not a number");
+      }
+      if (!std::isfinite(v) || !std::isfinite(static_cast<float>(v))) {
+        fail(line_no, std::string("column ") + kNeeded[a] + " is " + std::string(s) + " (not a finite number)");
+      }
+      p[a] = static_cast<float>(v);
+    }
+    positions.push_back(p);
+  }
+  if (f.bad()) throw InputError(path, std::string("read error: ") + std::strerror(errno));
+  if (positions.empty()) fail(line_no, "no particle rows after the header");
+  return positions;
+}
+
+}  // namespace arfluid::mesh
