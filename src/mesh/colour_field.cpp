@@ -11,8 +11,15 @@ namespace {
 
 constexpr int kB = BrickField::kBrick;
 
+// Wider vectors where the CPU has them (AVX2+FMA: one 8-node row per instruction).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define ARFLUID_MESH_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define ARFLUID_MESH_CLONES
+#endif
+
 // Adds the contribution of every particle of `grid` near brick `slot` to its nodes.
-void gather_brick(const sim::NeighbourGrid& grid, std::span<const Eigen::Vector3f> sorted, float h, float scale,
+ARFLUID_MESH_CLONES void gather_brick(const sim::NeighbourGrid& grid, std::span<const Eigen::Vector3f> sorted, float h, float scale,
                   BrickField& field, int slot) noexcept {
   const float cell = field.cell_size();
   const Eigen::Vector3f brick_lo = field.origin() + cell * (field.brick_of_slot(slot) * kB).cast<float>();

@@ -39,7 +39,7 @@ void gather_apron(const BrickField& field, const Eigen::Vector3i& b, float* apro
               continue;
             }
             const float* row = src + BrickField::local_index(sx.local_first, sy.local_first + j, sz.local_first + k);
-            std::copy(row, row + sx.count, dst);
+            for (int i = 0; i < sx.count; ++i) dst[i] = row[i];  // short rows: a loop beats memmove
           }
         }
       }
@@ -54,13 +54,13 @@ inline Eigen::Vector3f gradient(const float* apron, int a) noexcept {
                                 apron[a + apron_step[2]] - apron[a - apron_step[2]]);
 }
 
-inline uint8_t cube_case(const float* apron, int a, float iso) noexcept {
-  uint8_t c = 0;
-  for (int corner = 0; corner < 8; ++corner) {
-    const auto& o = mc::kCornerOffset[corner];
-    if (apron[a + o[0] + o[1] * kA + o[2] * kA * kA] < iso) c = static_cast<uint8_t>(c | (1u << corner));
-  }
-  return c;
+// The case index of the cell whose corner 0 is apron node a: bit c set when
+// corner c is outside (corners numbered as in the tables).
+inline uint8_t cube_case(const uint8_t* outside, int a) noexcept {
+  constexpr int x = 1, y = kA, z = kA * kA;
+  return static_cast<uint8_t>(outside[a] | outside[a + x] << 1 | outside[a + x + y] << 2 | outside[a + y] << 3 |
+                              outside[a + z] << 4 | outside[a + x + z] << 5 | outside[a + x + y + z] << 6 |
+                              outside[a + y + z] << 7);
 }
 
 }  // namespace
@@ -120,9 +120,11 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
 #pragma omp parallel
   {
     std::array<float, kApronNodes> apron;
+    std::array<uint8_t, kApronNodes> outside;
 #pragma omp for schedule(dynamic, 2)
     for (int s = 0; s < n; ++s) {
       gather_apron(field, surface_[s], apron.data());
+      for (int a = 0; a < kApronNodes; ++a) outside[a] = apron[a] < iso;
       int16_t* ids = edge_vertex_.data() + static_cast<size_t>(s) * kEdgesPerBrick;
       uint8_t* cases = cube_case_.data() + static_cast<size_t>(s) * BrickField::kBrickNodes;
       int vertices = 0;
@@ -132,12 +134,10 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
           for (int i = 0; i < kB; ++i) {
             const int a = apron_index(i, j, k);
             const int l = BrickField::local_index(i, j, k);
-            const bool inside = apron[a] >= iso;
             for (int axis = 0; axis < 3; ++axis) {
-              const bool other = apron[a + apron_step[axis]] >= iso;
-              ids[3 * l + axis] = inside != other ? static_cast<int16_t>(vertices++) : int16_t{-1};
+              ids[3 * l + axis] = outside[a] != outside[a + apron_step[axis]] ? static_cast<int16_t>(vertices++) : int16_t{-1};
             }
-            cases[l] = cube_case(apron.data(), a, iso);
+            cases[l] = cube_case(outside.data(), a);
             triangles += mc::kTriangleCount[cases[l]];
           }
         }
@@ -178,6 +178,8 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
     std::array<float, kApronNodes> apron;
 #pragma omp for schedule(dynamic, 2)
     for (int s = 0; s < n; ++s) {
+      // A candidate the surface missed (its range straddled iso, no edge did).
+      if (vertex_offset_[s + 1] == vertex_offset_[s] && triangle_offset_[s + 1] == triangle_offset_[s]) continue;
       gather_apron(field, surface_[s], apron.data());
       const Eigen::Vector3i node0 = surface_[s] * kB;
       const int16_t* ids = edge_vertex_.data() + static_cast<size_t>(s) * kEdgesPerBrick;
@@ -213,7 +215,9 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
       for (int k = 0; k < kB; ++k) {
         for (int j = 0; j < kB; ++j) {
           for (int i = 0; i < kB; ++i) {
-            const int8_t* edges = mc::kTriangleTable[cases[BrickField::local_index(i, j, k)]];
+            const uint8_t c = cases[BrickField::local_index(i, j, k)];
+            if (c == 0 || c == 255) continue;
+            const int8_t* edges = mc::kTriangleTable[c];
             for (int e = 0; edges[e] >= 0; ++e) {
               const mc::EdgeOwner& o = mc::kEdgeOwner[edges[e]];
               *tri++ = vertex_of(s, i + o.dx, j + o.dy, k + o.dz, o.axis);
