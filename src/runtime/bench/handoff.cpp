@@ -1,0 +1,258 @@
+// The hand-off latency and chain throughput measurements (see handoff.hpp).
+#include "runtime/bench/handoff.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "runtime/bounded_fifo.hpp"
+#include "runtime/mailbox.hpp"
+#include "runtime/pipeline.hpp"
+#include "runtime/stage.hpp"
+
+namespace arfluid::bench {
+
+namespace {
+
+struct Sample {
+  std::int64_t sent_ns = 0;
+  std::uint64_t seq = 0;
+};
+
+// The baseline: a queue that takes a lock on every push and pop.
+class MutexQueue {
+ public:
+  void push(const Sample& s) {
+    {
+      std::lock_guard lock(mutex_);
+      items_.push_back(s);
+    }
+    if (doorbell_ != nullptr) doorbell_->ring();
+    else cv_.notify_one();
+  }
+  bool try_pop(Sample& out) {
+    std::lock_guard lock(mutex_);
+    if (items_.empty()) return false;
+    out = items_.front();
+    items_.pop_front();
+    return true;
+  }
+  // Condition-variable wait, for the classic variant.
+  bool wait_pop(Sample& out, const std::atomic<bool>& stop) {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return !items_.empty() || stop.load(); });
+    if (items_.empty()) return false;
+    out = items_.front();
+    items_.pop_front();
+    return true;
+  }
+  void wake_all() {
+    std::lock_guard lock(mutex_);
+    cv_.notify_all();
+  }
+  void connect(Doorbell* d) { doorbell_ = d; }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Sample> items_;
+  Doorbell* doorbell_ = nullptr;
+};
+
+LatencyStats summarize(std::vector<std::int64_t>& lat_ns) {
+  LatencyStats s;
+  s.samples = lat_ns.size();
+  if (lat_ns.empty()) return s;
+  std::sort(lat_ns.begin(), lat_ns.end());
+  auto at = [&](double q) { return 1e-3 * static_cast<double>(lat_ns[static_cast<std::size_t>(q * static_cast<double>(lat_ns.size() - 1))]); };
+  s.p50_us = at(0.50);
+  s.p99_us = at(0.99);
+  s.max_us = 1e-3 * static_cast<double>(lat_ns.back());
+  double sum = 0;
+  for (auto v : lat_ns) sum += static_cast<double>(v);
+  s.mean_us = 1e-3 * sum / static_cast<double>(lat_ns.size());
+  return s;
+}
+
+}  // namespace
+
+const char* to_string(Handoff h) {
+  switch (h) {
+    case Handoff::kFifo: return "fifo";
+    case Handoff::kMailbox: return "mailbox";
+    case Handoff::kMutexDeque: return "mutex_deque";
+    case Handoff::kMutexCondvar: return "mutex_deque_condvar";
+  }
+  return "unknown";
+}
+
+LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
+  const int spins = o.spins < 0 ? Doorbell::kDefaultSpins : o.spins;
+  BoundedFifo<Sample> fifo(64, OnFull::kDropNewest);
+  Mailbox<Sample> mailbox;
+  MutexQueue mutex_queue;
+  std::vector<std::int64_t> lat;
+  lat.reserve(static_cast<std::size_t>(o.samples));
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<bool> stop_condvar{false};
+
+  std::mt19937_64 rng(42);
+  std::uniform_int_distribution<std::int64_t> gap(o.gap_min_ns, o.gap_max_ns);
+  std::uint64_t sent = 0;
+  std::unique_ptr<BoundedFifo<Sample>::Producer> token;
+
+  auto record = [&](const Sample& s) {
+    lat.push_back(now_ns() - s.sent_ns);
+    received.store(received.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  };
+
+  Stage::Options consumer_options{"bench-consumer", StopPolicy::kDiscard};
+  consumer_options.doorbell_spins = spins;
+  Stage consumer(consumer_options, [&](StageContext& ctx) {
+    Sample s;
+    switch (kind) {
+      case Handoff::kFifo:
+        if (!fifo.try_pop(s)) return false;
+        break;
+      case Handoff::kMailbox:
+        if (!mailbox.update()) return false;
+        s = mailbox.front();
+        break;
+      case Handoff::kMutexDeque:
+        if (!mutex_queue.try_pop(s)) return false;
+        break;
+      case Handoff::kMutexCondvar:
+        if (!mutex_queue.wait_pop(s, stop_condvar)) return false;
+        break;
+    }
+    (void)ctx;
+    record(s);
+    return true;
+  });
+  if (kind == Handoff::kFifo) fifo.connect(&consumer.doorbell());
+  if (kind == Handoff::kMailbox) mailbox.connect(&consumer.doorbell());
+  if (kind == Handoff::kMutexDeque) mutex_queue.connect(&consumer.doorbell());
+
+  Stage producer({"bench-producer"}, [&](StageContext& ctx) {
+    if (ctx.stopping() || sent >= static_cast<std::uint64_t>(o.samples)) return false;
+    // One hand-off at a time: wait until the previous one arrived, then idle.
+    while (received.load(std::memory_order_acquire) < sent) {
+      if (ctx.stopping()) return false;
+      std::this_thread::yield();
+    }
+    if (!ctx.sleep_until(now_ns() + gap(rng))) return false;
+    const Sample s{now_ns(), ++sent};
+    switch (kind) {
+      case Handoff::kFifo:
+        if (!token) token = std::make_unique<BoundedFifo<Sample>::Producer>(fifo);
+        fifo.try_push(*token, Sample{s});
+        break;
+      case Handoff::kMailbox: mailbox.publish(s); break;
+      case Handoff::kMutexDeque:
+      case Handoff::kMutexCondvar: mutex_queue.push(s); break;
+    }
+    return true;
+  });
+
+  Pipeline p;
+  p.add(producer);
+  p.add(consumer);
+  p.start();
+  while (received.load(std::memory_order_acquire) < static_cast<std::uint64_t>(o.samples)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  producer.stop();
+  stop_condvar = true;
+  mutex_queue.wake_all();
+  consumer.stop();
+  return summarize(lat);
+}
+
+ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, int spins) {
+  auto options = [&](const char* name) {
+    Stage::Options o{name};
+    o.doorbell_spins = spins < 0 ? Doorbell::kDefaultSpins : spins;
+    return o;
+  };
+  using Q = BoundedFifo<std::uint64_t>;
+  Q q1(capacity, OnFull::kDropNewest), q2(capacity, OnFull::kDropNewest), q3(capacity, OnFull::kDropNewest);
+  std::unique_ptr<Q::Producer> t1, t2, t3;
+  std::uint64_t next = 0;
+  std::atomic<std::uint64_t> delivered{0};
+
+  // A full downstream queue is back-pressure here, not a drop: yield and retry.
+  auto relay = [](Q& in, Q& out, std::unique_ptr<Q::Producer>& token, std::uint64_t& held, bool& holding) {
+    if (!token) token = std::make_unique<Q::Producer>(out);
+    if (!holding) {
+      if (!in.try_pop(held)) return false;
+      holding = true;
+    }
+    if (out.try_push(*token, std::uint64_t{held})) {
+      holding = false;
+    } else {
+      std::this_thread::yield();
+    }
+    return true;
+  };
+  std::uint64_t held_a = 0, held_b = 0;
+  bool holding_a = false, holding_b = false;
+
+  Stage source(options("chain-source"), [&](StageContext& ctx) {
+    if (ctx.stopping() || next >= items) return false;
+    if (!t1) t1 = std::make_unique<Q::Producer>(q1);
+    if (q1.try_push(*t1, std::uint64_t{next})) ++next;
+    else std::this_thread::yield();
+    return true;
+  });
+  Stage a(options("chain-relay-a"), [&](StageContext&) { return relay(q1, q2, t2, held_a, holding_a); });
+  Stage b(options("chain-relay-b"), [&](StageContext&) { return relay(q2, q3, t3, held_b, holding_b); });
+  Stage sink(options("chain-sink"), [&](StageContext&) {
+    std::uint64_t v;
+    if (!q3.try_pop(v)) return false;
+    delivered.store(delivered.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+    return true;
+  });
+  q1.connect(&a.doorbell());
+  q2.connect(&b.doorbell());
+  q3.connect(&sink.doorbell());
+
+  Pipeline p;
+  p.add(source);
+  p.add(a);
+  p.add(b);
+  p.add(sink);
+  const std::int64_t t0 = now_ns();
+  p.start();
+  while (delivered.load(std::memory_order_acquire) < items) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  const std::int64_t t1_ns = now_ns();
+  p.stop();
+  ThroughputStats s;
+  s.items = delivered.load();
+  s.seconds = ns_to_s(t1_ns - t0);
+  s.items_per_s = static_cast<double>(s.items) / s.seconds;
+  for (Stage* st : p.stages()) s.sleeps += st->counters().wakeups;
+  return s;
+}
+
+std::string machine_description() {
+  std::string model = "unknown CPU";
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) model = line.substr(colon + 2);
+      break;
+    }
+  }
+  return std::to_string(std::thread::hardware_concurrency()) + " cores, " + model;
+}
+
+}  // namespace arfluid::bench

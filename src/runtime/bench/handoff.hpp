@@ -1,0 +1,46 @@
+// Measurements of the runtime's hand-offs, shared by the Google Benchmark
+// executables and `arfluid bench runtime`.
+//
+// Latency: a producer stage sends one time-stamped item, then idles for a
+// random gap (so each hand-off finds the consumer idle, as a frame does); the
+// consumer stage records receive time minus stamp. The transports compared are
+// BoundedFifo and Mailbox (lock-free, Doorbell wake-up) and a std::mutex +
+// std::deque queue, woken either by the same Doorbell (same waiting, different
+// queue) or by a std::condition_variable (the classic blocking queue).
+// Throughput: four Stage threads (source, two relays, sink) of empty work
+// joined by three BoundedFifos, items/s delivered end to end.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace arfluid::bench {
+
+enum class Handoff { kFifo, kMailbox, kMutexDeque, kMutexCondvar };
+const char* to_string(Handoff h);
+
+struct LatencyStats {
+  std::size_t samples = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0, mean_us = 0;
+};
+
+struct HandoffOptions {
+  int samples = 20000;
+  std::int64_t gap_min_ns = 20'000;   // producer idles between hand-offs
+  std::int64_t gap_max_ns = 200'000;
+  int spins = -1;                     // Doorbell spins; -1: Doorbell::kDefaultSpins
+};
+LatencyStats measure_handoff(Handoff kind, const HandoffOptions& options);
+
+struct ThroughputStats {
+  std::uint64_t items = 0;
+  double seconds = 0;
+  double items_per_s = 0;
+  std::uint64_t sleeps = 0;  // times a stage thread found nothing and slept
+};
+ThroughputStats measure_chain(std::uint64_t items, std::size_t queue_capacity = 1024, int spins = -1);
+
+// "N cores, <CPU model>" from the OS.
+std::string machine_description();
+
+}  // namespace arfluid::bench
