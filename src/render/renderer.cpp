@@ -86,6 +86,24 @@ struct SolidGeometry {
 void store(float* dst, const Eigen::Matrix4f& m) { std::memcpy(dst, m.data(), 16 * sizeof(float)); }
 void store4(float* dst, const std::array<float, 4>& v) { std::memcpy(dst, v.data(), 4 * sizeof(float)); }
 
+// Pixel size of the overlay panel for `text` (drawn at kOverlayMargin, scale kOverlayScale).
+constexpr int kOverlayMargin = 6;
+std::pair<std::uint32_t, std::uint32_t> overlay_extent(std::string_view text) {
+  int lines = 1, columns = 0, longest = 0;
+  for (char c : text) {
+    if (c == '\n') {
+      ++lines;
+      columns = 0;
+    } else {
+      longest = std::max(longest, ++columns);
+    }
+  }
+  const int w = 2 * kOverlayMargin + longest * kGlyphAdvance * kOverlayScale - kOverlayScale;
+  const int h = 2 * kOverlayMargin + ((lines - 1) * kLineAdvance + kGlyphHeight) * kOverlayScale;
+  return {std::min<std::uint32_t>(static_cast<std::uint32_t>(w), kOverlayWidth),
+          std::min<std::uint32_t>(static_cast<std::uint32_t>(h), kOverlayHeight)};
+}
+
 bool has_distortion(const capture::CameraCalibration& c) {
   return std::any_of(c.distortion.begin(), c.distortion.end(), [](double k) { return k != 0.0; });
 }
@@ -574,13 +592,16 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   }
 
   if (overlay) {
-    // Top-left corner, 8 px in, one overlay texel per pixel (clipped by the viewport).
+    // A panel just big enough for the text, 8 px in from the top-left corner,
+    // one overlay texel per pixel; color.xy carries the panel's share of the texture.
+    const auto [text_w, text_h] = overlay_extent(in.overlay);
+    const float w = static_cast<float>(text_w), h = static_cast<float>(text_h);
     const float x0 = 8.0f, y0 = 8.0f;
     const auto ndc_x = [&](float px) { return 2.0f * px / static_cast<float>(width) - 1.0f; };
     const auto ndc_y = [&](float py) { return 2.0f * py / static_cast<float>(height) - 1.0f; };
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines->overlay);
-    push(cmd, identity, {1, 1, 1, 1},
-         {ndc_x(x0), ndc_y(y0), ndc_x(x0 + kOverlayWidth), ndc_y(y0 + kOverlayHeight)});
+    push(cmd, identity, {w / kOverlayWidth, h / kOverlayHeight, 0, 0},
+         {ndc_x(x0), ndc_y(y0), ndc_x(x0 + w), ndc_y(y0 + h)});
     vkCmdDraw(cmd, 4, 1, 0, 0);
   }
   vkCmdEndRenderPass(cmd);
@@ -640,7 +661,7 @@ void Renderer::render(const FrameInputs& in) {
     cv::Mat coverage(static_cast<int>(kOverlayHeight), static_cast<int>(kOverlayWidth), CV_8UC1,
                      s.overlay_staging.mapped());
     coverage.setTo(cv::Scalar::all(0));
-    draw_text(coverage, 6, 6, in.overlay, kOverlayScale);
+    draw_text(coverage, kOverlayMargin, kOverlayMargin, in.overlay, kOverlayScale);
   }
   r.fill_uniforms(s, in.T_world_camera);
   const std::int64_t t1 = now_ns();

@@ -1,0 +1,82 @@
+// 1 000 frames with a liquid mesh whose size changes every frame: the liquid
+// buffers stop growing once they hold the largest mesh, resident memory does
+// not grow, and the validation layer stays silent throughout.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "render/renderer.hpp"
+#include "render/tests/render_test_support.hpp"
+
+namespace arfluid::render {
+namespace {
+
+// Resident set size in bytes, from /proc/self/statm (second field, pages).
+long resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  long size = 0, resident = 0;
+  statm >> size >> resident;
+  return resident * sysconf(_SC_PAGESIZE);
+}
+
+TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
+  const auto calib = testing::test_calibration();
+  Renderer renderer(calib, testing::offscreen_config());
+  // Meshes from ~1 000 to ~20 000 triangles; frame i uses a different one each time.
+  std::vector<TriangleMesh> meshes;
+  for (int k = 0; k < 13; ++k) meshes.push_back(testing::sphere_at({0, 0, 0}, 0.04f + 0.004f * k, 16 + 4 * k, 32 + 8 * k));
+  cv::Mat camera(calib.image_height, calib.image_width, CV_8UC3);
+  cv::randu(camera, cv::Scalar::all(0), cv::Scalar::all(256));
+  Solid ball{SolidShape::kSphere, 0.03f, Eigen::Vector3f::Zero(), Pose::Identity()};
+  const Tank tank{{-0.15f, -0.15f, -0.1f}, {0.15f, 0.15f, 0.1f}};
+  const Pose marker = Pose::Identity();
+  char overlay[64];
+
+  FrameInputs in;
+  in.background = &camera;
+  in.solids = {&ball, 1};
+  in.tank = tank;
+  in.axes = {&marker, 1};
+  in.T_world_camera = make_pose(0, -0.3, 0.35, 0.35, 0.94, 0.0, 0.0);
+  auto frame = [&](int i) {
+    const TriangleMesh& m = meshes[(i * 7) % meshes.size()];
+    // Each frame also drops a different number of triangles, so no two frames match.
+    const std::size_t triangles = m.indices.size() / 3 - static_cast<std::size_t>(i % 97);
+    in.liquid = {m.positions, m.normals, std::span<const std::uint32_t>(m.indices.data(), 3 * triangles)};
+    ball.T_world_solid.translation() = Eigen::Vector3d(0.05 * std::sin(i * 0.05), 0.0, 0.02);  // moves, same shape
+    std::snprintf(overlay, sizeof(overlay), "FRAME %d\nTRIANGLES %zu", i, triangles);
+    in.overlay = overlay;
+    renderer.render(in);
+  };
+
+  constexpr int kWarmup = 50, kFrames = 1000;
+  for (int i = 0; i < kWarmup; ++i) frame(i);
+  renderer.finish();
+  const RendererStats warm = renderer.stats();
+  const long rss_warm = resident_bytes();
+  for (int i = kWarmup; i < kWarmup + kFrames; ++i) frame(i);
+  renderer.finish();
+  const RendererStats done = renderer.stats();
+  const long rss_done = resident_bytes();
+
+  EXPECT_EQ(done.frames, static_cast<std::uint64_t>(kWarmup + kFrames));
+  EXPECT_EQ(done.liquid_buffer_bytes, warm.liquid_buffer_bytes);
+  EXPECT_EQ(done.liquid_reallocations, warm.liquid_reallocations);
+  EXPECT_EQ(done.geometry_rebuilds, warm.geometry_rebuilds);
+  // Geometric growth: each of the 6 buffers (3 per slot) reallocates at most
+  // once for its first mesh and then once per doubling up to the largest.
+  const auto doublings = [](double largest, double first) { return std::ceil(std::log2(largest / first)); };
+  const TriangleMesh &first = meshes[0], &largest = meshes.back();
+  const double bound = 2 * (2 * (1 + doublings(largest.positions.size(), first.positions.size())) +
+                            (1 + doublings(largest.indices.size(), first.indices.size())));
+  EXPECT_LE(static_cast<double>(warm.liquid_reallocations), bound);
+  EXPECT_LT(rss_done - rss_warm, 1L << 20) << "RSS grew from " << rss_warm << " to " << rss_done << " bytes";
+  EXPECT_EQ(done.validation_messages, 0u);
+}
+
+}  // namespace
+}  // namespace arfluid::render
