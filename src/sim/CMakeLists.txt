@@ -6,8 +6,14 @@
 find_package(OpenMP)
 
 add_library(arfluid_sim
+  clavet2005.cpp
+  contacts.cpp
   neighbour_grid.cpp
+  parameters.cpp
   scene.cpp
+  simulation.cpp
+  solid_path.cpp
+  wall_weight.cpp
 )
 target_include_directories(arfluid_sim PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(arfluid_sim PUBLIC arfluid_runtime Eigen3::Eigen)
@@ -15,8 +21,11 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(arfluid_sim PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
+
 arfluid_add_test(NAME sim_neighbour_grid_test SOURCES tests/test_neighbour_grid.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
+arfluid_add_test(NAME sim_physics_test SOURCES tests/test_physics.cpp
+  LIBS arfluid_sim LABELS "sim" TIMEOUT 300)
 
 # The scene loader needs OpenCV's FileStorage; core-only builds have no OpenCV.
 if(NOT ARFLUID_CORE_ONLY AND NOT OpenCV_FOUND)

@@ -1,0 +1,220 @@
+// The Clavet 2005 substep kernels in gather form (see clavet2005.hpp).
+#include "sim/clavet2005.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/neighbour_grid.hpp"
+
+namespace arfluid::sim {
+
+namespace {
+
+using Eigen::Vector3f;
+
+// Two particles closer than this (relative to h) have no usable direction; the
+// guard pushes them apart along ±z by index order, the same from both sides.
+constexpr float kMinSeparation = 1e-5f;
+
+struct Pair {
+  float w;        // 1 − r/h, clamped at 0 beyond h
+  Vector3f unit;  // r̂_ij, from i towards j
+};
+
+// Branch-free: neighbour lists hold pairs slightly beyond h, which get w = 0.
+inline Pair pair_of(const Vector3f& xi, const Vector3f& xj, uint32_t i, uint32_t j, float inv_h) {
+  const Vector3f d = (xj - xi) * inv_h;
+  const float q = std::sqrt(d.squaredNorm());
+  Pair out;
+  out.w = std::max(1.0f - q, 0.0f);
+  out.unit = q > kMinSeparation ? Vector3f(d / q) : Vector3f(0.0f, 0.0f, i < j ? 1.0f : -1.0f);
+  return out;
+}
+
+// Calls f(d, n) for every wall within h of x: container faces (n into the
+// liquid) and solids (n their outward normal), d the distance to the wall.
+template <class F>
+inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f) {
+  for (int a = 0; a < 3; ++a) {
+    const float d_lo = x[a] - b.container.min[a];
+    if (d_lo < h) f(d_lo, Vector3f::Unit(a));
+    const float d_hi = b.container.max[a] - x[a];
+    if (d_hi < h) f(d_hi, Vector3f(-Vector3f::Unit(a)));
+  }
+  for (const Solid& solid : b.solids) {
+    if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= h) continue;
+    const SdfSample sdf = solid.sample(x);
+    if (sdf.distance < h) f(sdf.distance, sdf.normal);
+  }
+}
+
+}  // namespace
+
+void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow) {
+  const int n = static_cast<int>(s.size());
+  const float r2 = radius * radius;
+  uint64_t dropped = 0;
+#pragma omp parallel for schedule(static) reduction(+ : dropped)
+  for (int i = 0; i < n; ++i) {
+    const Vector3f xi = s.x[i];
+    uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+    int count = 0;
+    // Branch-free append (the test is unpredictable); the last slot absorbs overflow.
+    grid.for_each_near(xi, radius, [&](uint32_t j) {
+      list[std::min(count, kMaxNeighbours - 1)] = j;
+      count += static_cast<int>(j != static_cast<uint32_t>(i)) & static_cast<int>((s.x[j] - xi).squaredNorm() < r2);
+    });
+    dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
+    s.neighbour_count[i] = static_cast<uint16_t>(std::min(count, kMaxNeighbours));
+  }
+  overflow += dropped;
+}
+
+void ApplyViscosityImpulses(FluidState& s, const SimParameters& p, float dt) {
+  const int n = static_cast<int>(s.size());
+  const float inv_h = 1.0f / p.h;
+  const Vector3f dv_gravity = dt * p.gravity;
+  const bool viscous = p.viscosity_linear > 0.0f || p.viscosity_quadratic > 0.0f;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const Vector3f xi = s.x[i], vi = s.v[i];
+    Vector3f dv = Vector3f::Zero();
+    if (viscous) {
+      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+      for (int k = 0; k < s.neighbour_count[i]; ++k) {
+        const uint32_t j = list[k];
+        const Pair pr = pair_of(xi, s.x[j], i, j, inv_h);
+        // Inward-only: separating pairs (u < 0) feel no viscosity.
+        const float u = std::max((vi - s.v[j]).dot(pr.unit), 0.0f);
+        dv -= (0.5f * dt * pr.w * (p.viscosity_linear * u + p.viscosity_quadratic * u * u)) * pr.unit;
+      }
+    }
+    s.v_tmp[i] = vi + dv + dv_gravity;
+  }
+  s.v.swap(s.v_tmp);
+}
+
+void PredictPositions(FluidState& s, float dt) {
+  const int n = static_cast<int>(s.size());
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    s.x_prev[i] = s.x[i];
+    s.x[i] += dt * s.v[i];
+  }
+}
+
+void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
+  const int n = static_cast<int>(s.size());
+  const float h = p.h, inv_h = 1.0f / p.h;
+  const float dt2k = dt * dt * p.spring_stiffness;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const Vector3f xi = s.x[i];
+    uint32_t* partner = &s.spring_partner[static_cast<size_t>(i) * kMaxSprings];
+    float* rest = &s.spring_rest[static_cast<size_t>(i) * kMaxSprings];
+    int count = s.spring_count[i];
+    // Alg. 4: a spring for every neighbour pair that has none, at rest length r.
+    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+    for (int k = 0; k < s.neighbour_count[i] && count < kMaxSprings; ++k) {
+      const uint32_t j = list[k];
+      const float r = (s.x[j] - xi).norm();
+      if (r >= h) continue;
+      const uint32_t jid = s.id[j];
+      if (std::find(partner, partner + count, jid) != partner + count) continue;
+      partner[count] = jid;
+      rest[count] = r;
+      ++count;
+    }
+    // Alg. 4: plastic yield of the rest length, removal past h; Alg. 3: displacement.
+    Vector3f dx = Vector3f::Zero();
+    int kept = 0;
+    for (int k = 0; k < count; ++k) {
+      const uint32_t j = s.index_of_id[partner[k]];
+      const Vector3f d = s.x[j] - xi;
+      const float r = d.norm();
+      float L = rest[k];
+      const float tolerable = p.yield_ratio * L;
+      if (r > L + tolerable) {
+        L += dt * p.plasticity * (r - L - tolerable);
+      } else if (r < L - tolerable) {
+        L -= dt * p.plasticity * (L - tolerable - r);
+      }
+      if (L > h) continue;
+      const Vector3f unit = r > kMinSeparation * h ? Vector3f(d / r) : Vector3f(0.0f, 0.0f, i < static_cast<int>(j) ? 1.0f : -1.0f);
+      dx -= (0.5f * dt2k * (1.0f - L * inv_h) * (L - r)) * unit;
+      partner[kept] = partner[k];
+      rest[kept] = L;
+      ++kept;
+    }
+    s.spring_count[i] = static_cast<uint8_t>(kept);
+    s.x_tmp[i] = xi + dx;
+  }
+  s.x.swap(s.x_tmp);
+}
+
+void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
+  const int n = static_cast<int>(s.size());
+  const float h = p.h, inv_h = 1.0f / p.h;
+  const WallWeight& ww = *b.wall_weight;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vector3f xi = s.x[i];
+      float rho = 0, rho_near = 0;
+      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+      for (int k = 0; k < s.neighbour_count[i]; ++k) {
+        const float w = std::max(1.0f - (s.x[list[k]] - xi).norm() * inv_h, 0.0f);
+        rho += w * w;
+        rho_near += w * w * w;
+      }
+      for_each_wall(b, xi, h, [&](float d, const Vector3f&) {
+        const WallSample z = ww.at(d);
+        rho += z.density;
+        rho_near += z.near_density;
+      });
+      s.density[i] = rho;
+      s.near_density[i] = rho_near;
+      s.pressure[i] = p.stiffness * (rho - p.rest_density);
+      s.near_pressure[i] = p.near_stiffness * rho_near;
+    }
+    const float dt2 = dt * dt;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vector3f xi = s.x[i];
+      const float Pi = s.pressure[i], Pni = s.near_pressure[i];
+      Vector3f dx = Vector3f::Zero();
+      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+      for (int k = 0; k < s.neighbour_count[i]; ++k) {
+        const uint32_t j = list[k];
+        const Pair pr = pair_of(xi, s.x[j], i, j, inv_h);
+        const float w = pr.w;
+        dx -= (0.5f * dt2 * ((Pi + s.pressure[j]) * w + (Pni + s.near_pressure[j]) * w * w)) * pr.unit;
+      }
+      for_each_wall(b, xi, h, [&](float d, const Vector3f& normal) {
+        const WallSample z = ww.at(d);
+        dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
+      });
+      s.x_tmp[i] = xi + dx;
+    }
+  }
+  s.x.swap(s.x_tmp);
+}
+
+float RecomputeVelocities(FluidState& s, const SimParameters& p, float dt) {
+  const int n = static_cast<int>(s.size());
+  const float inv_dt = 1.0f / dt;
+  const float cap2 = p.max_speed * p.max_speed;
+  float vmax2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : vmax2)
+  for (int i = 0; i < n; ++i) {
+    Vector3f v = (s.x[i] - s.x_prev[i]) * inv_dt;
+    const float v2 = v.squaredNorm();
+    vmax2 = std::max(vmax2, v2);
+    if (v2 > cap2) v *= p.max_speed / std::sqrt(v2);
+    s.v[i] = v;
+  }
+  return std::sqrt(vmax2);
+}
+
+}  // namespace arfluid::sim

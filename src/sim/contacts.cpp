@@ -1,0 +1,81 @@
+// Contact projection with friction and restitution (see contacts.hpp).
+#include "sim/contacts.hpp"
+
+#include <algorithm>
+
+namespace arfluid::sim {
+
+namespace {
+
+using Eigen::Vector3f;
+
+inline Vector3f respond(const Vector3f& v, const Vector3f& v_wall, const Vector3f& n, const SimParameters& p) {
+  Vector3f rel = v - v_wall;
+  const float vn = rel.dot(n);
+  Vector3f tangential = rel - vn * n;
+  const float normal = vn < 0.0f ? -p.restitution * vn : vn;
+  return v_wall + normal * n + (1.0f - p.friction) * tangential;
+}
+
+inline bool outside(const Vector3f& x, const Aabb& c) {
+  return (x.array() < c.min.array()).any() || (x.array() > c.max.array()).any();
+}
+
+inline bool penetrates(const Vector3f& x, const Boundaries& b) {
+  if (outside(x, b.container)) return true;
+  for (const Solid& solid : b.solids) {
+    if ((x - solid.t_world_solid).norm() > solid.bounding_radius()) continue;
+    if (solid.sample(x).distance < 0.0f) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+ContactStats ResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b) {
+  const int n = static_cast<int>(s.size());
+  // Projected particles sit this far inside the fluid side: clear of round-off.
+  const float skin = 1e-3f * p.spacing;
+  const Vector3f lo = b.container.min + Vector3f::Constant(skin);
+  const Vector3f hi = b.container.max - Vector3f::Constant(skin);
+  uint64_t contacts = 0, penetrations = 0;
+#pragma omp parallel for schedule(static) reduction(+ : contacts, penetrations)
+  for (int i = 0; i < n; ++i) {
+    Vector3f x = s.x[i], v = s.v[i];
+    bool touched = false;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const Solid& solid : b.solids) {
+        if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= skin) continue;
+        const SdfSample sdf = solid.sample(x);
+        if (sdf.distance >= skin) continue;
+        x += (skin - sdf.distance) * sdf.normal;
+        v = respond(v, solid.velocity_at(x), sdf.normal, p);
+        touched = true;
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (x[a] < lo[a]) {
+          x[a] = lo[a];
+          v = respond(v, Vector3f::Zero(), Vector3f::Unit(a), p);
+          touched = true;
+        } else if (x[a] > hi[a]) {
+          x[a] = hi[a];
+          v = respond(v, Vector3f::Zero(), -Vector3f::Unit(a), p);
+          touched = true;
+        }
+      }
+    }
+    contacts += touched;
+    penetrations += penetrates(x, b);
+    s.x[i] = x;
+    s.v[i] = v;
+  }
+  return {contacts, penetrations};
+}
+
+uint64_t CountPenetrations(const FluidState& s, const Boundaries& b) {
+  uint64_t count = 0;
+  for (size_t i = 0; i < s.size(); ++i) count += penetrates(s.x[i], b);
+  return count;
+}
+
+}  // namespace arfluid::sim

@@ -1,0 +1,64 @@
+// The particle state of one liquid and the per-substep scratch the solver needs.
+//
+// Flat arrays a GPU kernel can read as they are: `std::vector<Eigen::Vector3f>`
+// is packed float3 (12 bytes, contiguous). Particles are kept sorted by grid
+// cell (re-sorted every substep) so neighbours sit close in memory; `id` is each
+// particle's stable identity (what files and springs refer to) and
+// `index_of_id` its inverse. Neighbour lists have a fixed stride
+// (`kMaxNeighbours` slots per particle, `neighbour_count` used), springs too.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace arfluid::sim {
+
+inline constexpr int kMaxNeighbours = 96;
+inline constexpr int kMaxSprings = 48;
+
+struct FluidState {
+  std::vector<Eigen::Vector3f> x;       // position (m)
+  std::vector<Eigen::Vector3f> v;       // velocity (m/s)
+  std::vector<uint32_t> id;             // stable particle id
+  std::vector<uint32_t> index_of_id;    // id -> current index
+
+  // Substep scratch.
+  std::vector<Eigen::Vector3f> x_prev;  // positions at the substep's start
+  std::vector<Eigen::Vector3f> x_tmp;   // Jacobi output / permutation buffer
+  std::vector<Eigen::Vector3f> v_tmp;
+  std::vector<float> density, near_density, pressure, near_pressure;
+  std::vector<uint32_t> neighbours;     // kMaxNeighbours slots per particle, indices
+  std::vector<uint16_t> neighbour_count;
+
+  // Viscoelastic springs (Clavet 2005 §5), kMaxSprings slots per particle.
+  std::vector<uint32_t> spring_partner;  // partner's stable id
+  std::vector<float> spring_rest;        // rest length L (m)
+  std::vector<uint8_t> spring_count;
+
+  size_t size() const { return x.size(); }
+
+  void resize(size_t n, bool springs) {
+    x.resize(n);
+    v.resize(n);
+    id.resize(n);
+    index_of_id.resize(n);
+    x_prev.resize(n);
+    x_tmp.resize(n);
+    v_tmp.resize(n);
+    density.resize(n);
+    near_density.resize(n);
+    pressure.resize(n);
+    near_pressure.resize(n);
+    neighbours.resize(n * kMaxNeighbours);
+    neighbour_count.resize(n);
+    if (springs) {
+      spring_partner.resize(n * kMaxSprings);
+      spring_rest.resize(n * kMaxSprings);
+      spring_count.assign(n, 0);
+    }
+  }
+};
+
+}  // namespace arfluid::sim

@@ -1,0 +1,76 @@
+// Default physical parameters from the particle spacing (see parameters.hpp).
+#include "sim/parameters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/wall_weight.hpp"
+
+namespace arfluid::sim {
+
+namespace {
+
+// The fluid's height along gravity (along z when there is none).
+float fluid_height(const SceneDesc& s) {
+  const Eigen::Vector3f down = s.gravity.norm() > 0 ? Eigen::Vector3f(s.gravity.normalized()) : Eigen::Vector3f(0, 0, -1);
+  float lo = INFINITY, hi = -INFINITY;
+  for (const Aabb& b : s.blocks) {
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3f p((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+      lo = std::min(lo, -down.dot(p));
+      hi = std::max(hi, -down.dot(p));
+    }
+  }
+  return std::max(hi - lo, 4.0f * s.particle_spacing);
+}
+
+// Fastest surface point of any scripted solid: translation plus rotation times reach.
+float fastest_scripted_solid(const SceneDesc& s) {
+  float v = 0;
+  for (const SolidDesc& d : s.solids) {
+    const float reach = d.type == SolidType::box ? d.half_extents.norm() : d.radius + d.half_length;
+    for (size_t k = 1; k < d.path.size(); ++k) {
+      const float dt = static_cast<float>(d.path[k].t_s - d.path[k - 1].t_s);
+      const float turn = d.path[k].rotation.angularDistance(d.path[k - 1].rotation);
+      v = std::max(v, ((d.path[k].position - d.path[k - 1].position).norm() + turn * reach) / dt);
+    }
+  }
+  return v;
+}
+
+}  // namespace
+
+SimParameters derive_parameters(const SceneDesc& s) {
+  const FluidOverrides& f = s.fluid;
+  SimParameters p;
+  p.spacing = s.particle_spacing;
+  p.h = f.smoothing_radius.value_or(2.0f * p.spacing);
+  const LatticeDensity lattice = lattice_density(p.spacing, p.h);
+  p.rest_density = f.rest_density.value_or(static_cast<float>(lattice.density));
+  p.rest_near_density = static_cast<float>(lattice.near_density);
+  const float g_ref = std::max(s.gravity.norm(), 9.81f);
+  p.reference_speed = std::max(std::sqrt(2.0f * g_ref * fluid_height(s)), fastest_scripted_solid(s));
+  p.sound_speed = 7.0f * p.reference_speed;
+  p.stiffness = f.stiffness.value_or(
+      static_cast<float>(6.0 * p.sound_speed * p.sound_speed / (lattice.first_moment * p.rest_density)));
+  // Report the sound speed the stiffness really gives (it may be overridden).
+  p.sound_speed = static_cast<float>(std::sqrt(p.stiffness * lattice.first_moment * p.rest_density / 6.0));
+  p.near_stiffness = f.near_stiffness.value_or(0.1f * p.stiffness);
+  p.viscosity_linear = f.viscosity_linear.value_or(0.2f * p.sound_speed / p.h);
+  p.viscosity_quadratic = f.viscosity_quadratic.value_or(0.5f / p.h);
+  p.springs = f.springs.value_or(false);
+  // Springs as stiff as the pressure (same oscillation frequency c/h), so the CFL substep holds them.
+  p.spring_stiffness = f.spring_stiffness.value_or(0.1f * p.sound_speed * p.sound_speed / (p.h * p.h));
+  p.plasticity = f.plasticity.value_or(1.0f);
+  p.yield_ratio = f.yield_ratio.value_or(0.1f);
+  p.friction = f.friction.value_or(0.0f);
+  p.restitution = f.restitution.value_or(0.0f);
+  p.max_speed = f.max_speed.value_or(0.5f * p.sound_speed);
+  p.cfl = f.cfl.value_or(0.4f);
+  p.max_substeps = f.max_substeps.value_or(64);
+  p.gravity = s.gravity;
+  p.rate = s.rate;
+  return p;
+}
+
+}  // namespace arfluid::sim

@@ -1,0 +1,238 @@
+// The substep loop and scene stepping of Simulation (see simulation.hpp).
+#include "sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "runtime/errors.hpp"
+#include "sim/solid_path.hpp"
+
+namespace arfluid::sim {
+
+namespace {
+
+using Eigen::Vector3f;
+
+// More particles than this is a spacing typo, not a scene.
+constexpr double kMaxParticles = 5e7;
+
+Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
+  Solid s;
+  s.type = d.type;
+  s.radius = d.radius;
+  s.half_extents = d.half_extents;
+  s.half_length = d.half_length;
+  s.R_world_solid = T_world_solid.linear();
+  s.t_world_solid = T_world_solid.translation();
+  return s;
+}
+
+template <class T>
+void permute(std::vector<T>& data, std::vector<T>& scratch, std::span<const uint32_t> order) {
+  scratch.resize(data.size());
+  const int n = static_cast<int>(order.size());
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < n; ++k) scratch[k] = data[order[k]];
+  data.swap(scratch);
+}
+
+template <class T, int Stride>
+void permute_slots(std::vector<T>& data, std::vector<T>& scratch, std::span<const uint32_t> order) {
+  scratch.resize(data.size());
+  const int n = static_cast<int>(order.size());
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < n; ++k) {
+    std::copy_n(&data[static_cast<size_t>(order[k]) * Stride], Stride, &scratch[static_cast<size_t>(k) * Stride]);
+  }
+  data.swap(scratch);
+}
+
+}  // namespace
+
+Simulation::Simulation(const SceneDesc& scene, const std::string& source) : scene_(scene) {
+  validate(scene_, source);
+  params_ = derive_parameters(scene_);
+  wall_weight_ = WallWeight(params_.spacing, params_.h);
+  for (const SolidDesc& d : scene_.solids) {
+    const Eigen::Isometry3f T = pose_at(d, 0.0);
+    solids_.push_back(make_solid(d, T));
+    pose_start_.push_back(T);
+    pose_end_.push_back(T);
+  }
+  fill_blocks(source);
+  // The grid covers the container and a margin of cells around it.
+  grid_lo_ = scene_.container.min - Vector3f::Constant(params_.h);
+  grid_hi_ = scene_.container.max + Vector3f::Constant(params_.h);
+  // Densities of the initial lattice, so densities() means something before the first step.
+  Boundaries b{scene_.container, solids_, &wall_weight_};
+  grid_.build(state_.x, params_.h, grid_lo_, grid_hi_);
+  sort_by_cell();
+  BuildNeighbourLists(state_, grid_, params_.h, substep_overflow_);
+  const std::vector<Vector3f> keep = state_.x;
+  DoubleDensityRelaxation(state_, params_, b, 0.0f);
+  state_.x = keep;
+}
+
+void Simulation::fill_blocks(const std::string& source) {
+  const float s = params_.spacing;
+  double estimate = 0;
+  for (const Aabb& b : scene_.blocks) estimate += ((b.max - b.min) / s).array().ceil().cast<double>().prod();
+  if (estimate > kMaxParticles) {
+    throw InputError(source, "particle_spacing: the blocks would hold about " + std::to_string(static_cast<long long>(estimate)) +
+                                 " particles (more than 50 000 000)");
+  }
+  std::vector<Vector3f> points;
+  for (size_t bi = 0; bi < scene_.blocks.size(); ++bi) {
+    const Aabb& b = scene_.blocks[bi];
+    Eigen::Vector3i n;
+    for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::floor((b.max[a] - b.min[a]) / s + 1e-3f)));
+    for (int k = 0; k < n.z(); ++k) {
+      for (int j = 0; j < n.y(); ++j) {
+        for (int i = 0; i < n.x(); ++i) {
+          const Vector3f p = b.min + s * Vector3f(i + 0.5f, j + 0.5f, k + 0.5f);
+          if ((p.array() < scene_.container.min.array()).any() || (p.array() > scene_.container.max.array()).any()) continue;
+          bool skip = false;
+          for (const Solid& solid : solids_) skip = skip || solid.sample(p).distance < 0.5f * s;
+          for (size_t e = 0; e < bi && !skip; ++e) {
+            const Aabb& o = scene_.blocks[e];
+            skip = (p.array() > o.min.array()).all() && (p.array() < o.max.array()).all();
+          }
+          if (!skip) points.push_back(p);
+        }
+      }
+    }
+  }
+  if (points.empty()) {
+    throw InputError(source, "blocks: the scene has no fluid (every lattice point is inside a solid or outside the container)");
+  }
+  state_.resize(points.size(), params_.springs);
+  for (size_t i = 0; i < points.size(); ++i) {
+    state_.x[i] = points[i];
+    state_.v[i] = Vector3f::Zero();
+    state_.id[i] = static_cast<uint32_t>(i);
+    state_.index_of_id[i] = static_cast<uint32_t>(i);
+  }
+}
+
+void Simulation::sort_by_cell() {
+  const std::span<const uint32_t> order = grid_.sorted_ids;
+  permute(state_.x, state_.x_tmp, order);
+  permute(state_.v, state_.v_tmp, order);
+  std::vector<uint32_t>& scratch = state_.neighbours;  // free until the lists are rebuilt
+  scratch.resize(state_.size());
+  permute(state_.id, scratch, order);
+  permute(grid_.particle_cell, scratch, order);
+  if (params_.springs) {
+    permute_slots<uint32_t, kMaxSprings>(state_.spring_partner, spring_partner_tmp_, order);
+    permute_slots<float, kMaxSprings>(state_.spring_rest, spring_rest_tmp_, order);
+    permute(state_.spring_count, spring_count_tmp_, order);
+  }
+  state_.neighbours.resize(state_.size() * kMaxNeighbours);
+  for (size_t k = 0; k < state_.size(); ++k) {
+    grid_.sorted_ids[k] = static_cast<uint32_t>(k);
+    state_.index_of_id[state_.id[k]] = static_cast<uint32_t>(k);
+  }
+}
+
+Eigen::Isometry3f Simulation::tool_offset(size_t i) const {
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  T.linear() = scene_.solids[i].rotation.toRotationMatrix();
+  T.translation() = scene_.solids[i].position;
+  return T;
+}
+
+void Simulation::set_solid_pose(size_t i, const Eigen::Isometry3f& T_world_solid) { pose_end_.at(i) = T_world_solid; }
+
+void Simulation::drive_solids_by_path() {
+  const double t_end = static_cast<double>(step_index_ + 1) / params_.rate;
+  for (size_t i = 0; i < solids_.size(); ++i) pose_end_[i] = pose_at(scene_.solids[i], t_end);
+}
+
+float Simulation::max_speed() const {
+  const int n = static_cast<int>(state_.size());
+  float vmax2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : vmax2)
+  for (int i = 0; i < n; ++i) vmax2 = std::max(vmax2, state_.v[i].squaredNorm());
+  return std::sqrt(vmax2);
+}
+
+uint64_t Simulation::penetrations() const {
+  return CountPenetrations(state_, Boundaries{scene_.container, solids_, &wall_weight_});
+}
+
+std::optional<uint32_t> Simulation::first_non_finite() const {
+  const int n = static_cast<int>(state_.size());
+  uint32_t lowest = std::numeric_limits<uint32_t>::max();
+#pragma omp parallel for schedule(static) reduction(min : lowest)
+  for (int i = 0; i < n; ++i) {
+    if (!state_.x[i].allFinite() || !state_.v[i].allFinite()) lowest = std::min(lowest, state_.id[i]);
+  }
+  if (lowest == std::numeric_limits<uint32_t>::max()) return std::nullopt;
+  return lowest;
+}
+
+void Simulation::substep(float dt) {
+  // Lists hold every pair that prediction can bring within h: the search radius
+  // grows by how far two particles can approach during the substep.
+  const float v_bound = max_speed() + params_.gravity.norm() * dt;
+  const float radius = params_.h + 2.0f * v_bound * dt;
+  // Cells of half the radius: the 5³ cells scanned cover less volume than 3³ cells of the radius.
+  grid_.build(state_.x, 0.5f * radius, grid_lo_, grid_hi_);
+  sort_by_cell();
+  BuildNeighbourLists(state_, grid_, radius, substep_overflow_);
+  const Boundaries b{scene_.container, solids_, &wall_weight_};
+  ApplyViscosityImpulses(state_, params_, dt);
+  PredictPositions(state_, dt);
+  if (params_.springs) ApplyViscoelasticSprings(state_, params_, dt);
+  DoubleDensityRelaxation(state_, params_, b, dt);
+  RecomputeVelocities(state_, params_, dt);
+  const ContactStats c = ResolveContacts(state_, params_, b);
+  substep_contacts_.contacts += c.contacts;
+  substep_contacts_.penetrations += c.penetrations;
+}
+
+bool Simulation::step() {
+  if (nan_) return false;
+  const float dt_scene = static_cast<float>(1.0 / params_.rate);
+  const float dt_cfl = params_.cfl * params_.h / (params_.sound_speed + max_speed());
+  const int wanted = std::max(1, static_cast<int>(std::ceil(dt_scene / dt_cfl - 1e-4f)));
+  const int substeps = std::min(wanted, params_.max_substeps);
+  const float dt = dt_scene / static_cast<float>(substeps);
+  substep_contacts_ = {};
+  substep_overflow_ = 0;
+
+  // The solids' motion over this step: velocities of the rigid motion start -> end.
+  std::vector<Vector3f> linear(solids_.size()), angular(solids_.size());
+  for (size_t i = 0; i < solids_.size(); ++i) {
+    linear[i] = (pose_end_[i].translation() - pose_start_[i].translation()) / dt_scene;
+    const Eigen::AngleAxisf turn(Eigen::Matrix3f(pose_end_[i].linear() * pose_start_[i].linear().transpose()));
+    angular[i] = turn.axis() * (turn.angle() / dt_scene);
+  }
+  for (int k = 1; k <= substeps; ++k) {
+    const float w = static_cast<float>(k) / static_cast<float>(substeps);
+    for (size_t i = 0; i < solids_.size(); ++i) {
+      const Eigen::Quaternionf q0(pose_start_[i].linear()), q1(pose_end_[i].linear());
+      solids_[i].R_world_solid = q0.slerp(w, q1).toRotationMatrix();
+      solids_[i].t_world_solid = pose_start_[i].translation() + w * (pose_end_[i].translation() - pose_start_[i].translation());
+      solids_[i].linear_velocity = linear[i];
+      solids_[i].angular_velocity = angular[i];
+    }
+    substep(dt);
+    if (const auto bad = first_non_finite()) {
+      nan_ = NanReport{step_index_ + 1, *bad};
+      return false;
+    }
+  }
+  pose_start_ = pose_end_;
+  ++step_index_;
+  last_.substeps = substeps;
+  last_.cfl_limited = wanted > substeps;
+  last_.max_speed = max_speed();
+  last_.contacts = substep_contacts_.contacts;
+  last_.penetrations = substep_contacts_.penetrations;
+  last_.neighbour_overflow = substep_overflow_;
+  return true;
+}
+
+}  // namespace arfluid::sim

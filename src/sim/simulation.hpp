@@ -1,0 +1,116 @@
+// One liquid in one scene, stepped at the scene's fixed rate on the CPU.
+//
+// A scene step of 1/rate seconds is split into CFL substeps (Δt ≤ cfl·h/(c+|v|max),
+// at most max_substeps); each substep is Clavet 2005 Alg. 1 in gather form:
+// neighbour grid and lists, gravity + viscosity impulses, prediction, springs,
+// double density relaxation with Harada wall weights, velocity from
+// displacement (capped), contact projection, NaN check.
+//
+// Solids move by the interface the live pipeline uses: before `step()` the
+// caller sets each solid's pose for the END of the step (`set_solid_pose`,
+// T_world_solid; for attach: tool that is T_world_tool * tool_offset(i));
+// substeps interpolate from the previous pose and give the solid the velocity
+// of that motion. Headless runs call `drive_solids_by_path()` instead, which
+// samples the solids' `path` keyframes (or holds their pose when they have none).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sim/clavet2005.hpp"
+#include "sim/contacts.hpp"
+#include "sim/fluid_state.hpp"
+#include "sim/neighbour_grid.hpp"
+#include "sim/parameters.hpp"
+#include "sim/scene.hpp"
+#include "sim/solid.hpp"
+#include "sim/wall_weight.hpp"
+
+namespace arfluid::sim {
+
+struct StepStats {
+  int substeps = 0;
+  float max_speed = 0;             // largest particle speed at the end of the step (m/s)
+  uint64_t contacts = 0;           // particle projections, summed over substeps
+  uint64_t penetrations = 0;       // particles left inside a solid or outside the container, summed over substeps
+  uint64_t neighbour_overflow = 0; // neighbours beyond kMaxNeighbours, dropped
+  bool cfl_limited = false;        // max_substeps was too few for the CFL limit
+};
+
+struct NanReport {
+  uint64_t step = 0;         // the scene step that produced it (1-based: step 1 goes from t=0 to 1/rate)
+  uint32_t particle_id = 0;  // lowest id with a non-finite position or velocity
+};
+
+class Simulation {
+ public:
+  // Fills the scene's blocks with particles on a lattice of `particle_spacing`
+  // (cell centres, leaving out points inside a solid, outside the container or
+  // inside an earlier block). Throws InputError(source, ...) for an invalid
+  // scene or one whose blocks hold no particle.
+  Simulation(const SceneDesc& scene, const std::string& source);
+
+  const SceneDesc& scene() const { return scene_; }
+  const SimParameters& parameters() const { return params_; }
+  size_t particle_count() const { return state_.size(); }
+  // Particle arrays in their current (cell-sorted) order; ids()[i] is particle i's stable id.
+  std::span<const Eigen::Vector3f> positions() const { return state_.x; }
+  std::span<const Eigen::Vector3f> velocities() const { return state_.v; }
+  std::span<const uint32_t> ids() const { return state_.id; }
+  uint32_t index_of_id(uint32_t id) const { return state_.index_of_id[id]; }
+  std::span<const float> densities() const { return state_.density; }  // from the last relaxation
+  const FluidState& state() const { return state_; }
+
+  size_t solid_count() const { return solids_.size(); }
+  const Solid& solid(size_t i) const { return solids_[i]; }
+  // T_tool_solid of a solid attached to the tool (its position/rotation keys).
+  Eigen::Isometry3f tool_offset(size_t i) const;
+  // Pose of solid i at the end of the next step().
+  void set_solid_pose(size_t i, const Eigen::Isometry3f& T_world_solid);
+  // Headless runs: every solid to its path pose (or held pose) at the end of the next step.
+  void drive_solids_by_path();
+
+  // One scene step of 1/rate. Returns false, leaving the state as it was found
+  // bad, when a NaN/inf appeared (see nan()); later calls do nothing.
+  bool step();
+  // One substep of dt with the solids where they are (benchmarks step this).
+  void substep(float dt);
+
+  uint64_t step_index() const { return step_index_; }
+  double time_s() const { return static_cast<double>(step_index_) / params_.rate; }
+  const StepStats& last_step() const { return last_; }
+  const std::optional<NanReport>& nan() const { return nan_; }
+  // Particles inside a solid or outside the container now.
+  uint64_t penetrations() const;
+  float max_speed() const;
+
+ private:
+  void fill_blocks(const std::string& source);
+  void sort_by_cell();
+  std::optional<uint32_t> first_non_finite() const;
+
+  SceneDesc scene_;
+  SimParameters params_;
+  WallWeight wall_weight_;
+  FluidState state_;
+  NeighbourGrid grid_;
+  std::vector<Solid> solids_;
+  std::vector<Eigen::Isometry3f> pose_start_, pose_end_;
+  Eigen::Vector3f grid_lo_, grid_hi_;
+  uint64_t step_index_ = 0;
+  StepStats last_;
+  ContactStats substep_contacts_;
+  uint64_t substep_overflow_ = 0;
+  std::optional<NanReport> nan_;
+  // Permutation scratch of the spring slots.
+  std::vector<uint32_t> spring_partner_tmp_;
+  std::vector<float> spring_rest_tmp_;
+  std::vector<uint8_t> spring_count_tmp_;
+};
+
+}  // namespace arfluid::sim
