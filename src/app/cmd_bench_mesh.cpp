@@ -1,8 +1,88 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid bench mesh`: milliseconds per surface mesh (SurfaceMesher::build,
+// default resolution) for the benchmark liquids of mesh/bench_scenes.hpp —
+// 10k and 100k particles, and a thin sheet against a full block to show the
+// cost follows the surface and the particles, not the bounding box.
+// Prints the machine, then one row per liquid with the median and the spread.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "app/commands.hpp"
+#include "mesh/bench_scenes.hpp"
+#include "mesh/surface_mesher.hpp"
 
 namespace arfluid::app {
 
-void register_bench_mesh(CLI::App&, CommandFn&) {}
+namespace {
+
+struct BenchMeshOptions {
+  int repeats = 30;
+  int threads = 0;
+};
+
+std::string cpu_model() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  }
+  return "unknown CPU";
+}
+
+int run_bench_mesh(const BenchMeshOptions& o) {
+#ifdef _OPENMP
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const int threads = omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+  std::printf("arfluid bench mesh: %s, nproc %u, %d mesher thread%s, %d timed builds per liquid after 3 warm-ups\n",
+              cpu_model().c_str(), std::thread::hardware_concurrency(), threads, threads == 1 ? "" : "s", o.repeats);
+  std::printf("%-11s %9s %11s %12s %14s %10s %9s %9s %9s\n", "liquid", "particles", "box nodes", "field nodes",
+              "surface nodes", "triangles", "median", "min", "max");
+  for (int k = 0; k < mesh::kBenchSceneCount; ++k) {
+    const mesh::BenchScene scene = mesh::make_bench_scene(static_cast<mesh::BenchSceneKind>(k));
+    mesh::SurfaceParams params;
+    params.particle_spacing = scene.spacing;
+    mesh::SurfaceMesher mesher(params);
+    mesh::Mesh m;
+    std::vector<double> ms;
+    for (int r = 0; r < o.repeats + 3; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      mesher.build(scene.positions, m);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (r >= 3) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    const auto& st = mesher.last_stats();
+    constexpr int64_t kNodes = mesh::BrickField::kBrickNodes;
+    std::printf("%-11s %9zu %11lld %12lld %14lld %10zu %6.2f ms %6.2f ms %6.2f ms\n", scene.name.c_str(),
+                scene.positions.size(), static_cast<long long>(st.box_nodes),
+                static_cast<long long>(st.field_bricks * kNodes), static_cast<long long>(st.surface_bricks * kNodes),
+                m.triangle_count(), ms[ms.size() / 2], ms.front(), ms.back());
+    std::fflush(stdout);
+  }
+  std::printf("target: 10k particles under 8 ms per mesh on 2 cores (block_10k, ball_10k)\n");
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_mesh(CLI::App& bench, CommandFn& run) {
+  auto o = std::make_shared<BenchMeshOptions>();
+  CLI::App* cmd = bench.add_subcommand("mesh", "ms per surface mesh for 10k and 100k particles, thin sheet vs full block");
+  cmd->add_option("--repeats", o->repeats, "Timed builds per liquid")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--threads", o->threads, "Mesher threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->callback([o, &run] { run = [o] { return run_bench_mesh(*o); }; });
+}
 
 }  // namespace arfluid::app
