@@ -57,6 +57,8 @@ bool Window::should_close() const noexcept { return glfwWindowShouldClose(window
 void Window::request_close() noexcept { glfwSetWindowShouldClose(window_, GLFW_TRUE); }
 void Window::poll_events() noexcept { glfwPollEvents(); }
 
+void Window::set_size(int width, int height) noexcept { glfwSetWindowSize(window_, width, height); }
+
 VkExtent2D Window::framebuffer_extent() const noexcept {
   int w = 0, h = 0;
   glfwGetFramebufferSize(window_, &w, &h);

@@ -31,6 +31,7 @@ class Window {
   void request_close() noexcept;
   void poll_events() noexcept;
   VkExtent2D framebuffer_extent() const noexcept;  // {0, 0} while minimised
+  void set_size(int width, int height) noexcept;
 
  private:
   GLFWwindow* window_ = nullptr;

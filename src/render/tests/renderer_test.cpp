@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/renderer.hpp"
+#include "render/window.hpp"
 #include "render/tests/render_test_support.hpp"
 #include "runtime/errors.hpp"
 
@@ -285,6 +286,18 @@ TEST(Renderer, MissingShaderFileIsNamed) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/arfluid-shaders/background.vert.spv"), std::string::npos)
         << e.what();
+  }
+}
+
+TEST(Renderer, WindowWithoutDisplayFailsWithAReason) {
+  // What lets callers fall back to offscreen rendering with a clear message.
+  unsetenv("DISPLAY");
+  unsetenv("WAYLAND_DISPLAY");
+  try {
+    Window window(320, 240, "no display");
+    FAIL() << "a window opened without a display";
+  } catch (const WindowUnavailable& e) {
+    EXPECT_NE(std::string(e.what()).find("display"), std::string::npos) << e.what();
   }
 }
 
