@@ -52,5 +52,5 @@ expect mesh_failed_writes_nothing 0 "" -- bash -c "! ls '$mesh_dir'/*.tmp 2>/dev
 expect mesh_scene_excludes_spacing 2 "excludes" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/x.ply" --scene "$mesh_dir/scene.yaml" --spacing 0.01
 expect mesh_needs_out 2 "--out" -- "$ARFLUID" mesh --particles "$mesh_dir/block.csv"
-expect bench_mesh 0 "block_100k +97336 .* ms" -- "$ARFLUID" bench mesh --repeats 2
+expect bench_mesh 0 "block_100k +97336 .* ms .* ms" -- "$ARFLUID" bench mesh --repeats 2
 rm -rf "$mesh_dir"

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -29,6 +30,14 @@ struct BenchMeshOptions {
   int threads = 0;
 };
 
+// CPU seconds of the whole process (all threads), to read alongside wall time
+// on a machine that other work also loads.
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 std::string cpu_model() {
   std::ifstream f("/proc/cpuinfo");
   std::string line;
@@ -45,33 +54,43 @@ int run_bench_mesh(const BenchMeshOptions& o) {
 #else
   const int threads = 1;
 #endif
-  std::printf("arfluid bench mesh: %s, nproc %u, %d mesher thread%s, %d timed builds per liquid after 3 warm-ups\n",
-              cpu_model().c_str(), std::thread::hardware_concurrency(), threads, threads == 1 ? "" : "s", o.repeats);
-  std::printf("%-11s %9s %11s %12s %14s %10s %9s %9s %9s\n", "liquid", "particles", "box nodes", "field nodes",
-              "surface nodes", "triangles", "median", "min", "max");
+  double load[3] = {0, 0, 0};
+  std::ifstream("/proc/loadavg") >> load[0] >> load[1] >> load[2];
+  std::printf("arfluid bench mesh: %s, nproc %u, load average %.2f, %d mesher thread%s, %d timed builds per liquid "
+              "after 3 warm-ups\n",
+              cpu_model().c_str(), std::thread::hardware_concurrency(), load[0], threads, threads == 1 ? "" : "s",
+              o.repeats);
+  std::printf("%-11s %9s %10s %11s %13s %9s %11s %9s %9s %11s\n", "liquid", "particles", "box nodes", "field nodes",
+              "surface nodes", "triangles", "wall median", "min", "max", "cpu median");
   for (int k = 0; k < mesh::kBenchSceneCount; ++k) {
     const mesh::BenchScene scene = mesh::make_bench_scene(static_cast<mesh::BenchSceneKind>(k));
     mesh::SurfaceParams params;
     params.particle_spacing = scene.spacing;
     mesh::SurfaceMesher mesher(params);
     mesh::Mesh m;
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     for (int r = 0; r < o.repeats + 3; ++r) {
+      const double c0 = process_cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();
       mesher.build(scene.positions, m);
       const auto t1 = std::chrono::steady_clock::now();
-      if (r >= 3) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      const double c1 = process_cpu_ms();
+      if (r < 3) continue;
+      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      cpu.push_back(c1 - c0);
     }
     std::sort(ms.begin(), ms.end());
+    std::sort(cpu.begin(), cpu.end());
     const auto& st = mesher.last_stats();
     constexpr int64_t kNodes = mesh::BrickField::kBrickNodes;
-    std::printf("%-11s %9zu %11lld %12lld %14lld %10zu %6.2f ms %6.2f ms %6.2f ms\n", scene.name.c_str(),
+    std::printf("%-11s %9zu %10lld %11lld %13lld %9zu %8.2f ms %6.2f ms %6.2f ms %8.2f ms\n", scene.name.c_str(),
                 scene.positions.size(), static_cast<long long>(st.box_nodes),
                 static_cast<long long>(st.field_bricks * kNodes), static_cast<long long>(st.surface_bricks * kNodes),
-                m.triangle_count(), ms[ms.size() / 2], ms.front(), ms.back());
+                m.triangle_count(), ms[ms.size() / 2], ms.front(), ms.back(), cpu[cpu.size() / 2]);
     std::fflush(stdout);
   }
-  std::printf("target: 10k particles under 8 ms per mesh on 2 cores (block_10k, ball_10k)\n");
+  std::printf("target: 10k particles under 8 ms per mesh (wall) on 2 cores (block_10k, ball_10k); cpu = all threads' "
+              "CPU time, which a loaded machine inflates less than wall time\n");
   return 0;
 }
 

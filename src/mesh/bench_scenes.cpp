@@ -27,7 +27,7 @@ BenchScene make_bench_scene(BenchSceneKind kind) {
       const Eigen::Vector3f n = Eigen::Vector3f::Ones().normalized();
       const Eigen::Vector3f c = Eigen::Vector3f::Constant(side / 2);
       scene.positions = lattice_fill(Eigen::Vector3f::Zero(), Eigen::Vector3f::Constant(side), s,
-                                     [&](const Eigen::Vector3f& p) { return std::abs(n.dot(p - c)) <= 0.6f * s; });
+                                     [&](const Eigen::Vector3f& p) { return std::abs(n.dot(p - c)) <= 1.05f * s; });
       break;
     }
     case BenchSceneKind::block_100k:
