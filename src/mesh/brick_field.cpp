@@ -86,10 +86,19 @@ void BrickField::set(int i, int j, int k, float v) noexcept {
 }
 
 void BrickField::update_range(int slot) noexcept {
+  // Lane-wise over rows first (vectorises without reassociating), then across lanes.
   const float* v = values(slot);
-  const auto [lo, hi] = std::minmax_element(v, v + kBrickNodes);
-  range_[2 * slot] = *lo;
-  range_[2 * slot + 1] = *hi;
+  float lo[kBrick], hi[kBrick];
+  for (int i = 0; i < kBrick; ++i) lo[i] = hi[i] = v[i];
+  for (int r = 1; r < kBrick * kBrick; ++r) {
+    const float* row = v + r * kBrick;
+    for (int i = 0; i < kBrick; ++i) {
+      lo[i] = row[i] < lo[i] ? row[i] : lo[i];
+      hi[i] = row[i] > hi[i] ? row[i] : hi[i];
+    }
+  }
+  range_[2 * slot] = *std::min_element(lo, lo + kBrick);
+  range_[2 * slot + 1] = *std::max_element(hi, hi + kBrick);
 }
 
 }  // namespace arfluid::mesh

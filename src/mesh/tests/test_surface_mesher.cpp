@@ -207,6 +207,19 @@ TEST(SurfaceMesher, EmptyAndNonFiniteInputGiveAnEmptyMesh) {
   EXPECT_EQ(m.indices, clean.indices);
 }
 
+TEST(SurfaceMesher, RefusesALatticeTooWideToMesh) {
+  // One stray particle 40 m away in every direction: 8000^3 cells of 5 mm.
+  std::vector<Vector3f> p = lattice_ball(Vector3f::Zero(), 3 * kS, kS);
+  p.push_back(Vector3f(40, 40, 40));
+  SurfaceMesher mesher(params());
+  Mesh m;
+  EXPECT_THROW(mesher.build(p, m), std::length_error);
+  // The mesher stays usable.
+  p.pop_back();
+  mesher.build(p, m);
+  EXPECT_TRUE(check_edges(m).closed_manifold());
+}
+
 TEST(SurfaceMesher, ReusedMesherGivesTheSameMeshAsAFreshOne) {
   SurfaceMesher reused(params());
   Mesh m;
