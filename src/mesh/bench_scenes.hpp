@@ -2,9 +2,9 @@
 // particles on a 1 cm lattice as a scene's blocks are laid out:
 //   block_10k   22^3 particles, a full cube: most of its box is liquid;
 //   ball_10k    a lattice ball of ~10k particles;
-//   sheet_10k   a two-spacing-thick slab across the diagonal of a 62 cm cube:
-//               the same particle count in a box 22x the block's volume, with
-//               3-4x the block's surface;
+//   sheet_10k   a two-spacing-thick slab across the diagonal of a 61 cm cube:
+//               about the block's particle count in a box of 14x its lattice
+//               nodes, with 3-4x its surface;
 //   block_100k  46^3 particles.
 #pragma once
 
