@@ -1,8 +1,46 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid bench sim`: CPU solver throughput at several particle counts.
+//
+//   arfluid bench sim [--particles 1000,10000,100000] [--seconds S]
+//
+// A "step" is ONE SOLVER SUBSTEP; the scene step of 1/rate s and its substep
+// count are printed beside it. The benchmark itself (scene, warm-up, batches,
+// medians) is sim/bench_scene.hpp. Threads: OpenMP's (OMP_NUM_THREADS; all
+// cores by default).
+#include <string>
+#include <vector>
+
 #include "app/commands.hpp"
+#include "runtime/errors.hpp"
+#include "sim/bench_scene.hpp"
 
 namespace arfluid::app {
 
-void register_bench_sim(CLI::App&, CommandFn&) {}
+namespace {
+
+struct BenchSimOptions {
+  std::vector<long long> particles{1000, 10000, 100000};
+  double seconds = 3.0;
+};
+
+int run_bench_sim(const BenchSimOptions& o) {
+  if (o.particles.empty()) throw InputError("--particles", "needs at least one count");
+  for (long long n : o.particles) {
+    if (n < 8 || n > 20000000) throw InputError("--particles", "each count must lie in 8..20000000, got " + std::to_string(n));
+  }
+  if (!(o.seconds > 0)) throw InputError("--seconds", "must be positive");
+  sim::print_bench_header(stdout);
+  for (long long n : o.particles) sim::print_bench_row(stdout, sim::bench_substeps(static_cast<size_t>(n), o.seconds));
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_sim(CLI::App& bench, CommandFn& run) {
+  auto opts = std::make_shared<BenchSimOptions>();
+  CLI::App* cmd = bench.add_subcommand("sim", "CPU SPH solver: steps/s and ms/step at several particle counts");
+  cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',');
+  cmd->add_option("--seconds", opts->seconds, "Timing per count (s)");
+  cmd->callback([opts, &run] { run = [opts] { return run_bench_sim(*opts); }; });
+}
 
 }  // namespace arfluid::app

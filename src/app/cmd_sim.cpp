@@ -1,8 +1,133 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid sim`: headless simulation of a scene file, dumping particles.
+//
+//   arfluid sim --scene F --steps N --dump-every K --out DIR [--backend cpu|cuda|auto]
+//
+// Writes DIR/particles_NNNNNN.csv for step 0, every K-th step and the last one
+// (N = step; step n is at t = n / rate; substeps stay internal). Solids follow
+// their `path` keyframes; tool-attached solids without a path hold their
+// `position`/`rotation`, read as world coordinates. Dumps are written atomically,
+// so a crash or a NaN (reported with its step and particle, exit 1) keeps every
+// dump already written intact. A progress line goes to stderr on long runs, a
+// summary to stdout at the end.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
 #include "app/commands.hpp"
+#include "runtime/errors.hpp"
+#include "sim/particles_csv.hpp"
+#include "sim/scene_file.hpp"
+#include "sim/simulation.hpp"
 
 namespace arfluid::app {
 
-void register_sim(CLI::App&, CommandFn&) {}
+namespace {
+
+struct SimOptions {
+  std::string scene;
+  long long steps = 0;
+  long long dump_every = 1;
+  std::string out;
+  std::string backend = "auto";
+};
+
+void prepare_out_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(dir, "--out exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, "cannot create the --out directory (" + ec.message() + ")");
+  if (access(dir.c_str(), W_OK) != 0) throw InputError(dir, "the --out directory is not writable");
+}
+
+int run_sim(const SimOptions& o) {
+  if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA backend in this build");
+  if (o.steps < 0) throw InputError("--steps", "must be 0 or more, got " + std::to_string(o.steps));
+  if (o.dump_every < 1) throw InputError("--dump-every", "must be 1 or more, got " + std::to_string(o.dump_every));
+  const sim::SceneDesc scene = sim::load_scene(o.scene);
+  sim::Simulation simulation(scene, o.scene);
+  prepare_out_dir(o.out);
+
+  const std::filesystem::path out(o.out);
+  long long dumps = 0;
+  auto dump = [&](uint64_t step) {
+    sim::write_particles_csv((out / sim::dump_name(step)).string(), simulation);
+    ++dumps;
+  };
+
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto last_progress = start;
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  bool progress_shown = false;
+  long long substeps = 0;
+  uint64_t penetrations = 0, contacts = 0, overflow = 0, cfl_limited = 0;
+  float max_speed = 0;
+
+  dump(0);
+  for (long long step = 1; step <= o.steps; ++step) {
+    simulation.drive_solids_by_path();
+    if (!simulation.step()) {
+      const sim::NanReport& nan = *simulation.nan();
+      if (progress_shown && tty) std::fputc('\n', stderr);
+      std::fprintf(stderr,
+                   "arfluid: sim: non-finite position or velocity at step %llu (t = %.6f s), particle id %u; "
+                   "stopped, the %lld dumps in %s are intact\n",
+                   static_cast<unsigned long long>(nan.step), static_cast<double>(nan.step) / scene.rate, nan.particle_id,
+                   dumps, o.out.c_str());
+      return 1;
+    }
+    const sim::StepStats& st = simulation.last_step();
+    substeps += st.substeps;
+    penetrations += st.penetrations;
+    contacts += st.contacts;
+    overflow += st.neighbour_overflow;
+    cfl_limited += st.cfl_limited;
+    max_speed = std::max(max_speed, st.max_speed);
+    if (step % o.dump_every == 0 || step == o.steps) dump(static_cast<uint64_t>(step));
+
+    const auto now = clock::now();
+    if (now - last_progress > std::chrono::seconds(tty ? 1 : 5)) {
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      std::fprintf(stderr, "%ssim: step %lld/%lld (%.0f%%), t = %.3f s, %.1f steps/s%s", tty ? "\r" : "", step, o.steps,
+                   100.0 * step / o.steps, simulation.time_s(), step / elapsed, tty ? "" : "\n");
+      std::fflush(stderr);
+      last_progress = now;
+      progress_shown = true;
+    }
+  }
+  if (progress_shown && tty) std::fputc('\n', stderr);
+
+  const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
+  std::printf(
+      "sim: %lld steps (%lld substeps) of %zu particles, %.3f s simulated in %.2f s: %.1f steps/s (%.1f substeps/s)\n"
+      "sim: max speed %.3f m/s; penetrations found %llu (contacts resolved %llu); %lld dumps in %s\n",
+      o.steps, substeps, simulation.particle_count(), simulation.time_s(), elapsed, o.steps / std::max(elapsed, 1e-9),
+      substeps / std::max(elapsed, 1e-9), max_speed, static_cast<unsigned long long>(penetrations),
+      static_cast<unsigned long long>(contacts), dumps, o.out.c_str());
+  if (overflow > 0) std::printf("sim: warning: %llu neighbour pairs beyond the list capacity were dropped\n", static_cast<unsigned long long>(overflow));
+  if (cfl_limited > 0) {
+    std::printf("sim: warning: %llu steps needed more than fluid.max_substeps = %d substeps for the CFL limit\n",
+                static_cast<unsigned long long>(cfl_limited), simulation.parameters().max_substeps);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_sim(CLI::App& app, CommandFn& run) {
+  auto opts = std::make_shared<SimOptions>();
+  CLI::App* cmd = app.add_subcommand("sim", "Headless simulation: particles_NNNNNN.csv dumps of a scene");
+  cmd->add_option("--scene", opts->scene, "Scene file (OpenCV FileStorage YAML)")->required();
+  cmd->add_option("--steps", opts->steps, "Scene steps to simulate (step n is at t = n / rate)")->required();
+  cmd->add_option("--dump-every", opts->dump_every, "Dump every K-th step (step 0 and the last are always dumped)");
+  cmd->add_option("--out", opts->out, "Output directory (created if missing)")->required();
+  cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cpu in this build)")
+      ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+  cmd->callback([opts, &run] { run = [opts] { return run_sim(*opts); }; });
+}
 
 }  // namespace arfluid::app

@@ -6,10 +6,12 @@
 find_package(OpenMP)
 
 add_library(arfluid_sim
+  bench_scene.cpp
   clavet2005.cpp
   contacts.cpp
   neighbour_grid.cpp
   parameters.cpp
+  particles_csv.cpp
   scene.cpp
   simulation.cpp
   solid_path.cpp
@@ -21,6 +23,10 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(arfluid_sim PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
+
+# Throughput table without the app (core-only builds); `arfluid bench sim` prints the same.
+add_executable(arfluid_sim_bench bench/sim_bench_main.cpp)
+target_link_libraries(arfluid_sim_bench PRIVATE arfluid_sim)
 
 arfluid_add_test(NAME sim_neighbour_grid_test SOURCES tests/test_neighbour_grid.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)

@@ -70,7 +70,7 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   overflow += dropped;
 }
 
-void ApplyViscosityImpulses(FluidState& s, const SimParameters& p, float dt) {
+void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
   const int n = static_cast<int>(s.size());
   const float inv_h = 1.0f / p.h;
   const Vector3f dv_gravity = dt * p.gravity;
@@ -89,18 +89,13 @@ void ApplyViscosityImpulses(FluidState& s, const SimParameters& p, float dt) {
         dv -= (0.5f * dt * pr.w * (p.viscosity_linear * u + p.viscosity_quadratic * u * u)) * pr.unit;
       }
     }
-    s.v_tmp[i] = vi + dv + dv_gravity;
+    const Vector3f v_new = vi + dv + dv_gravity;
+    s.v_tmp[i] = v_new;
+    s.x_prev[i] = xi;
+    s.x_tmp[i] = xi + dt * v_new;
   }
   s.v.swap(s.v_tmp);
-}
-
-void PredictPositions(FluidState& s, float dt) {
-  const int n = static_cast<int>(s.size());
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    s.x_prev[i] = s.x[i];
-    s.x[i] += dt * s.v[i];
-  }
+  s.x.swap(s.x_tmp);
 }
 
 void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
@@ -199,22 +194,6 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
     }
   }
   s.x.swap(s.x_tmp);
-}
-
-float RecomputeVelocities(FluidState& s, const SimParameters& p, float dt) {
-  const int n = static_cast<int>(s.size());
-  const float inv_dt = 1.0f / dt;
-  const float cap2 = p.max_speed * p.max_speed;
-  float vmax2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : vmax2)
-  for (int i = 0; i < n; ++i) {
-    Vector3f v = (s.x[i] - s.x_prev[i]) * inv_dt;
-    const float v2 = v.squaredNorm();
-    vmax2 = std::max(vmax2, v2);
-    if (v2 > cap2) v *= p.max_speed / std::sqrt(v2);
-    s.v[i] = v;
-  }
-  return std::sqrt(vmax2);
 }
 
 }  // namespace arfluid::sim

@@ -30,13 +30,11 @@ struct Boundaries {
 class NeighbourGrid;
 void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow);
 
-// Alg. 1 line 2-3 and Alg. 5: v += Δt g, then the pairwise viscosity impulse
+// Alg. 1 lines 2-8 (one loop): gravity v += Δt g, the pairwise viscosity
+// impulse of Alg. 5
 //   I = Δt (1 − q)(σ u + β u²) r̂,  u = (v_i − v_j)·r̂ > 0 (approaching pairs only),
-// applied half to each particle (v_i −= I/2): v_i ← v_i + Δt g − ½ Σ_j I_ij.
-void ApplyViscosityImpulses(FluidState& s, const SimParameters& p, float dt);
-
-// Alg. 1 line 6-8: x_prev ← x, x ← x + Δt v.
-void PredictPositions(FluidState& s, float dt);
+// applied half to each particle (v_i −= I/2), then x_prev ← x, x ← x + Δt v.
+void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt);
 
 // Alg. 3-4: springs between neighbours, rest length L yielding by plasticity α
 // beyond the yield ratio γ, displacement D = Δt² k_s (1 − L/h)(L − r) r̂, half to each.
@@ -48,8 +46,5 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt);
 //   Δx_i = −½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //          + Δt² Σ_walls [P_i G_wall(d) + P_near_i G_wall_near(d)] n_wall
 void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt);
-
-// Alg. 1 line 11: v ← (x − x_prev)/Δt, capped at p.max_speed. Returns the largest speed before the cap.
-float RecomputeVelocities(FluidState& s, const SimParameters& p, float dt);
 
 }  // namespace arfluid::sim

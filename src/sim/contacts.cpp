@@ -2,6 +2,8 @@
 #include "sim/contacts.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace arfluid::sim {
 
@@ -32,16 +34,23 @@ inline bool penetrates(const Vector3f& x, const Boundaries& b) {
 
 }  // namespace
 
-ContactStats ResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b) {
+ContactStats RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const int n = static_cast<int>(s.size());
   // Projected particles sit this far inside the fluid side: clear of round-off.
   const float skin = 1e-3f * p.spacing;
   const Vector3f lo = b.container.min + Vector3f::Constant(skin);
   const Vector3f hi = b.container.max - Vector3f::Constant(skin);
+  const float inv_dt = 1.0f / dt;
+  const float cap2 = p.max_speed * p.max_speed;
   uint64_t contacts = 0, penetrations = 0;
-#pragma omp parallel for schedule(static) reduction(+ : contacts, penetrations)
+  float vmax2 = 0;
+  uint32_t first_bad = std::numeric_limits<uint32_t>::max();
+#pragma omp parallel for schedule(static) reduction(+ : contacts, penetrations) reduction(max : vmax2) reduction(min : first_bad)
   for (int i = 0; i < n; ++i) {
-    Vector3f x = s.x[i], v = s.v[i];
+    Vector3f x = s.x[i];
+    Vector3f v = (x - s.x_prev[i]) * inv_dt;
+    const float v2 = v.squaredNorm();
+    if (v2 > cap2) v *= p.max_speed / std::sqrt(v2);
     bool touched = false;
     for (int pass = 0; pass < 2; ++pass) {
       for (const Solid& solid : b.solids) {
@@ -66,10 +75,12 @@ ContactStats ResolveContacts(FluidState& s, const SimParameters& p, const Bounda
     }
     contacts += touched;
     penetrations += penetrates(x, b);
+    vmax2 = std::max(vmax2, v.squaredNorm());
+    if (!x.allFinite() || !v.allFinite()) first_bad = std::min(first_bad, s.id[i]);
     s.x[i] = x;
     s.v[i] = v;
   }
-  return {contacts, penetrations};
+  return {contacts, penetrations, std::sqrt(vmax2), first_bad};
 }
 
 uint64_t CountPenetrations(const FluidState& s, const Boundaries& b) {

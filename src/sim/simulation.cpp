@@ -119,16 +119,13 @@ void Simulation::sort_by_cell() {
   const std::span<const uint32_t> order = grid_.sorted_ids;
   permute(state_.x, state_.x_tmp, order);
   permute(state_.v, state_.v_tmp, order);
-  std::vector<uint32_t>& scratch = state_.neighbours;  // free until the lists are rebuilt
-  scratch.resize(state_.size());
-  permute(state_.id, scratch, order);
-  permute(grid_.particle_cell, scratch, order);
+  permute(state_.id, id_tmp_, order);
+  permute(grid_.particle_cell, id_tmp_, order);
   if (params_.springs) {
     permute_slots<uint32_t, kMaxSprings>(state_.spring_partner, spring_partner_tmp_, order);
     permute_slots<float, kMaxSprings>(state_.spring_rest, spring_rest_tmp_, order);
     permute(state_.spring_count, spring_count_tmp_, order);
   }
-  state_.neighbours.resize(state_.size() * kMaxNeighbours);
   for (size_t k = 0; k < state_.size(); ++k) {
     grid_.sorted_ids[k] = static_cast<uint32_t>(k);
     state_.index_of_id[state_.id[k]] = static_cast<uint32_t>(k);
@@ -161,41 +158,30 @@ uint64_t Simulation::penetrations() const {
   return CountPenetrations(state_, Boundaries{scene_.container, solids_, &wall_weight_});
 }
 
-std::optional<uint32_t> Simulation::first_non_finite() const {
-  const int n = static_cast<int>(state_.size());
-  uint32_t lowest = std::numeric_limits<uint32_t>::max();
-#pragma omp parallel for schedule(static) reduction(min : lowest)
-  for (int i = 0; i < n; ++i) {
-    if (!state_.x[i].allFinite() || !state_.v[i].allFinite()) lowest = std::min(lowest, state_.id[i]);
-  }
-  if (lowest == std::numeric_limits<uint32_t>::max()) return std::nullopt;
-  return lowest;
-}
-
 void Simulation::substep(float dt) {
   // Lists hold every pair that prediction can bring within h: the search radius
   // grows by how far two particles can approach during the substep.
-  const float v_bound = max_speed() + params_.gravity.norm() * dt;
+  const float v_bound = max_speed_ + params_.gravity.norm() * dt;
   const float radius = params_.h + 2.0f * v_bound * dt;
   // Cells of half the radius: the 5³ cells scanned cover less volume than 3³ cells of the radius.
   grid_.build(state_.x, 0.5f * radius, grid_lo_, grid_hi_);
   sort_by_cell();
   BuildNeighbourLists(state_, grid_, radius, substep_overflow_);
   const Boundaries b{scene_.container, solids_, &wall_weight_};
-  ApplyViscosityImpulses(state_, params_, dt);
-  PredictPositions(state_, dt);
+  ApplyViscosityAndPredict(state_, params_, dt);
   if (params_.springs) ApplyViscoelasticSprings(state_, params_, dt);
   DoubleDensityRelaxation(state_, params_, b, dt);
-  RecomputeVelocities(state_, params_, dt);
-  const ContactStats c = ResolveContacts(state_, params_, b);
+  const ContactStats c = RecomputeVelocitiesAndResolveContacts(state_, params_, b, dt);
   substep_contacts_.contacts += c.contacts;
   substep_contacts_.penetrations += c.penetrations;
+  substep_contacts_.first_bad_id = std::min(substep_contacts_.first_bad_id, c.first_bad_id);
+  max_speed_ = c.max_speed;
 }
 
 bool Simulation::step() {
   if (nan_) return false;
   const float dt_scene = static_cast<float>(1.0 / params_.rate);
-  const float dt_cfl = params_.cfl * params_.h / (params_.sound_speed + max_speed());
+  const float dt_cfl = params_.cfl * params_.h / (params_.sound_speed + max_speed_);
   const int wanted = std::max(1, static_cast<int>(std::ceil(dt_scene / dt_cfl - 1e-4f)));
   const int substeps = std::min(wanted, params_.max_substeps);
   const float dt = dt_scene / static_cast<float>(substeps);
@@ -219,8 +205,8 @@ bool Simulation::step() {
       solids_[i].angular_velocity = angular[i];
     }
     substep(dt);
-    if (const auto bad = first_non_finite()) {
-      nan_ = NanReport{step_index_ + 1, *bad};
+    if (substep_contacts_.first_bad_id != std::numeric_limits<uint32_t>::max()) {
+      nan_ = NanReport{step_index_ + 1, substep_contacts_.first_bad_id};
       return false;
     }
   }
@@ -228,7 +214,7 @@ bool Simulation::step() {
   ++step_index_;
   last_.substeps = substeps;
   last_.cfl_limited = wanted > substeps;
-  last_.max_speed = max_speed();
+  last_.max_speed = max_speed_;
   last_.contacts = substep_contacts_.contacts;
   last_.penetrations = substep_contacts_.penetrations;
   last_.neighbour_overflow = substep_overflow_;

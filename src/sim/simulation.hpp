@@ -92,7 +92,6 @@ class Simulation {
  private:
   void fill_blocks(const std::string& source);
   void sort_by_cell();
-  std::optional<uint32_t> first_non_finite() const;
 
   SceneDesc scene_;
   SimParameters params_;
@@ -106,6 +105,8 @@ class Simulation {
   StepStats last_;
   ContactStats substep_contacts_;
   uint64_t substep_overflow_ = 0;
+  float max_speed_ = 0;  // at the end of the last substep
+  std::vector<uint32_t> id_tmp_;
   std::optional<NanReport> nan_;
   // Permutation scratch of the spring slots.
   std::vector<uint32_t> spring_partner_tmp_;

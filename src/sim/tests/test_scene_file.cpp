@@ -4,11 +4,14 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "runtime/errors.hpp"
 #include "sim/scene_file.hpp"
+#include "sim/simulation.hpp"
 
 using namespace arfluid::sim;
 
@@ -133,4 +136,34 @@ TEST(SceneFile, RejectsMissingAndMalformedFiles) {
   } catch (const arfluid::InputError& e) {
     EXPECT_NE(std::string(e.what()).find(bad), std::string::npos);
   }
+}
+
+// Every scene shipped in calib/scenes loads, fills, and steps.
+TEST(SceneFile, ShippedScenesLoadAndStep) {
+  const char* root = std::getenv("ARFLUID_SOURCE_DIR");
+  ASSERT_NE(root, nullptr) << "ARFLUID_SOURCE_DIR is not set";
+  const std::filesystem::path dir = std::filesystem::path(root) / "calib" / "scenes";
+  const std::map<std::string, std::pair<size_t, size_t>> expected = {
+      {"tank_ball.yaml", {700, 900}},    {"tank_ball_20k.yaml", {18000, 22000}}, {"drop_on_box.yaml", {400, 1000}},
+      {"dam_break.yaml", {1900, 2100}}, {"cream_pour.yaml", {500, 1000}}};
+  size_t found = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    const std::string name = entry.path().filename().string();
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(expected.count(name)) << "a scene without an expected size";
+    const SceneDesc scene = load_scene(entry.path().string());
+    Simulation sim(scene, entry.path().string());
+    EXPECT_GE(sim.particle_count(), expected.at(name).first);
+    EXPECT_LE(sim.particle_count(), expected.at(name).second);
+#ifndef ARFLUID_ASAN
+    for (int k = 0; k < 2; ++k) {
+      sim.drive_solids_by_path();
+      ASSERT_TRUE(sim.step());
+      EXPECT_EQ(sim.last_step().penetrations, 0u);
+    }
+#endif
+    ++found;
+  }
+  EXPECT_EQ(found, expected.size());
 }

@@ -1,0 +1,23 @@
+%YAML:1.0
+---
+# The paper's scene (Fujisawa & Kato 2009): a small tank on the world board with
+# about 800 particles, and a ball on the hand-held tool that stirs them.
+# World frame: origin at the board centre, z up out of the board.
+# Live runs: the ball rides on the tool, 3 cm in front of the marker.
+# Headless runs (arfluid sim): the path below sweeps it through the tank.
+particle_spacing: 0.01
+rate: 120
+container: { min: [-0.1, -0.05, 0.0], max: [0.1, 0.05, 0.15] }
+blocks:
+  - { min: [-0.1, -0.05, 0.0], max: [0.1, 0.05, 0.04] }
+solids:
+  - type: sphere
+    radius: 0.02
+    attach: tool
+    position: [0.0, 0.0, 0.03]
+    path:
+      - { t: 0.0, position: [-0.07, 0.0, 0.10] }
+      - { t: 0.3, position: [-0.07, 0.0, 0.03] }
+      - { t: 0.6, position: [0.07, 0.0, 0.03] }
+      - { t: 0.9, position: [-0.07, 0.0, 0.03] }
+      - { t: 1.2, position: [0.0, 0.0, 0.10] }

@@ -1,0 +1,37 @@
+// Throughput benchmark of the CPU solver, shared by `arfluid bench sim` and the
+// core-only `arfluid_sim_bench` executable, so both print the same table.
+//
+// The scene is a dam break of about `particles` particles (spacing 1 cm, a
+// column 2:1:2 against the back wall of a tank three times as long): the timings
+// include a moving free surface, splashes and wall contacts, not a liquid at
+// rest. After 0.1 s of simulated time, solver substeps are timed in batches of
+// ~50 ms for about `seconds`; the median batch gives ms per substep.
+// A "step" in the table is ONE SOLVER SUBSTEP (neighbour grid and lists,
+// viscosity, prediction, relaxation, contacts); a scene step of 1/rate s takes
+// `sub/scene` of them (CFL), and scene steps/s is printed too.
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <string>
+
+#include "sim/scene.hpp"
+
+namespace arfluid::sim {
+
+SceneDesc bench_scene(size_t particles);
+
+struct BenchResult {
+  size_t particles = 0;
+  double ms_per_substep = 0;  // median over batches
+  int substeps_per_scene_step = 0;
+  int batches = 0;
+};
+
+BenchResult bench_substeps(size_t particles, double seconds);
+
+// Machine line: logical CPUs, CPU model, solver threads.
+void print_bench_header(std::FILE* out);
+void print_bench_row(std::FILE* out, const BenchResult& r);
+
+}  // namespace arfluid::sim

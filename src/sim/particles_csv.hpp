@@ -1,0 +1,21 @@
+// Particle dumps (DESIGN.md, `arfluid sim`): `id,x,y,z,vx,vy,vz` per particle,
+// world coordinates, rows by id, floats printed with 9 significant digits so a
+// dump reads back bit-exactly.
+//
+// Written atomically: to `path.tmp` first, flushed and checked, then renamed over
+// `path`, so a crash or a full disk never leaves a half-written dump.
+#pragma once
+
+#include <string>
+
+#include "sim/simulation.hpp"
+
+namespace arfluid::sim {
+
+// Throws std::runtime_error naming the file when it cannot be written.
+void write_particles_csv(const std::string& path, const Simulation& sim);
+
+// "particles_000042.csv"
+std::string dump_name(uint64_t step);
+
+}  // namespace arfluid::sim
