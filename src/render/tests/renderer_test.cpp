@@ -289,6 +289,20 @@ TEST(Renderer, MissingShaderFileIsNamed) {
   }
 }
 
+TEST(Renderer, ValidationMessagesAreCounted) {
+  // The zero counts asserted everywhere else mean something: a real misuse is seen.
+  VulkanContext ctx(ContextConfig{Validation::kRequired, {}, {}});
+  ASSERT_TRUE(ctx.validation_enabled());
+  EXPECT_EQ(ctx.validation_messages(), 0u);
+  VkBufferCreateInfo bad{};
+  bad.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+  bad.size = 0;  // VUID-VkBufferCreateInfo-size-00912: size must be > 0
+  bad.usage = VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  if (vkCreateBuffer(ctx.device(), &bad, nullptr, &buffer) == VK_SUCCESS) vkDestroyBuffer(ctx.device(), buffer, nullptr);
+  EXPECT_GE(ctx.validation_messages(), 1u);
+}
+
 TEST(Renderer, WindowWithoutDisplayFailsWithAReason) {
   // What lets callers fall back to offscreen rendering with a clear message.
   unsetenv("DISPLAY");

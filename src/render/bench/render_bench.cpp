@@ -1,0 +1,166 @@
+// Renderer throughput and latency at the load: 1280x720, a liquid
+// mesh of ~200 000 triangles (a wavy sheet filling the tank), a solid, the tank
+// and the overlay, over a camera image — on whatever Vulkan device there is
+// (lavapipe on CI's 2 cores).
+//
+//   BM_Frame/pipelined   frames as the live loop renders them (2 in flight):
+//                        frames/s, CPU upload and draw time per frame
+//   BM_Frame/serial      each frame waited for: exact submit-to-present time
+//   BM_FrameWindow       the same into a GLFW window (vsync off); needs a
+//                        display (run under xvfb-run)
+// Counters are means over the benchmark's frames, in milliseconds.
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+
+#include <benchmark/benchmark.h>
+
+#include "render/renderer.hpp"
+#include "render/shapes.hpp"
+#include "render/window.hpp"
+
+namespace arfluid::render {
+namespace {
+
+capture::CameraCalibration hd_calibration() {
+  capture::CameraCalibration c;
+  c.image_width = 1280;
+  c.image_height = 720;
+  c.camera_matrix = cv::Matx33d(1000, 0, 640, 0, 1000, 360, 0, 0, 1);
+  c.distortion = {0, 0, 0, 0, 0};
+  return c;
+}
+
+// A (n x n)-vertex sheet over the tank's floor with travelling waves:
+// 2 (n-1)^2 triangles; n = 317 gives 199 712.
+TriangleMesh wavy_sheet(int n, float half, float depth) {
+  TriangleMesh m;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const float x = -half + 2 * half * i / (n - 1), y = -half + 2 * half * j / (n - 1);
+      const float k = 40.0f, a = 0.004f;
+      const float z = depth + a * std::sin(k * x) * std::cos(0.7f * k * y);
+      const Eigen::Vector3f grad(a * k * std::cos(k * x) * std::cos(0.7f * k * y),
+                                 -a * 0.7f * k * std::sin(k * x) * std::sin(0.7f * k * y), 0);
+      m.positions.emplace_back(x, y, z);
+      m.normals.push_back(Eigen::Vector3f(-grad.x(), -grad.y(), 1).normalized());
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
+    }
+  return m;
+}
+
+Pose board_camera() {
+  const Eigen::Vector3d eye(0.0, -0.32, 0.30);
+  const Eigen::Vector3d forward = (-eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Pose T = Pose::Identity();
+  T.linear().col(0) = right;
+  T.linear().col(1) = forward.cross(right);
+  T.linear().col(2) = forward;
+  T.translation() = eye;
+  return T;
+}
+
+struct Load {
+  capture::CameraCalibration calib = hd_calibration();
+  TriangleMesh liquid = wavy_sheet(317, 0.12f, 0.04f);
+  cv::Mat camera;
+  Solid ball{SolidShape::kSphere, 0.03f, Eigen::Vector3f::Zero(), Pose::Identity()};
+  Load() {
+    camera.create(calib.image_height, calib.image_width, CV_8UC3);
+    cv::randu(camera, cv::Scalar::all(0), cv::Scalar::all(256));
+    ball.T_world_solid.translation() = Eigen::Vector3d(0.03, 0.02, 0.05);
+  }
+  FrameInputs inputs() const {
+    FrameInputs in;
+    in.background = &camera;
+    in.T_world_camera = board_camera();
+    in.liquid = {liquid.positions, liquid.normals, liquid.indices};
+    in.solids = {&ball, 1};
+    in.tank = Tank{{-0.12f, -0.12f, 0.0f}, {0.12f, 0.12f, 0.08f}};
+    in.overlay = "FPS 30.0  SIM 120 HZ\nLATENCY 30.0 MS\nTRACKING OK";
+    return in;
+  }
+};
+
+const Load& load() {
+  static const Load l;
+  return l;
+}
+
+void report(benchmark::State& state, const FrameTiming& sum, std::int64_t frames) {
+  const double n = static_cast<double>(std::max<std::int64_t>(frames, 1));
+  state.counters["upload_ms"] = sum.upload_ns * 1e-6 / n;
+  state.counters["draw_ms"] = sum.draw_ns * 1e-6 / n;
+  state.counters["submit_to_present_ms"] = sum.submit_to_present_ns * 1e-6 / n;
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["triangles"] = static_cast<double>(load().liquid.indices.size() / 3);
+}
+
+void run_frames(benchmark::State& state, Renderer& renderer, bool serial, Window* window) {
+  const FrameInputs in = load().inputs();
+  for (int i = 0; i < 5; ++i) renderer.render(in);  // warm up: buffers grown, pipelines hot
+  renderer.finish();
+  FrameTiming sum;
+  std::int64_t frames = 0, completed = 0;
+  for (auto _ : state) {
+    if (window) window->poll_events();
+    renderer.render(in);
+    FrameTiming t = serial ? renderer.finish() : renderer.last_timing();
+    sum.upload_ns += t.upload_ns;
+    sum.draw_ns += t.draw_ns;
+    if (t.submit_to_present_ns > 0) {
+      sum.submit_to_present_ns += t.submit_to_present_ns;
+      ++completed;
+    }
+    ++frames;
+  }
+  renderer.finish();
+  report(state, {sum.upload_ns, sum.draw_ns, 0}, frames);
+  state.counters["submit_to_present_ms"] = completed ? sum.submit_to_present_ns * 1e-6 / completed : 0.0;
+}
+
+void BM_Frame(benchmark::State& state) {
+  const bool serial = state.range(0) != 0;
+  RendererConfig cfg;
+  cfg.validation = Validation::kOff;
+  cfg.read_back = false;  // as in window mode: nothing comes back to the CPU
+  Renderer renderer(load().calib, cfg);
+  run_frames(state, renderer, serial, nullptr);
+  state.SetLabel(std::string(serial ? "serial" : "pipelined") + " " + renderer.context().properties().deviceName);
+}
+BENCHMARK(BM_Frame)->Arg(0)->Arg(1)->ArgName("serial")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+void BM_FrameReadBack(benchmark::State& state) {
+  // Offscreen output: every frame also copied to host memory (then encoded by the caller).
+  RendererConfig cfg;
+  cfg.validation = Validation::kOff;
+  cfg.read_back = true;
+  Renderer renderer(load().calib, cfg);
+  run_frames(state, renderer, false, nullptr);
+}
+BENCHMARK(BM_FrameReadBack)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+void BM_FrameWindow(benchmark::State& state) {
+  if (!std::getenv("DISPLAY")) {
+    state.SkipWithError("no DISPLAY: run under xvfb-run");
+    return;
+  }
+  Window window(1280, 720, "arfluid render_bench");
+  RendererConfig cfg;
+  cfg.validation = Validation::kOff;
+  cfg.read_back = false;
+  cfg.vsync = false;
+  Renderer renderer(load().calib, cfg, &window);
+  run_frames(state, renderer, false, &window);
+}
+BENCHMARK(BM_FrameWindow)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+}  // namespace
+}  // namespace arfluid::render
+
+BENCHMARK_MAIN();

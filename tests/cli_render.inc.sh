@@ -1,0 +1,69 @@
+# `arfluid render` (sourced by cli_contract.sh): one frame renders to a PNG;
+# bad or missing inputs exit 2 naming the file or option; a failed run leaves
+# an existing output untouched; --window without a display falls back to
+# offscreen with a message.
+render_dir=$(mktemp -d)
+cat >"$render_dir/calib.yaml" <<'YAML'
+%YAML:1.0
+---
+image_width: 160
+image_height: 120
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 150., 0., 80., 0., 150., 60., 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ 0., 0., 0., 0., 0. ]
+YAML
+# Binary PPM backgrounds (OpenCV reads them): the calibration's size and a wrong one.
+{ printf 'P6\n160 120\n255\n'; head -c $((160 * 120 * 3)) /dev/urandom; } >"$render_dir/bg.ppm"
+{ printf 'P6\n100 100\n255\n'; head -c $((100 * 100 * 3)) /dev/urandom; } >"$render_dir/bg_small.ppm"
+echo "not an image" >"$render_dir/bg_text.png"
+# A tetrahedron 0.5 m in front of the camera (world = camera frame with the identity pose).
+cat >"$render_dir/tet.ply" <<'PLY'
+ply
+format ascii 1.0
+element vertex 4
+property float x
+property float y
+property float z
+element face 4
+property list uchar int vertex_indices
+end_header
+0 -0.1 0.5
+-0.1 0.08 0.5
+0.1 0.08 0.5
+0 0 0.6
+3 0 2 1
+3 0 1 3
+3 1 2 3
+3 2 0 3
+PLY
+rd=$render_dir
+id_pose=0,0,0,1,0,0,0
+render_ok=(--mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg.ppm")
+
+expect render_ok 0 "160x120" -- "$ARFLUID" render "${render_ok[@]}" --out "$rd/out.png" --tank -0.2,-0.2,0.4,0.2,0.2,0.8 --axes --overlay "FPS 1\\nOK"
+expect render_ok_png 0 "89 50 4e 47" -- od -An -tx1 -N4 "$rd/out.png"
+expect render_missing_mesh_option 2 "--mesh" -- "$ARFLUID" render --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_mesh_missing 2 "nope\.ply" -- "$ARFLUID" render --mesh "$rd/nope.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_calib_missing 2 "nocalib\.yaml" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/nocalib.yaml" --cam-pose $id_pose --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_pose_short 2 "--cam-pose.*7" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose 1,2,3 --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_pose_text 2 "--cam-pose.*'abc'" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose 0,0,0,abc,0,0,0 --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_pose_not_unit 2 "--cam-pose.*unit norm" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose 0,0,0,0,0,0,0 --background "$rd/bg.ppm" --out "$rd/x.png"
+expect render_bg_missing 2 "nobg\.png" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/nobg.png" --out "$rd/x.png"
+expect render_bg_not_image 2 "bg_text\.png" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg_text.png" --out "$rd/x.png"
+expect render_bg_wrong_size 2 "bg_small\.ppm.*100" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg_small.ppm" --out "$rd/x.png"
+expect render_tank_bad 2 "--tank" -- "$ARFLUID" render "${render_ok[@]}" --out "$rd/x.png" --tank 1,1,1,0,0,0
+expect render_out_dir_missing 2 "no_such_dir/x\.png" -- "$ARFLUID" render "${render_ok[@]}" --out "$rd/no_such_dir/x.png"
+expect render_nothing_written 1 "" -- test -e "$rd/x.png"
+cp "$rd/out.png" "$rd/before.png"
+expect render_fail_keeps_output 2 "bg_small" -- "$ARFLUID" render --mesh "$rd/tet.ply" --calib "$rd/calib.yaml" --cam-pose $id_pose --background "$rd/bg_small.ppm" --out "$rd/out.png"
+expect render_output_untouched 0 "" -- cmp "$rd/out.png" "$rd/before.png"
+expect render_window_no_display 0 "no display.*offscreen" -- env -u DISPLAY -u WAYLAND_DISPLAY "$ARFLUID" render "${render_ok[@]}" --out "$rd/w.png" --window --frames 3
+expect render_window_no_display_png 0 "" -- test -s "$rd/w.png"
+rm -rf "$render_dir"
