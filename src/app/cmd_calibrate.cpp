@@ -1,8 +1,71 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid calibrate`: camera calibration from ChArUco board views — a folder
+// of images, an image pattern, a video, or a live camera (a view is taken every
+// half second while the board is seen, until --views are collected).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
 #include "app/commands.hpp"
+#include "capture/calibration.hpp"
+#include "capture/charuco_calibration.hpp"
+#include "capture/frame_source.hpp"
+#include "runtime/errors.hpp"
 
 namespace arfluid::app {
 
-void register_calibrate(CLI::App&, CommandFn&) {}
+namespace {
+
+struct CalibrateOptions {
+  std::string input, out;
+  capture::CharucoBoardSpec board;
+  int views = 30, min_corners = 8;
+};
+
+int run_calibrate(const CalibrateOptions& o) {
+  capture::CharucoCalibrator calibrator(o.board, o.min_corners);
+  if (o.input.rfind("synthetic", 0) == 0)
+    throw InputError("--input", "the synthetic camera shows no ChArUco board; give a camera, video or image folder");
+  capture::SourceOptions so;
+  so.spec = o.input;
+  auto source = capture::open_source(so);
+  std::int64_t last_view_ns = 0;
+  int seen = 0;
+  while (calibrator.views() < o.views || !source->live()) {
+    auto f = source->grab();
+    if (!f) break;
+    ++seen;
+    if (source->live() && f->t_ns - last_view_ns < 500'000'000) continue;
+    const int before = calibrator.views();
+    const int corners = calibrator.add_view(f->value.bgr, source->name() + " frame " + std::to_string(f->frame_id));
+    if (calibrator.views() > before) last_view_ns = f->t_ns;
+    std::printf("view %lld: %d corners%s\n", static_cast<long long>(f->frame_id), corners,
+                calibrator.views() > before ? "" : " (skipped)");
+  }
+  const capture::CameraCalibration c = calibrator.calibrate(source->name());
+  capture::save_calibration(o.out, c);
+  std::printf("arfluid calibrate: %d views of %d frames, reprojection error %.3f px; fx %.1f fy %.1f cx %.1f cy %.1f; "
+              "wrote %s\n",
+              calibrator.views(), seen, c.avg_reprojection_error, c.fx(), c.fy(), c.cx(), c.cy(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_calibrate(CLI::App& app, CommandFn& run) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand("calibrate", "Calibrate a camera from ChArUco board views");
+  cmd->add_option("--input", o->input, "SRC: camera index, video, image pattern or a folder of images")->required();
+  cmd->add_option("--dictionary", o->board.dictionary, "ArUco dictionary of the board")->capture_default_str();
+  cmd->add_option("--squares-x", o->board.squares_x, "chessboard squares across")->capture_default_str();
+  cmd->add_option("--squares-y", o->board.squares_y, "chessboard squares down")->capture_default_str();
+  cmd->add_option("--square-length", o->board.square_length, "square side, metres")->capture_default_str();
+  cmd->add_option("--marker-length", o->board.marker_length, "marker side, metres")->capture_default_str();
+  cmd->add_option("--out", o->out, "calibration file to write (.yaml or .json)")->required();
+  cmd->add_option("--views", o->views, "views to collect from a live camera")->capture_default_str()
+      ->check(CLI::Range(4, 500));
+  cmd->add_option("--min-corners", o->min_corners, "corners a view needs to be used")->capture_default_str()
+      ->check(CLI::Range(6, 10000));
+  cmd->callback([o, &run] { run = [o] { return run_calibrate(*o); }; });
+}
 
 }  // namespace arfluid::app

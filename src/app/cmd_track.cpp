@@ -1,8 +1,111 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid track`: tracking alone — every input frame through detection, flip
+// resolution and the filters, one row of the poses CSV per frame (DESIGN.md).
+//
+// The CSV is flushed per row, so a source that fails mid-run (a camera that
+// stops, a truncated video) leaves it complete up to the last good frame
+// before the error is reported (exit 2). Ctrl-C stops a live camera cleanly.
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+
 #include "app/commands.hpp"
+#include "capture/calibration.hpp"
+#include "capture/frame_source.hpp"
+#include "capture/markers.hpp"
+#include "capture/synthetic_camera.hpp"
+#include "runtime/errors.hpp"
+#include "tracking/poses_csv.hpp"
+#include "tracking/tracker.hpp"
 
 namespace arfluid::app {
 
-void register_track(CLI::App&, CommandFn&) {}
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+struct TrackOptions {
+  std::string input = "synthetic", calib, markers, out;
+  double fps = 0, duration_s = 0;
+  long long frames = -1;
+  int width = 0, height = 0;
+  double noise = -1;
+};
+
+int run_track(const TrackOptions& o) {
+  const bool synthetic = o.input.rfind("synthetic", 0) == 0;
+  capture::MarkerLayout layout = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
+  if (o.calib.empty() && !synthetic)
+    throw InputError("--calib", "a calibration file is needed for " + o.input + " (see calib/ or `arfluid calibrate`)");
+
+  capture::SourceOptions so;
+  so.spec = o.input;
+  so.fps = o.fps;
+  so.width = o.width;
+  so.height = o.height;
+  so.noise_sigma = o.noise;
+  so.markers = layout;
+  if (synthetic) {
+    const double fps = o.fps > 0 ? o.fps : 30.0;
+    so.frames = o.frames >= 0 ? o.frames : o.duration_s > 0 ? static_cast<long long>(std::lround(o.duration_s * fps)) : 300;
+  }
+  auto source = capture::open_source(so);
+  const capture::CameraCalibration calib = o.calib.empty()
+                                               ? capture::synthetic_calibration(source->frame_size().width,
+                                                                                source->frame_size().height)
+                                               : capture::load_calibration(o.calib);
+  const std::string calib_name = o.calib.empty() ? "synthetic calibration" : o.calib;
+  capture::check_image_size(calib, source->frame_size().width, source->frame_size().height,
+                            calib_name + " (for " + source->name() + ")");
+
+  tracking::Tracker tracker(calib, layout);
+  tracking::PosesCsvWriter csv(o.out);
+  long long limit = !synthetic && o.frames >= 0 ? o.frames : -1;
+  if (!synthetic && o.duration_s > 0) limit = static_cast<long long>(std::lround(o.duration_s * source->fps()));
+  g_stop = false;
+  auto previous = std::signal(SIGINT, [](int) { g_stop = true; });
+  long world = 0, tool = 0;
+  std::string why = "";
+  while (!g_stop && (limit < 0 || csv.rows() < limit)) {
+    auto frame = source->grab();
+    if (!frame) {
+      why = source->end_reason();
+      break;
+    }
+    capture::check_image_size(calib, frame->value.bgr.cols, frame->value.bgr.rows,
+                              source->name() + " frame " + std::to_string(frame->frame_id));
+    const tracking::TrackedFrame t = tracker.process(frame->frame_id, frame->value.media_ns, frame->value.bgr);
+    csv.write(t, ns_to_s(frame->value.media_ns));
+    world += t.world_found;
+    tool += t.tool_found;
+  }
+  std::signal(SIGINT, previous);
+  if (why.empty()) why = g_stop ? "stopped by Ctrl-C" : "frame limit reached";
+  std::printf("arfluid track: %ld frames from %s (%s): world board in %ld, tool in %ld; wrote %s\n", csv.rows(),
+              source->name().c_str(), why.c_str(), world, tool, o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_track(CLI::App& app, CommandFn& run) {
+  auto o = std::make_shared<TrackOptions>();
+  CLI::App* cmd = app.add_subcommand("track", "Track the world board and the tool; write the poses CSV");
+  cmd->add_option("--input", o->input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
+                                       "or synthetic[:default|still|fast|hidden]")
+      ->capture_default_str();
+  cmd->add_option("--calib", o->calib, "camera calibration (YAML/JSON); default for synthetic: its exact one");
+  cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
+  cmd->add_option("--out", o->out, "poses CSV to write")->required();
+  cmd->add_option("--fps", o->fps, "frame rate of an image sequence (default 30), or requested of a camera")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--frames", o->frames, "stop after N frames (synthetic default: 300, i.e. 10 s at 30 fps)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--duration", o->duration_s, "stop after S seconds of input")->check(CLI::PositiveNumber);
+  cmd->add_option("--width", o->width, "camera / synthetic width request")->check(CLI::PositiveNumber);
+  cmd->add_option("--height", o->height, "camera / synthetic height request")->check(CLI::PositiveNumber);
+  cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(CLI::NonNegativeNumber);
+  cmd->callback([o, &run] { run = [o] { return run_track(*o); }; });
+}
 
 }  // namespace arfluid::app

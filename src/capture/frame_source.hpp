@@ -1,0 +1,72 @@
+// One interface for every frame source: a camera, a video file, an image
+// sequence, or the synthetic camera.
+//
+// `grab()` returns the next frame stamped at grab time (`t_ns` = now_ns() when
+// the frame was taken off the source, `frame_id` counting from 0) or nothing
+// when a finite source has ended cleanly; a source that fails (a camera that
+// stops delivering, a corrupt or truncated file) throws InputError naming it.
+// Each frame also carries `media_ns`, the instant it shows on the source's own
+// timeline from 0 at frame 0: id / fps for files and the synthetic camera
+// (which may be read faster or slower than real time), grab time since the
+// first grab for a live camera. Trackers filter on `media_ns`, so that motion
+// models see the real spacing of frames however fast a file is read.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "capture/markers.hpp"
+#include "runtime/pose.hpp"
+#include "runtime/stamped.hpp"
+
+namespace arfluid::capture {
+
+// What the synthetic camera knows about the frame it drew.
+struct FrameTruth {
+  Pose T_world_camera = Pose::Identity();
+  Pose T_world_tool = Pose::Identity();
+  bool tool_visible = true;  // false while the script hides the tool
+};
+
+struct Frame {
+  cv::Mat bgr;                       // 8-bit, 3 channels
+  std::int64_t media_ns = 0;         // on the source's timeline, 0 at frame 0
+  std::optional<FrameTruth> truth;   // synthetic camera only
+};
+
+using StampedFrame = Stamped<Frame>;
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // The next frame, or nullopt when a finite source has ended cleanly
+  // (end_reason() says how). Throws InputError naming the source on failure.
+  virtual std::optional<StampedFrame> grab() = 0;
+  virtual std::string name() const = 0;   // e.g. "camera 0", "clip.mp4"
+  virtual cv::Size frame_size() const = 0;
+  virtual double fps() const = 0;         // nominal rate, frames per second
+  virtual bool live() const { return false; }  // true for cameras: frames come in real time
+  std::string end_reason() const { return end_reason_; }
+
+ protected:
+  std::string end_reason_;
+};
+
+struct SourceOptions {
+  std::string spec = "synthetic";  // camera index, video file, image pattern, synthetic[:still|fast|hidden]
+  double fps = 0;                  // image sequences (default 30), camera request, synthetic (default 30)
+  int width = 0, height = 0;       // camera request / synthetic size (default 1280x720)
+  std::int64_t frames = -1;        // synthetic: number of frames (default 300 = 10 s at 30 fps)
+  double noise_sigma = -1;         // synthetic: image noise in grey levels (default 1)
+  std::optional<MarkerLayout> markers;  // synthetic: what to draw (default_marker_layout())
+};
+
+// Opens the source a SRC string names; throws InputError naming it when it
+// cannot be opened (no such camera or file, no frames, unreadable image).
+std::unique_ptr<FrameSource> open_source(const SourceOptions& options);
+
+}  // namespace arfluid::capture

@@ -1,0 +1,1 @@
+arfluid_add_benchmark(NAME bench_tracking SOURCES bench_tracking.cpp LIBS arfluid_tracking)

@@ -1,0 +1,174 @@
+#include "tracking/marker_detector.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace arfluid::tracking {
+
+namespace {
+
+Pose pose_from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat Rm;
+  cv::Rodrigues(rvec, Rm);
+  Pose T = Pose::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = Rm.at<double>(r, c);
+    T.translation()[r] = tvec.at<double>(r);
+  }
+  return T;
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+double sigma_from_rms(double rms_px, int points, double floor_px) {
+  const int dof = 2 * points - 6;
+  const double s = dof > 0 ? rms_px * std::sqrt(2.0 * points / dof) : rms_px;
+  return std::max(s, floor_px);
+}
+
+}  // namespace
+
+cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters() {
+  auto p = cv::aruco::DetectorParameters::create();
+  p->useAruco3Detection = true;
+  // Markers of interest are at least ~3% of the image's longer side (38 px at
+  // 1280): candidates are searched on a copy scaled to make those 16 px. (At
+  // 4% / 32 px OpenCV 4.6 misses a rotated tool marker near other markers.)
+  p->minSideLengthCanonicalImg = 16;
+  p->minMarkerLengthRatioOriginalImg = 0.03f;
+  // Thresholding at three window sizes is enough for printed markers at these scales.
+  p->adaptiveThreshWinSizeMin = 5;
+  p->adaptiveThreshWinSizeMax = 25;
+  p->adaptiveThreshWinSizeStep = 10;
+  p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  p->cornerRefinementWinSize = 4;
+  p->cornerRefinementMaxIterations = 30;
+  p->cornerRefinementMinAccuracy = 0.01;
+  return p;
+}
+
+MarkerDetector::MarkerDetector(capture::CameraCalibration calib, capture::MarkerLayout layout,
+                               cv::Ptr<cv::aruco::DetectorParameters> params, double min_sigma_px,
+                               int min_board_markers)
+    : calib_(std::move(calib)), layout_(std::move(layout)), params_(std::move(params)),
+      min_sigma_px_(min_sigma_px), min_board_markers_(min_board_markers) {}
+
+Detections MarkerDetector::detect(const cv::Mat& image) const {
+  cv::Mat grey;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else grey = image;
+  Detections d;
+  cv::aruco::detectMarkers(grey, layout_.dictionary, d.corners, d.ids, params_);
+  return d;
+}
+
+std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) const {
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  int markers = 0;
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    const int index = layout_.board_index(d.ids[i]);
+    if (index < 0) continue;
+    const auto corners = layout_.world_corners(index);
+    for (int k = 0; k < 4; ++k) {
+      obj.push_back(corners[k]);
+      img.push_back(d.corners[i][k]);
+    }
+    ++markers;
+  }
+  if (markers < min_board_markers_) return std::nullopt;
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec, false, cv::SOLVEPNP_IPPE))
+    return std::nullopt;
+  cv::solvePnPRefineLM(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec);
+  std::vector<cv::Point2f> proj;
+  cv::projectPoints(obj, rvec, tvec, calib_.camera_matrix, calib_.distortion, proj);
+  double sum2 = 0;
+  for (size_t i = 0; i < img.size(); ++i) {
+    const cv::Point2f r = proj[i] - img[i];
+    sum2 += r.dot(r);
+  }
+  PoseMeasurement m;
+  m.T_camera_body = pose_from_cv(rvec, tvec);
+  m.markers = markers;
+  m.rms_px = std::sqrt(sum2 / (2.0 * img.size()));
+  m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj,
+                                 sigma_from_rms(m.rms_px, static_cast<int>(img.size()), min_sigma_px_));
+  return m;
+}
+
+std::optional<ToolCandidates> MarkerDetector::tool(const Detections& d) const {
+  int found = -1;
+  for (size_t i = 0; i < d.ids.size(); ++i)
+    if (d.ids[i] == layout_.tool.id) found = static_cast<int>(i);
+  if (found < 0) return std::nullopt;
+  const auto c = layout_.tool_corners();
+  const std::vector<cv::Point3f> obj(c.begin(), c.end());
+  std::vector<cv::Mat> rvecs, tvecs;
+  const int n = cv::solvePnPGeneric(obj, d.corners[found], calib_.camera_matrix, calib_.distortion, rvecs, tvecs,
+                                    false, cv::SOLVEPNP_IPPE_SQUARE);
+  if (n < 1) return std::nullopt;
+  ToolCandidates out;
+  out.count = std::min(n, 2);
+  for (int i = 0; i < out.count; ++i) {
+    PoseMeasurement& m = out.solution[i];
+    m.T_camera_body = pose_from_cv(rvecs[i], tvecs[i]);
+    std::vector<cv::Point2f> proj;
+    cv::projectPoints(obj, rvecs[i], tvecs[i], calib_.camera_matrix, calib_.distortion, proj);
+    double sum2 = 0;
+    for (int k = 0; k < 4; ++k) {
+      const cv::Point2f r = proj[k] - d.corners[found][k];
+      sum2 += r.dot(r);
+    }
+    m.rms_px = std::sqrt(sum2 / 8.0);
+    m.markers = 1;
+    m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj, sigma_from_rms(m.rms_px, 4, min_sigma_px_));
+  }
+  out.error_ratio = out.count == 2 ? out.solution[1].rms_px / std::max(out.solution[0].rms_px, 1e-9)
+                                   : std::numeric_limits<double>::infinity();
+  return out;
+}
+
+Matrix6d pose_covariance(const cv::Matx33d& K, const Pose& T, const std::vector<cv::Point3f>& points, double sigma_px) {
+  Matrix6d JtJ = Matrix6d::Zero();
+  for (const cv::Point3f& X : points) {
+    const Eigen::Vector3d RX = T.linear() * Eigen::Vector3d(X.x, X.y, X.z);
+    const Eigen::Vector3d P = RX + T.translation();
+    const double iz = 1.0 / P.z();
+    Eigen::Matrix<double, 2, 3> dproj;
+    dproj << K(0, 0) * iz, 0, -K(0, 0) * P.x() * iz * iz, 0, K(1, 1) * iz, -K(1, 1) * P.y() * iz * iz;
+    Eigen::Matrix<double, 3, 6> dP;
+    dP.leftCols<3>() = Eigen::Matrix3d::Identity();  // dP/ddp
+    dP.rightCols<3>() = -skew(RX);                   // dP/ddtheta: Exp(dtheta) R X ~ R X + dtheta x R X
+    const Eigen::Matrix<double, 2, 6> J = dproj * dP;
+    JtJ += J.transpose() * J;
+  }
+  return sigma_px * sigma_px * JtJ.ldlt().solve(Matrix6d::Identity());
+}
+
+Matrix6d inverse_pose_covariance(const Pose& T_camera_world, const Matrix6d& cov) {
+  // T_wc = T_cw^-1: R_wc' = R_wc Exp(-dtheta) = Exp(-R_wc dtheta) R_wc and
+  // p_wc' = -R_wc' (t + dp) ~ p_wc - R_wc dp - R_wc [t]x dtheta.
+  const Eigen::Matrix3d Rwc = T_camera_world.linear().transpose();
+  Matrix6d G = Matrix6d::Zero();
+  G.block<3, 3>(0, 0) = -Rwc;
+  G.block<3, 3>(0, 3) = -Rwc * skew(T_camera_world.translation());
+  G.block<3, 3>(3, 3) = -Rwc;
+  return G * cov * G.transpose();
+}
+
+Matrix6d to_world_covariance(const Pose& T_world_camera, const Matrix6d& cov) {
+  Matrix6d G = Matrix6d::Zero();
+  G.block<3, 3>(0, 0) = T_world_camera.linear();
+  G.block<3, 3>(3, 3) = T_world_camera.linear();
+  return G * cov * G.transpose();
+}
+
+}  // namespace arfluid::tracking

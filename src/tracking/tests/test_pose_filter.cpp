@@ -1,0 +1,133 @@
+// PoseFilter on simulated measurements (no images): smoothing of a still body,
+// following a fast one, gating of outliers and flips, the lost-track policy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tracking/pose_filter.hpp"
+
+using namespace arfluid;
+using namespace arfluid::tracking;
+
+namespace {
+
+constexpr double kDt = 1.0 / 30;
+
+Matrix6d noise_cov(double sp, double sr) {
+  Matrix6d R = Matrix6d::Zero();
+  R.diagonal() << sp * sp, sp * sp, sp * sp, sr * sr, sr * sr, sr * sr;
+  return R;
+}
+
+Pose noisy(const Pose& T, double sp, double sr, std::mt19937& rng) {
+  std::normal_distribution<double> n(0, 1);
+  const Eigen::Vector3d dp(n(rng) * sp, n(rng) * sp, n(rng) * sp), dr(n(rng) * sr, n(rng) * sr, n(rng) * sr);
+  Pose out = T;
+  out.translation() += dp;
+  out.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix() * T.linear();
+  return out;
+}
+
+Pose moving(double t) {
+  return make_pose(Eigen::Vector3d(0.1 * std::sin(9.0 * t), 0.08 * std::cos(7.0 * t), 0.1),
+                   Eigen::Quaterniond(Eigen::AngleAxisd(5.5 * t, Eigen::Vector3d::UnitZ())));
+}
+
+}  // namespace
+
+TEST(PoseFilter, StillBodyIsSmoothed) {
+  PoseFilter f;
+  std::mt19937 rng(3);
+  const Pose truth = make_pose(Eigen::Vector3d(0.05, -0.02, 0.1), Eigen::Quaterniond(0.9, 0.1, 0.3, 0.2));
+  const double sp = 0.5e-3, sr = 0.003;
+  double raw2 = 0, filt2 = 0, rot_filt2 = 0, rot_raw2 = 0;
+  for (int i = 0; i < 300; ++i) {
+    const std::int64_t t = s_to_ns(i * kDt);
+    const Pose m = noisy(truth, sp, sr, rng);
+    f.update(t, m, noise_cov(sp, sr));
+    if (i < 150) continue;
+    const PosePrediction p = f.predict(t);
+    raw2 += (m.translation() - truth.translation()).squaredNorm();
+    filt2 += (p.pose.translation() - truth.translation()).squaredNorm();
+    rot_raw2 += std::pow(rotation_angle_between(m, truth), 2);
+    rot_filt2 += std::pow(rotation_angle_between(p.pose, truth), 2);
+  }
+  EXPECT_LT(std::sqrt(filt2 / raw2), 0.25);
+  EXPECT_LT(std::sqrt(rot_filt2 / rot_raw2), 0.25);
+  EXPECT_LT(f.noise_level(), 0.2);
+}
+
+TEST(PoseFilter, FastBodyIsFollowed) {
+  PoseFilter f;
+  std::mt19937 rng(4);
+  const double sp = 0.5e-3, sr = 0.003;
+  double worst = 0, worst_rot = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double t = i * kDt;
+    const UpdateResult r = f.update(s_to_ns(t), noisy(moving(t), sp, sr, rng), noise_cov(sp, sr));
+    EXPECT_NE(r, UpdateResult::Reinitialized) << "frame " << i;
+    if (i < 10) continue;
+    const PosePrediction p = f.predict(s_to_ns(t));
+    worst = std::max(worst, (p.pose.translation() - moving(t).translation()).norm());
+    worst_rot = std::max(worst_rot, rotation_angle_between(p.pose, moving(t)));
+  }
+  EXPECT_LT(worst, 0.005);
+  EXPECT_LT(worst_rot, 0.05);
+}
+
+TEST(PoseFilter, OutliersAndFlipsAreGated) {
+  PoseFilter f;
+  std::mt19937 rng(5);
+  const double sp = 0.5e-3, sr = 0.003;
+  const Pose truth = make_pose(Eigen::Vector3d(0, 0, 0.1), Eigen::Quaterniond::Identity());
+  for (int i = 0; i < 60; ++i) f.update(s_to_ns(i * kDt), noisy(truth, sp, sr, rng), noise_cov(sp, sr));
+  // A planar flip: the marker's normal mirrored, 50 degrees off.
+  Pose flip = truth;
+  flip.linear() = Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_EQ(f.update(s_to_ns(60 * kDt), flip, noise_cov(sp, sr)), UpdateResult::Rejected);
+  Pose jump = truth;
+  jump.translation().x() += 0.5;  // a misdetection elsewhere
+  EXPECT_EQ(f.update(s_to_ns(61 * kDt), jump, noise_cov(sp, sr)), UpdateResult::Rejected);
+  EXPECT_LT(f.predict(s_to_ns(61 * kDt)).pose.translation().x(), 0.01);
+  EXPECT_LT(rotation_angle_between(f.predict(s_to_ns(61 * kDt)).pose, truth), 0.05);
+  // The truth is accepted again; a persistent jump is believed after max_rejections.
+  EXPECT_EQ(f.update(s_to_ns(62 * kDt), truth, noise_cov(sp, sr)), UpdateResult::Accepted);
+  UpdateResult last = UpdateResult::Accepted;
+  for (int i = 0; i < f.params().max_rejections; ++i) {
+    Pose far = truth;
+    far.translation().x() += 2.0;  // beyond any manoeuvre the noise model allows
+    last = f.update(s_to_ns((63 + i) * kDt), far, noise_cov(sp, sr));
+  }
+  EXPECT_EQ(last, UpdateResult::Reinitialized);
+}
+
+TEST(PoseFilter, LostTrackPolicy) {
+  PoseFilter f;
+  const double sp = 0.5e-3, sr = 0.003;
+  // Moving at 0.5 m/s along x until t = 1 s, then no measurements.
+  for (int i = 0; i <= 30; ++i) {
+    const double t = i * kDt;
+    f.update(s_to_ns(t), make_pose(Eigen::Vector3d(0.5 * t, 0, 0), Eigen::Quaterniond::Identity()), noise_cov(sp, sr));
+  }
+  const std::int64_t t0 = s_to_ns(30 * kDt);
+  const PoseFilterParams& p = f.params();
+  EXPECT_EQ(f.predict(t0).state, TrackState::Tracking);
+  EXPECT_EQ(f.predict(t0 + s_to_ns(p.coast_after_s + 0.01)).state, TrackState::Coasting);
+  // Extrapolation: at most the decayed reach, and frozen past max_prediction_s.
+  const double reach = 0.5 * f.max_extrapolation_s();
+  const double x0 = f.predict(t0).pose.translation().x();
+  const double at_bound = f.predict(t0 + s_to_ns(p.max_prediction_s)).pose.translation().x();
+  const double later = f.predict(t0 + s_to_ns(p.lost_timeout_s - 0.01)).pose.translation().x();
+  EXPECT_NEAR(at_bound - x0, reach, 0.01);
+  EXPECT_LT(reach, 0.5 * p.max_prediction_s);  // the velocity decayed
+  EXPECT_DOUBLE_EQ(later, at_bound);
+  EXPECT_LT(f.predict(t0 + s_to_ns(p.max_prediction_s)).velocity.norm(), 0.5 * 0.5);
+  EXPECT_EQ(f.predict(t0 + s_to_ns(p.lost_timeout_s + 0.01)).state, TrackState::Lost);
+  EXPECT_FALSE(f.predict(t0 + s_to_ns(p.lost_timeout_s + 0.01)).has_pose());
+  // The next measurement starts a new track at once.
+  const Pose back = make_pose(Eigen::Vector3d(0.9, 0.1, 0), Eigen::Quaterniond::Identity());
+  EXPECT_EQ(f.update(t0 + s_to_ns(1.0), back, noise_cov(sp, sr)), UpdateResult::Initialized);
+  EXPECT_EQ(f.predict(t0 + s_to_ns(1.0)).state, TrackState::Tracking);
+  EXPECT_TRUE(f.predict(t0 + s_to_ns(1.0)).pose.isApprox(back, 1e-9));
+}

@@ -1,0 +1,40 @@
+# Tracking stage CLI checks (sourced by cli_contract.sh): arfluid track,
+# markers and calibrate — the contract's CSV, and bad input naming itself with
+# exit 2 while keeping what was written.
+T=$(mktemp -d)
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+expect track_synthetic 0 "10 frames from synthetic camera" -- "$ARFLUID" track --input synthetic --frames 10 --out "$T/p.csv"
+expect track_csv_header 0 "^frame,t,world_found,tool_found,cam_tx,cam_ty,cam_tz,cam_qw,cam_qx,cam_qy,cam_qz,raw_tx,raw_ty,raw_tz,raw_qw,raw_qx,raw_qy,raw_qz,tool_tx,tool_ty,tool_tz,tool_qw,tool_qx,tool_qy,tool_qz$" -- head -n 1 "$T/p.csv"
+expect track_csv_rows 0 "^11$" -- bash -c "wc -l < '$T/p.csv'"
+expect track_csv_found 0 "^9,0.300000,1,1,[-0-9.]+(,[-0-9.]+){20}$" -- tail -n 1 "$T/p.csv"
+expect track_camera_missing 2 "camera 9: cannot open camera" -- "$ARFLUID" track --input 9 --calib "$ROOT/calib/webcam_640x480.yaml" --out "$T/c.csv"
+expect track_video_missing 2 "$T/none.mp4: video file not found" -- "$ARFLUID" track --input "$T/none.mp4" --calib "$ROOT/calib/webcam_640x480.yaml" --out "$T/v.csv"
+expect track_calib_wrong_size 2 "webcam_640x480.yaml.*1280x720 but the calibration is for 640x480" -- "$ARFLUID" track --input synthetic --calib "$ROOT/calib/webcam_640x480.yaml" --out "$T/w.csv"
+sed 's/DICT_4X4_50/DICT_4X4_51/' "$ROOT/calib/markers.yaml" > "$T/bad_markers.yaml"
+expect track_markers_bad_dictionary 2 "bad_markers.yaml: unknown dictionary 'DICT_4X4_51'" -- "$ARFLUID" track --markers "$T/bad_markers.yaml" --frames 2 --out "$T/m.csv"
+expect track_calib_missing 2 "--calib" -- "$ARFLUID" track --input "$T/none.mp4" --out "$T/n.csv"
+
+# A sequence that breaks at its fifth frame: exit 2 naming that frame, four rows kept.
+expect markers_sheet 0 "wrote $T/sheet.png" -- "$ARFLUID" markers --markers "$ROOT/calib/markers.yaml" --out "$T/sheet.png" --dpi 100
+if [[ -f $T/sheet.png ]]; then
+  mkdir -p "$T/seq"
+  for i in 0 1 2 3; do cp "$T/sheet.png" "$T/seq/$(printf %04d $i).png"; done
+  echo "not an image" > "$T/seq/0004.png"
+  cp "$T/sheet.png" "$T/seq/0005.png"
+  size=$("$ARFLUID" markers --out "$T/sheet2.png" --dpi 100 | sed -E 's/.* ([0-9]+)x([0-9]+) px.*/\1 \2/')
+  read -r w h <<<"$size"
+  sed -e "s/image_width: 1280/image_width: $w/" -e "s/image_height: 720/image_height: $h/" \
+    "$ROOT/calib/synthetic_1280x720.yaml" > "$T/sheet_calib.yaml"
+  expect track_sequence_corrupt 2 "0004.png: cannot decode image" -- "$ARFLUID" track --input "$T/seq/%04d.png" --fps 10 --calib "$T/sheet_calib.yaml" --out "$T/s.csv"
+  expect track_sequence_rows_kept 0 "^5$" -- bash -c "wc -l < '$T/s.csv'"
+  expect track_sequence_last_row 0 "^3,0.300000," -- tail -n 1 "$T/s.csv"
+fi
+expect markers_bad_dictionary 2 "unknown dictionary 'DICT_4X4_51'" -- "$ARFLUID" markers --markers "$T/bad_markers.yaml" --out "$T/x.png"
+mkdir -p "$T/empty"
+expect calibrate_no_images 2 "$T/empty: folder holds no images" -- "$ARFLUID" calibrate --input "$T/empty" --out "$T/cal.yaml"
+expect calibrate_bad_board 2 "--marker-length" -- "$ARFLUID" calibrate --input "$T/seq" --square-length 0.02 --marker-length 0.03 --out "$T/cal.yaml"
+mkdir -p "$T/clean" && cp "$T/sheet.png" "$T/clean/a.png" && cp "$T/sheet.png" "$T/clean/b.png"
+expect calibrate_too_few_views 2 "only [0-3] usable ChArUco views" -- "$ARFLUID" calibrate --input "$T/clean" --out "$T/cal.yaml"
+expect calibrate_nothing_written 1 "" -- test -e "$T/cal.yaml"
+rm -rf "$T"
