@@ -52,5 +52,11 @@ expect mesh_failed_writes_nothing 0 "" -- bash -c "! ls '$mesh_dir'/*.tmp 2>/dev
 expect mesh_scene_excludes_spacing 2 "excludes" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/x.ply" --scene "$mesh_dir/scene.yaml" --spacing 0.01
 expect mesh_needs_out 2 "--out" -- "$ARFLUID" mesh --particles "$mesh_dir/block.csv"
+expect sim_mesh 0 "sim: 2 steps" -- \
+  "$ARFLUID" sim --scene "$mesh_dir/scene.yaml" --steps 2 --dump-every 1 --out "$mesh_dir/run" --mesh
+expect sim_mesh_beside_every_dump 0 "" -- bash -c "for n in 000000 000001 000002; do
+  [[ -s '$mesh_dir/run/particles_'\$n.csv ]] && head -c 64 '$mesh_dir/run/mesh_'\$n.ply | grep -q binary_little_endian || exit 1; done"
+expect sim_mesh_reads_back 0 "mesh_000002.ply: [0-9]+ vertices, [0-9]+ triangles, 1 components" -- \
+  "$ARFLUID" mesh --particles "$mesh_dir/run/particles_000002.csv" --out "$mesh_dir/run/mesh_000002.ply" --scene "$mesh_dir/scene.yaml"
 expect bench_mesh 0 "block_100k +97336 .* ms .* ms" -- "$ARFLUID" bench mesh --repeats 2
 rm -rf "$mesh_dir"

@@ -8,15 +8,20 @@
 // `position`/`rotation`, read as world coordinates. Dumps are written atomically,
 // so a crash or a NaN (reported with its step and particle, exit 1) keeps every
 // dump already written intact. A progress line goes to stderr on long runs, a
-// summary to stdout at the end.
+// summary to stdout at the end. With --mesh, each dump also gets the liquid's
+// surface beside it, DIR/mesh_NNNNNN.ply (mesh stage defaults at the scene's
+// particle spacing; binary PLY, written atomically).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "app/commands.hpp"
+#include "mesh/ply.hpp"
+#include "mesh/surface_mesher.hpp"
 #include "runtime/errors.hpp"
 #include "sim/particles_csv.hpp"
 #include "sim/scene_file.hpp"
@@ -32,6 +37,7 @@ struct SimOptions {
   long long dump_every = 1;
   std::string out;
   std::string backend = "auto";
+  bool mesh = false;
 };
 
 void prepare_out_dir(const std::string& dir) {
@@ -53,8 +59,22 @@ int run_sim(const SimOptions& o) {
 
   const std::filesystem::path out(o.out);
   long long dumps = 0;
+  std::optional<mesh::SurfaceMesher> mesher;
+  mesh::Mesh surface;
+  if (o.mesh) {
+    mesh::SurfaceParams surface_params;
+    surface_params.particle_spacing = scene.particle_spacing;
+    mesher.emplace(surface_params);
+  }
   auto dump = [&](uint64_t step) {
     sim::write_particles_csv((out / sim::dump_name(step)).string(), simulation);
+    if (mesher) {
+      mesher->build(simulation.positions(), static_cast<FrameId>(step), s_to_ns(static_cast<double>(step) / scene.rate),
+                    surface);
+      char name[32];
+      std::snprintf(name, sizeof name, "mesh_%06llu.ply", static_cast<unsigned long long>(step));
+      mesh::write_ply((out / name).string(), surface);
+    }
     ++dumps;
   };
 
@@ -127,6 +147,7 @@ void register_sim(CLI::App& app, CommandFn& run) {
   cmd->add_option("--out", opts->out, "Output directory (created if missing)")->required();
   cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cpu in this build)")
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+  cmd->add_flag("--mesh", opts->mesh, "Also write DIR/mesh_NNNNNN.ply, the liquid surface, beside every particle dump");
   cmd->callback([opts, &run] { run = [opts] { return run_sim(*opts); }; });
 }
 
