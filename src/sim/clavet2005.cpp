@@ -27,7 +27,8 @@ inline Pair pair_of(const Vector3f& xi, const Vector3f& xj, uint32_t i, uint32_t
   const float q = std::sqrt(d.squaredNorm());
   Pair out;
   out.w = std::max(1.0f - q, 0.0f);
-  out.unit = q > kMinSeparation ? Vector3f(d / q) : Vector3f(0.0f, 0.0f, i < j ? 1.0f : -1.0f);
+  // One division, not three.
+  out.unit = q > kMinSeparation ? Vector3f(d * (1.0f / q)) : Vector3f(0.0f, 0.0f, i < j ? 1.0f : -1.0f);
   return out;
 }
 
@@ -53,17 +54,27 @@ inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f
 void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow) {
   const int n = static_cast<int>(s.size());
   const float r2 = radius * radius;
+  const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
   uint64_t dropped = 0;
+  // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
+  // cells is one contiguous index range and the scan streams through memory.
 #pragma omp parallel for schedule(static) reduction(+ : dropped)
   for (int i = 0; i < n; ++i) {
     const Vector3f xi = s.x[i];
     uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
     int count = 0;
-    // Branch-free append (the test is unpredictable); the last slot absorbs overflow.
-    grid.for_each_near(xi, radius, [&](uint32_t j) {
-      list[std::min(count, kMaxNeighbours - 1)] = j;
-      count += static_cast<int>(j != static_cast<uint32_t>(i)) & static_cast<int>((s.x[j] - xi).squaredNorm() < r2);
-    });
+    const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
+    for (int ck = lo.z(); ck <= hi.z(); ++ck) {
+      for (int cj = lo.y(); cj <= hi.y(); ++cj) {
+        const uint32_t row = grid.linear(0, cj, ck);
+        const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
+        for (uint32_t j = begin; j < end; ++j) {
+          // Branch-free append (the test is unpredictable); the last slot absorbs overflow.
+          list[std::min(count, kMaxNeighbours - 1)] = j;
+          count += static_cast<int>(j != static_cast<uint32_t>(i)) & static_cast<int>((s.x[j] - xi).squaredNorm() < r2);
+        }
+      }
+    }
     dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
     s.neighbour_count[i] = static_cast<uint16_t>(std::min(count, kMaxNeighbours));
   }
@@ -158,8 +169,10 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
       const Vector3f xi = s.x[i];
       float rho = 0, rho_near = 0;
       const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+      float* weight = &s.pair_weight[static_cast<size_t>(i) * kMaxNeighbours];
       for (int k = 0; k < s.neighbour_count[i]; ++k) {
         const float w = std::max(1.0f - (s.x[list[k]] - xi).norm() * inv_h, 0.0f);
+        weight[k] = w;
         rho += w * w;
         rho_near += w * w * w;
       }
@@ -180,11 +193,15 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
       const float Pi = s.pressure[i], Pni = s.near_pressure[i];
       Vector3f dx = Vector3f::Zero();
       const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+      const float* weight = &s.pair_weight[static_cast<size_t>(i) * kMaxNeighbours];
       for (int k = 0; k < s.neighbour_count[i]; ++k) {
         const uint32_t j = list[k];
-        const Pair pr = pair_of(xi, s.x[j], i, j, inv_h);
-        const float w = pr.w;
-        dx -= (0.5f * dt2 * ((Pi + s.pressure[j]) * w + (Pni + s.near_pressure[j]) * w * w)) * pr.unit;
+        // r = h (1 − w) from the density pass: the direction needs no second square root.
+        const float w = weight[k];
+        const Vector3f d = s.x[j] - xi;
+        const float r = h * (1.0f - w);
+        const Vector3f unit = r > kMinSeparation * h ? Vector3f(d * (1.0f / r)) : Vector3f(0.0f, 0.0f, static_cast<uint32_t>(i) < j ? 1.0f : -1.0f);
+        dx -= (0.5f * dt2 * ((Pi + s.pressure[j]) * w + (Pni + s.near_pressure[j]) * w * w)) * unit;
       }
       for_each_wall(b, xi, h, [&](float d, const Vector3f& normal) {
         const WallSample z = ww.at(d);

@@ -31,6 +31,7 @@ struct FluidState {
   std::vector<float> density, near_density, pressure, near_pressure;
   std::vector<uint32_t> neighbours;     // kMaxNeighbours slots per particle, indices
   std::vector<uint16_t> neighbour_count;
+  std::vector<float> pair_weight;       // 1 − r/h per neighbour slot, from the density pass
 
   // Viscoelastic springs (Clavet 2005 §5), kMaxSprings slots per particle.
   std::vector<uint32_t> spring_partner;  // partner's stable id
@@ -53,6 +54,7 @@ struct FluidState {
     near_pressure.resize(n);
     neighbours.resize(n * kMaxNeighbours);
     neighbour_count.resize(n);
+    pair_weight.resize(n * kMaxNeighbours);
     if (springs) {
       spring_partner.resize(n * kMaxSprings);
       spring_rest.resize(n * kMaxSprings);

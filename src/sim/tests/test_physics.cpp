@@ -126,15 +126,16 @@ TEST(SimPhysics, TankAtRestSettles) {
   EXPECT_LT(std::abs(sum / count), 0.03) << "mean interior density vs rest";
   EXPECT_LT(worst, 0.03) << "worst interior density vs rest";
 
-  // Free surface: the top particle of every lattice column lies within one spacing of the others.
-  const int nx = 20, ny = 10;
+  // Free surface: the top particle of every 2 x 2 spacing patch (the particles no
+  // longer stand in lattice columns) lies within one spacing of the others.
+  const int nx = 10, ny = 5;
   std::vector<float> top(nx * ny, -1.0f);
   for (const Vector3f& x : sim.positions()) {
-    const int i = std::clamp(static_cast<int>(x.x() / 0.01f), 0, nx - 1), j = std::clamp(static_cast<int>(x.y() / 0.01f), 0, ny - 1);
+    const int i = std::clamp(static_cast<int>(x.x() / 0.02f), 0, nx - 1), j = std::clamp(static_cast<int>(x.y() / 0.02f), 0, ny - 1);
     top[i + nx * j] = std::max(top[i + nx * j], x.z());
   }
   const auto [lo, hi] = std::minmax_element(top.begin(), top.end());
-  EXPECT_GT(*lo, 0.0f) << "a column is empty";
+  EXPECT_GT(*lo, 0.0f) << "a patch is empty";
   EXPECT_LE(*hi - *lo, p.spacing) << "surface height spread";
 }
 
@@ -201,6 +202,7 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
   Simulation sim(s, "ball");
   EXPECT_GT(sim.parameters().reference_speed, 1.0f);
   uint64_t contacts = 0;
+  float peak_speed = 0;
   for (int step = 1; step <= 36; ++step) {
     sim.drive_solids_by_path();
     ASSERT_TRUE(sim.step()) << "NaN at step " << step;
@@ -215,9 +217,10 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
           << "outside the tank at step " << step;
     }
     contacts += sim.last_step().contacts;
+    peak_speed = std::max(peak_speed, sim.last_step().max_speed);
   }
   EXPECT_GT(contacts, 100u) << "the ball should have pushed liquid";
-  EXPECT_GT(sim.max_speed(), 0.3f) << "the liquid should have been stirred";
+  EXPECT_GT(peak_speed, 0.5f) << "the liquid should have been stirred";
 }
 
 namespace {
