@@ -16,13 +16,13 @@ expect track_markers_bad_dictionary 2 "bad_markers.yaml: unknown dictionary 'DIC
 expect track_calib_missing 2 "--calib" -- "$ARFLUID" track --input "$T/none.mp4" --out "$T/n.csv"
 
 # A sequence that breaks at its fifth frame: exit 2 naming that frame, four rows kept.
-expect markers_sheet 0 "wrote $T/sheet.png" -- "$ARFLUID" markers --markers "$ROOT/calib/markers.yaml" --out "$T/sheet.png" --dpi 100
+expect markers_sheet 0 "wrote $T/sheet.png .* and $T/sheet_tool.png" -- "$ARFLUID" markers --markers "$ROOT/calib/markers.yaml" --out "$T/sheet.png" --dpi 100
 if [[ -f $T/sheet.png ]]; then
   mkdir -p "$T/seq"
   for i in 0 1 2 3; do cp "$T/sheet.png" "$T/seq/$(printf %04d $i).png"; done
   echo "not an image" > "$T/seq/0004.png"
   cp "$T/sheet.png" "$T/seq/0005.png"
-  size=$("$ARFLUID" markers --out "$T/sheet2.png" --dpi 100 | sed -E 's/.* ([0-9]+)x([0-9]+) px.*/\1 \2/')
+  size=$("$ARFLUID" markers --out "$T/sheet2.png" --dpi 100 | sed -E 's/^[^(]*\(([0-9]+)x([0-9]+) px.*/\1 \2/')
   read -r w h <<<"$size"
   sed -e "s/image_width: 1280/image_width: $w/" -e "s/image_height: 720/image_height: $h/" \
     "$ROOT/calib/synthetic_1280x720.yaml" > "$T/sheet_calib.yaml"

@@ -4,12 +4,25 @@
 #include <filesystem>
 #include <thread>
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include "runtime/errors.hpp"
 #include "runtime/time.hpp"
 
 namespace arfluid::capture {
 
 namespace {
+
+// OpenCV's backends log their own attempts (V4L2, GStreamer, FFmpeg) to the
+// console; the user gets our one message instead.
+class QuietOpenCV {
+ public:
+  QuietOpenCV() : previous_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)) {}
+  ~QuietOpenCV() { cv::utils::logging::setLogLevel(previous_); }
+
+ private:
+  cv::utils::logging::LogLevel previous_;
+};
 
 cv::Mat to_bgr(const cv::Mat& m) {
   if (m.channels() == 3) return m;
@@ -123,9 +136,13 @@ class VideoSource final : public FrameSource {
 }  // namespace
 
 std::unique_ptr<FrameSource> open_camera(int index, int width, int height, double fps, double stall_s) {
+  const QuietOpenCV quiet;
   return std::make_unique<CameraSource>(index, width, height, fps, stall_s);
 }
 
-std::unique_ptr<FrameSource> open_video(const std::string& path) { return std::make_unique<VideoSource>(path); }
+std::unique_ptr<FrameSource> open_video(const std::string& path) {
+  const QuietOpenCV quiet;
+  return std::make_unique<VideoSource>(path);
+}
 
 }  // namespace arfluid::capture

@@ -1,6 +1,7 @@
 // Printable marker sheets: the world board and the tool marker of a markers
-// file at their metric sizes for a given print resolution, with margins, a
-// label of what each is and how big, and a 50 mm scale bar to check the print.
+// file at their metric sizes for a given print resolution, each on its own
+// page with a label of what it is and how big, and a 50 mm scale bar to check
+// the print. The default board's page (250 x 200 mm) fits A4 landscape.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -9,8 +10,12 @@
 
 namespace arfluid::capture {
 
-// One white sheet (8-bit grey) holding the board, then the tool marker below
-// it. Printed at `dpi` and 100% scale, the markers have the file's sizes.
-cv::Mat marker_sheet(const MarkerLayout& layout, double dpi);
+struct MarkerSheets {
+  cv::Mat board;  // 8-bit grey, white paper
+  cv::Mat tool;
+};
+
+// Printed at `dpi` and 100% scale, the markers have the file's sizes.
+MarkerSheets marker_sheets(const MarkerLayout& layout, double dpi);
 
 }  // namespace arfluid::capture

@@ -129,12 +129,12 @@ class PoseFilter {
     pred.v += dx.segment<3>(3);
     pred.q = (exp_map(dx.segment<3>(6)) * pred.q).normalized();
     pred.w += dx.segment<3>(9);
-    // Joseph form keeps P symmetric positive definite.
-    Matrix12d IKH = Matrix12d::Identity();
-    IKH.middleCols<3>(0) -= K.leftCols<3>();
-    IKH.middleCols<3>(6) -= K.rightCols<3>();
-    pred.P = IKH * pred.P * IKH.transpose() + K * R * K.transpose();
-    pred.P = 0.5 * (pred.P + pred.P.transpose());
+    // P = (I - K H) P, with H selecting rows [0-2, 6-8]: K times those rows of P.
+    Eigen::Matrix<double, 6, 12> HP;
+    HP.topRows<3>() = pred.P.template middleRows<3>(0);
+    HP.bottomRows<3>() = pred.P.template middleRows<3>(6);
+    pred.P.noalias() -= K * HP;
+    pred.P = 0.5 * (pred.P + pred.P.transpose()).eval();
     x_ = pred;
     const double step = params_.adapt_gain * std::log(std::clamp(nis / 6.0, 1e-4, 1e4)) / std::log(level_span());
     level_ = std::clamp(level_ + std::max(step, -params_.max_level_drop), 0.0, 1.0);

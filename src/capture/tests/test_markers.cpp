@@ -97,17 +97,22 @@ TEST(Markers, BadFilesNameTheKeyOrValue) {
   EXPECT_NE(error_of("%YAML:1.0\ndictionary: DICT_4X4_50\n").find("missing key 'world_board'"), std::string::npos);
 }
 
-TEST(Markers, SheetHoldsDetectableMarkersAtPrintedSize) {
+TEST(Markers, SheetsHoldDetectableMarkersAtPrintedSize) {
   const MarkerLayout m = default_marker_layout();
   const double dpi = 150;
-  const cv::Mat sheet = marker_sheet(m, dpi);
-  std::vector<int> ids;
-  std::vector<std::vector<cv::Point2f>> corners;
-  cv::aruco::detectMarkers(sheet, m.dictionary, corners, ids);
-  EXPECT_EQ(ids.size(), static_cast<size_t>(m.world_board.marker_count() + 1));
-  for (size_t i = 0; i < ids.size(); ++i) {
-    const double side_px = cv::norm(corners[i][1] - corners[i][0]);
-    const double length = ids[i] == m.tool.id ? m.tool.marker_length : m.world_board.marker_length;
-    EXPECT_NEAR(side_px, length / 0.0254 * dpi, 2.0) << "id " << ids[i];
+  const MarkerSheets sheets = marker_sheets(m, dpi);
+  // The default board's page fits A4 landscape (297 x 210 mm).
+  EXPECT_LE(sheets.board.cols / dpi * 25.4, 297.0);
+  EXPECT_LE(sheets.board.rows / dpi * 25.4, 210.0);
+  for (const cv::Mat* sheet : {&sheets.board, &sheets.tool}) {
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners;
+    cv::aruco::detectMarkers(*sheet, m.dictionary, corners, ids);
+    EXPECT_EQ(ids.size(), sheet == &sheets.board ? static_cast<size_t>(m.world_board.marker_count()) : 1u);
+    for (size_t i = 0; i < ids.size(); ++i) {
+      const double side_px = cv::norm(corners[i][1] - corners[i][0]);
+      const double length = ids[i] == m.tool.id ? m.tool.marker_length : m.world_board.marker_length;
+      EXPECT_NEAR(side_px, length / 0.0254 * dpi, 2.0) << "id " << ids[i];
+    }
   }
 }
