@@ -38,8 +38,10 @@ std::string poses_csv_row(const TrackedFrame& f, double t_s) {
 PosesCsvWriter::PosesCsvWriter(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw InputError(path, std::string("cannot create poses CSV (") + std::strerror(errno) + ")");
-  if (std::fprintf(file_, "%s\n", kPosesCsvHeader) < 0 || std::fflush(file_) != 0)
+  if (std::fprintf(file_, "%s\n", kPosesCsvHeader) < 0 || std::fflush(file_) != 0) {
+    std::fclose(file_);
     throw InputError(path, "cannot write poses CSV");
+  }
 }
 
 PosesCsvWriter::~PosesCsvWriter() {

@@ -1,6 +1,7 @@
 // Calibration files (the lead's load/save): round trip in YAML and JSON, and
 // every kind of bad file gives an InputError naming it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>

@@ -1,6 +1,7 @@
 // The markers file: the shipped default, geometry in the world frame of
 // DESIGN.md (checked against OpenCV's own drawing and detection), bad files.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>

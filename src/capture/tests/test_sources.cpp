@@ -1,6 +1,7 @@
 // Frame sources: image sequences and folders, video files (clean end, missing,
 // truncated), a camera that cannot open, the synthetic camera's stamps and truth.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
