@@ -69,7 +69,7 @@ class StageContext {
 
  private:
   friend class Stage;
-  StageContext(std::string name, int doorbell_spins) : name_(std::move(name)), doorbell_(doorbell_spins) {}
+  StageContext(std::string name, std::int64_t doorbell_spin_ns) : name_(std::move(name)), doorbell_(doorbell_spin_ns) {}
 
   template <typename U>
   static void bump(std::atomic<U>& c, U n) noexcept {
@@ -104,7 +104,7 @@ class Stage {
     StopPolicy on_stop = StopPolicy::kDrain;
     std::int64_t drain_timeout_ns = 1'000'000'000;
     std::int64_t idle_timeout_ns = 50'000'000;  // a body with unrung inputs is polled this often
-    int doorbell_spins = Doorbell::kDefaultSpins;  // busy-wait before sleeping when idle
+    std::int64_t doorbell_spin_ns = Doorbell::kDefaultSpinNs;  // busy-wait before sleeping when idle
   };
 
   Stage(Options options, Body body, Discard discard = {});

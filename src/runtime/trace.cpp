@@ -74,12 +74,11 @@ void TraceBuffer::snapshot(std::vector<TraceEvent>& out) const {
     const std::uint64_t seq = s.seq.load(std::memory_order_acquire);
     if (seq != 2 * i + 2) continue;  // overwritten since we read head
     TraceEvent e;
-    e.name = s.name.load(std::memory_order_relaxed);
-    e.frame_id = s.frame_id.load(std::memory_order_relaxed);
-    e.begin_ns = s.begin_ns.load(std::memory_order_relaxed);
-    e.end_ns = s.end_ns.load(std::memory_order_relaxed);
-    e.kind = static_cast<TraceEvent::Kind>(s.kind.load(std::memory_order_relaxed));
-    std::atomic_thread_fence(std::memory_order_acquire);
+    e.name = s.name.load(std::memory_order_acquire);
+    e.frame_id = s.frame_id.load(std::memory_order_acquire);
+    e.begin_ns = s.begin_ns.load(std::memory_order_acquire);
+    e.end_ns = s.end_ns.load(std::memory_order_acquire);
+    e.kind = static_cast<TraceEvent::Kind>(s.kind.load(std::memory_order_acquire));
     if (s.seq.load(std::memory_order_relaxed) != seq) continue;  // torn: written while we copied
     out.push_back(e);
   }

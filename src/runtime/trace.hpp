@@ -79,13 +79,14 @@ class TraceBuffer {
              std::int64_t end_ns) noexcept {
     const std::uint64_t i = head_.load(std::memory_order_relaxed);
     Slot& s = slots_[i & mask_];
+    // Seqlock without fences: fields are stored with release, so a reader
+    // that sees any of them also sees the odd sequence number stored before.
     s.seq.store(2 * i + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    s.name.store(name, std::memory_order_relaxed);
-    s.frame_id.store(frame_id, std::memory_order_relaxed);
-    s.begin_ns.store(begin_ns, std::memory_order_relaxed);
-    s.end_ns.store(end_ns, std::memory_order_relaxed);
-    s.kind.store(static_cast<std::uint8_t>(kind), std::memory_order_relaxed);
+    s.name.store(name, std::memory_order_release);
+    s.frame_id.store(frame_id, std::memory_order_release);
+    s.begin_ns.store(begin_ns, std::memory_order_release);
+    s.end_ns.store(end_ns, std::memory_order_release);
+    s.kind.store(static_cast<std::uint8_t>(kind), std::memory_order_release);
     s.seq.store(2 * i + 2, std::memory_order_release);
     head_.store(i + 1, std::memory_order_release);
   }

@@ -95,7 +95,7 @@ const char* to_string(Handoff h) {
 }
 
 LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
-  const int spins = o.spins < 0 ? Doorbell::kDefaultSpins : o.spins;
+  const std::int64_t spin_ns = o.spin_ns < 0 ? Doorbell::kDefaultSpinNs : o.spin_ns;
   BoundedFifo<Sample> fifo(64, OnFull::kDropNewest);
   Mailbox<Sample> mailbox;
   MutexQueue mutex_queue;
@@ -115,7 +115,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   };
 
   Stage::Options consumer_options{"bench-consumer", StopPolicy::kDiscard};
-  consumer_options.doorbell_spins = spins;
+  consumer_options.doorbell_spin_ns = spin_ns;
   Stage consumer(consumer_options, [&](StageContext& ctx) {
     Sample s;
     switch (kind) {
@@ -176,10 +176,10 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   return summarize(lat);
 }
 
-ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, int spins) {
+ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, std::int64_t spin_ns) {
   auto options = [&](const char* name) {
     Stage::Options o{name};
-    o.doorbell_spins = spins < 0 ? Doorbell::kDefaultSpins : spins;
+    o.doorbell_spin_ns = spin_ns < 0 ? Doorbell::kDefaultSpinNs : spin_ns;
     return o;
   };
   using Q = BoundedFifo<std::uint64_t>;

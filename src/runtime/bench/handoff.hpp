@@ -28,7 +28,7 @@ struct HandoffOptions {
   int samples = 20000;
   std::int64_t gap_min_ns = 20'000;   // producer idles between hand-offs
   std::int64_t gap_max_ns = 200'000;
-  int spins = -1;                     // Doorbell spins; -1: Doorbell::kDefaultSpins
+  std::int64_t spin_ns = -1;          // Doorbell spin before sleeping; -1: the default
 };
 LatencyStats measure_handoff(Handoff kind, const HandoffOptions& options);
 
@@ -38,7 +38,7 @@ struct ThroughputStats {
   double items_per_s = 0;
   std::uint64_t sleeps = 0;  // times a stage thread found nothing and slept
 };
-ThroughputStats measure_chain(std::uint64_t items, std::size_t queue_capacity = 1024, int spins = -1);
+ThroughputStats measure_chain(std::uint64_t items, std::size_t queue_capacity = 1024, std::int64_t spin_ns = -1);
 
 // "N cores, <CPU model>" from the OS.
 std::string machine_description();

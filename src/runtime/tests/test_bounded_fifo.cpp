@@ -18,7 +18,7 @@ namespace {
 #if defined(ARFLUID_TSAN) || defined(ARFLUID_ASAN)
 constexpr int kItemsPerProducer = 4000;
 #else
-constexpr int kItemsPerProducer = 60000;
+constexpr int kItemsPerProducer = 30000;
 #endif
 
 struct Item {

@@ -87,8 +87,9 @@ struct Record {
   std::int64_t index, t_ns, start_ns;
 };
 
-// 2 s at 100 Hz on the real clock; step 50 stalls 35 ms.
-std::vector<Record> run_real(FixedRateLoop& loop, std::int64_t& t0) {
+// 2 s at 100 Hz on the real clock; the first step run from index 50 on (50,
+// unless a loaded machine made the loop skip it) stalls 35 ms.
+std::vector<Record> run_real(FixedRateLoop& loop, std::int64_t& t0, std::int64_t& stalled) {
   std::vector<Record> rec;
   rec.reserve(400);
   t0 = now_ns() + 5 * kMs;
@@ -104,7 +105,10 @@ std::vector<Record> run_real(FixedRateLoop& loop, std::int64_t& t0) {
     }
     if (!ctx.sleep_until(tick.t_ns)) return false;
     rec.push_back({tick.index, tick.t_ns, now_ns()});
-    if (tick.index == 50) ctx.sleep_until(now_ns() + 35 * kMs);
+    if (tick.index >= 50 && stalled < 0) {
+      stalled = tick.index;
+      ctx.sleep_until(now_ns() + 35 * kMs);
+    }
     return true;
   });
   stage.start();
@@ -115,19 +119,20 @@ std::vector<Record> run_real(FixedRateLoop& loop, std::int64_t& t0) {
 
 TEST(FixedRateLoop, RealClockTwoSecondsSkip) {
   FixedRateLoop loop({10 * kMs, Overrun::kSkip, 0});
-  std::int64_t t0 = 0;
-  const auto rec = run_real(loop, t0);
+  std::int64_t t0 = 0, stalled = -1;
+  const auto rec = run_real(loop, t0, stalled);
   ASSERT_FALSE(rec.empty());
+  ASSERT_GE(stalled, 50);
   std::int64_t prev = -1;
-  bool saw_51_to_53 = false;
+  bool ran_during_stall = false;
   for (const Record& r : rec) {
     EXPECT_EQ(r.t_ns, t0 + r.index * 10 * kMs) << "off the grid";
     EXPECT_GE(r.start_ns, r.t_ns) << "step " << r.index << " ran early";
     EXPECT_GT(r.index, prev);
     prev = r.index;
-    saw_51_to_53 |= r.index >= 51 && r.index <= 53;
+    ran_during_stall |= r.index > stalled && r.index <= stalled + 3;
   }
-  EXPECT_FALSE(saw_51_to_53) << "the steps passed during the stall must be skipped";
+  EXPECT_FALSE(ran_during_stall) << "the steps passed during the stall must be skipped";
   EXPECT_GE(loop.late(), 1u);
   EXPECT_GE(loop.skipped(), 3u);
   // Every grid point up to the end is accounted for: run or skipped (no drift).
@@ -136,9 +141,10 @@ TEST(FixedRateLoop, RealClockTwoSecondsSkip) {
 
 TEST(FixedRateLoop, RealClockTwoSecondsCatchUp) {
   FixedRateLoop loop({10 * kMs, Overrun::kCatchUp, 50});
-  std::int64_t t0 = 0;
-  const auto rec = run_real(loop, t0);
+  std::int64_t t0 = 0, stalled = -1;
+  const auto rec = run_real(loop, t0, stalled);
   ASSERT_EQ(rec.size(), 200u) << "catch-up runs every step";
+  ASSERT_EQ(stalled, 50);
   for (std::size_t i = 0; i < rec.size(); ++i) {
     EXPECT_EQ(rec[i].index, static_cast<std::int64_t>(i));
     EXPECT_EQ(rec[i].t_ns, t0 + rec[i].index * 10 * kMs) << "off the grid";
