@@ -1,8 +1,80 @@
-// Placeholder until the stage's owner lands its subcommand: registers nothing.
+// `arfluid bench runtime`: the runtime's hand-off latency and throughput.
+//
+//   arfluid bench runtime [--repetitions R] [--samples N] [--items N]
+//
+// For each transport (BoundedFifo, Mailbox, std::mutex + std::deque with the
+// same Doorbell wake-up, and with a condition variable) measures isolated
+// hand-offs between two stage threads, paced (consumer asleep when the item
+// comes) and burst (item comes within the consumer's spin window); then the
+// throughput of a four-stage chain of empty stages. Prints medians over the
+// repetitions of each run's p50 and p99, and the machine it ran on.
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
 #include "app/commands.hpp"
+#include "runtime/bench/handoff.hpp"
+#include "runtime/errors.hpp"
 
 namespace arfluid::app {
 
-void register_bench_runtime(CLI::App&, CommandFn&) {}
+namespace {
+
+struct BenchArgs {
+  int repetitions = 3;
+  int samples = 3000;
+  long long items = 2'000'000;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int run_bench(const BenchArgs& a) {
+  if (a.repetitions < 1) throw InputError("--repetitions", "must be 1 or more");
+  if (a.samples < 100) throw InputError("--samples", "must be 100 or more");
+  if (a.items < 1000) throw InputError("--items", "must be 1000 or more");
+  std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
+  std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
+  std::printf("  %-22s %-6s %9s %9s %9s\n", "transport", "mode", "p50", "p99", "max");
+  for (const bool paced : {true, false}) {
+    for (const bench::Handoff h : {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
+                                   bench::Handoff::kMutexCondvar}) {
+      bench::HandoffOptions o;
+      o.samples = a.samples;
+      o.gap_min_ns = paced ? 500'000 : 2'000;
+      o.gap_max_ns = paced ? 2'000'000 : 40'000;
+      std::vector<double> p50, p99, mx;
+      for (int r = 0; r < a.repetitions; ++r) {
+        const bench::LatencyStats s = bench::measure_handoff(h, o);
+        p50.push_back(s.p50_us);
+        p99.push_back(s.p99_us);
+        mx.push_back(s.max_us);
+      }
+      std::printf("  %-22s %-6s %9.2f %9.2f %9.1f\n", bench::to_string(h), paced ? "paced" : "burst", median(p50),
+                  median(p99), median(mx));
+      std::fflush(stdout);
+    }
+  }
+  std::vector<double> rates;
+  for (int r = 0; r < a.repetitions; ++r) {
+    rates.push_back(bench::measure_chain(static_cast<std::uint64_t>(a.items)).items_per_s);
+  }
+  std::printf("4-stage chain of empty stages: %.2f M items/s (median of %d runs of %lld items)\n",
+              median(rates) * 1e-6, a.repetitions, a.items);
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_runtime(CLI::App& bench, CommandFn& run) {
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* cmd = bench.add_subcommand("runtime", "Hand-off latency (FIFO, mailbox, mutex queue) and chain throughput");
+  cmd->add_option("--repetitions", args->repetitions, "Runs of each measurement")->capture_default_str();
+  cmd->add_option("--samples", args->samples, "Hand-offs per latency run")->capture_default_str();
+  cmd->add_option("--items", args->items, "Items per throughput run")->capture_default_str();
+  cmd->callback([args, &run] { run = [args] { return run_bench(*args); }; });
+}
 
 }  // namespace arfluid::app

@@ -321,7 +321,9 @@ SyntheticPipeline::~SyntheticPipeline() { stop(); }
 
 void SyntheticPipeline::start() {
   Impl& m = *impl_;
-  m.start_ns = now_ns();
+  // t0 a little ahead, so the threads are up before the first step is due
+  // (else the camera would count its first frame as missed).
+  m.start_ns = now_ns() + 5'000'000;
   // Both loops share t0 so camera frames and sim steps line up in a trace.
   m.camera_loop.start(m.start_ns);
   m.sim_loop.start(m.start_ns);
