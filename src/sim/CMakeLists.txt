@@ -32,6 +32,8 @@ target_link_libraries(arfluid_sim_bench PRIVATE arfluid_sim)
 
 arfluid_add_test(NAME sim_neighbour_grid_test SOURCES tests/test_neighbour_grid.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
+arfluid_add_test(NAME sim_core_test SOURCES tests/test_core.cpp
+  LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
 arfluid_add_test(NAME sim_physics_test SOURCES tests/test_physics.cpp
   LIBS arfluid_sim LABELS "sim" TIMEOUT 300)
 

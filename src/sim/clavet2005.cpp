@@ -32,20 +32,37 @@ inline Pair pair_of(const Vector3f& xi, const Vector3f& xj, uint32_t i, uint32_t
   return out;
 }
 
-// Calls f(d, n) for every wall within h of x: container faces (n into the
-// liquid) and solids (n their outward normal), d the distance to the wall.
+// Calls f(z, n) for every wall within h of x, z its wall-weight sums and n the
+// direction they push along: container faces (n into the liquid) with their
+// edges' double-counted overlap taken off, and solids (n the outward normal).
 template <class F>
 inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f) {
+  const WallWeight& ww = *b.wall_weight;
+  float d[3];
+  float sign[3];
+  bool near[3];
   for (int a = 0; a < 3; ++a) {
     const float d_lo = x[a] - b.container.min[a];
-    if (d_lo < h) f(d_lo, Vector3f::Unit(a));
     const float d_hi = b.container.max[a] - x[a];
-    if (d_hi < h) f(d_hi, Vector3f(-Vector3f::Unit(a)));
+    // At most one face per axis is within h in any container wider than 2h.
+    d[a] = std::min(d_lo, d_hi);
+    sign[a] = d_lo <= d_hi ? 1.0f : -1.0f;
+    near[a] = d[a] < h;
+    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)));
+    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)));
+  }
+  for (int a = 0; a < 3; ++a) {
+    for (int c = a + 1; c < 3; ++c) {
+      if (!near[a] || !near[c]) continue;
+      const WallSample ea = ww.edge(d[a], d[c]), ec = ww.edge(d[c], d[a]);
+      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)));
+      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)));
+    }
   }
   for (const Solid& solid : b.solids) {
     if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= h) continue;
     const SdfSample sdf = solid.sample(x);
-    if (sdf.distance < h) f(sdf.distance, sdf.normal);
+    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal);
   }
 }
 
@@ -145,7 +162,9 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
       } else if (r < L - tolerable) {
         L -= dt * p.plasticity * (L - tolerable - r);
       }
-      if (L > h) continue;
+      // Removed past h (Alg. 4), and once the ends are no longer neighbours: then
+      // no particle holds more springs than neighbours, so both ends always agree.
+      if (L > h || r >= h) continue;
       const Vector3f unit = r > kMinSeparation * h ? Vector3f(d / r) : Vector3f(0.0f, 0.0f, i < static_cast<int>(j) ? 1.0f : -1.0f);
       dx -= (0.5f * dt2k * (1.0f - L * inv_h) * (L - r)) * unit;
       partner[kept] = partner[k];
@@ -161,7 +180,6 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
 void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const int n = static_cast<int>(s.size());
   const float h = p.h, inv_h = 1.0f / p.h;
-  const WallWeight& ww = *b.wall_weight;
 #pragma omp parallel
   {
 #pragma omp for schedule(static)
@@ -176,8 +194,7 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
         rho += w * w;
         rho_near += w * w * w;
       }
-      for_each_wall(b, xi, h, [&](float d, const Vector3f&) {
-        const WallSample z = ww.at(d);
+      for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
         rho += z.density;
         rho_near += z.near_density;
       });
@@ -203,8 +220,7 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
         const Vector3f unit = r > kMinSeparation * h ? Vector3f(d * (1.0f / r)) : Vector3f(0.0f, 0.0f, static_cast<uint32_t>(i) < j ? 1.0f : -1.0f);
         dx -= (0.5f * dt2 * ((Pi + s.pressure[j]) * w + (Pni + s.near_pressure[j]) * w * w)) * unit;
       }
-      for_each_wall(b, xi, h, [&](float d, const Vector3f& normal) {
-        const WallSample z = ww.at(d);
+      for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
         dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
       });
       s.x_tmp[i] = xi + dx;

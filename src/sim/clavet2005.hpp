@@ -38,6 +38,7 @@ void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt);
 
 // Alg. 3-4: springs between neighbours, rest length L yielding by plasticity α
 // beyond the yield ratio γ, displacement D = Δt² k_s (1 − L/h)(L − r) r̂, half to each.
+// A spring breaks when L > h (the paper) or its ends part beyond h.
 void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt);
 
 // Alg. 2, double density relaxation, with wall weights (seed eq. 6):

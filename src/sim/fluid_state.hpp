@@ -16,7 +16,7 @@
 namespace arfluid::sim {
 
 inline constexpr int kMaxNeighbours = 96;
-inline constexpr int kMaxSprings = 48;
+inline constexpr int kMaxSprings = 64;
 
 struct FluidState {
   std::vector<Eigen::Vector3f> x;       // position (m)

@@ -32,6 +32,30 @@ WallWeight::WallWeight(float spacing, float h, int samples) : h_(h), samples_(sa
     }
     table_[k] = {static_cast<float>(z), static_cast<float>(zn), static_cast<float>(g), static_cast<float>(gn)};
   }
+  edge_inv_step_ = static_cast<float>(kEdgeSamples - 1) / h;
+  edge_.resize(kEdgeSamples * kEdgeSamples);
+  for (int ka = 0; ka < kEdgeSamples; ++ka) {
+    for (int kb = 0; kb < kEdgeSamples; ++kb) {
+      const double da = hd * ka / (kEdgeSamples - 1), db = hd * kb / (kEdgeSamples - 1);
+      double z = 0, zn = 0, g = 0, gn = 0;
+      for (int la = 0; da + (la + 0.5) * s < hd; ++la) {
+        const double ra = da + (la + 0.5) * s;
+        for (int lb = 0; db + (lb + 0.5) * s < hd; ++lb) {
+          const double rb = db + (lb + 0.5) * s;
+          for (int c = -m; c <= m; ++c) {
+            const double r = std::sqrt(ra * ra + rb * rb + c * c * s * s);
+            if (r >= hd) continue;
+            const double w = 1.0 - r / hd;
+            z += w * w;
+            zn += w * w * w;
+            g += w * ra / r;
+            gn += w * w * ra / r;
+          }
+        }
+      }
+      edge_[ka * kEdgeSamples + kb] = {static_cast<float>(z), static_cast<float>(zn), static_cast<float>(g), static_cast<float>(gn)};
+    }
+  }
 }
 
 LatticeDensity lattice_density(float spacing, float h) {

@@ -13,6 +13,11 @@
 // on the particle's own lattice column, so a lattice of fluid against the wall
 // sees the same sums as one in the interior. Tables are sampled uniformly over
 // d ∈ [0, h] and linearly interpolated; d ≤ 0 reads the d = 0 value.
+//
+// Where two walls meet at a right angle (the container's edges) the quarter-space
+// behind both would be counted twice; `edge(d_a, d_b)` gives that overlap's sums
+// (push along wall a's normal; swap the arguments for wall b's), which the
+// solver subtracts (inclusion-exclusion; the octant behind three walls is left out).
 #pragma once
 
 #include <algorithm>
@@ -43,6 +48,19 @@ class WallWeight {
             a.push + w * (b.push - a.push), a.near_push + w * (b.near_push - a.near_push)};
   }
 
+  // Sums over the lattice behind both of two perpendicular walls, at distances d_a, d_b.
+  WallSample edge(float d_a, float d_b) const noexcept {
+    if (d_a >= h_ || d_b >= h_) return {};
+    const float fa = std::max(d_a, 0.0f) * edge_inv_step_, fb = std::max(d_b, 0.0f) * edge_inv_step_;
+    const int ia = std::min(static_cast<int>(fa), kEdgeSamples - 2), ib = std::min(static_cast<int>(fb), kEdgeSamples - 2);
+    const float wa = fa - static_cast<float>(ia), wb = fb - static_cast<float>(ib);
+    auto at = [&](int a, int b) -> const WallSample& { return edge_[a * kEdgeSamples + b]; };
+    auto mix = [&](float WallSample::*f) {
+      return (1 - wa) * ((1 - wb) * at(ia, ib).*f + wb * at(ia, ib + 1).*f) + wa * ((1 - wb) * at(ia + 1, ib).*f + wb * at(ia + 1, ib + 1).*f);
+    };
+    return {mix(&WallSample::density), mix(&WallSample::near_density), mix(&WallSample::push), mix(&WallSample::near_push)};
+  }
+
   float radius() const noexcept { return h_; }
   const std::vector<WallSample>& table() const noexcept { return table_; }
 
@@ -51,6 +69,9 @@ class WallWeight {
   float inv_step_ = 0;
   int samples_ = 0;
   std::vector<WallSample> table_;
+  static constexpr int kEdgeSamples = 48;
+  float edge_inv_step_ = 0;
+  std::vector<WallSample> edge_;  // kEdgeSamples² over [0, h]², index a * kEdgeSamples + b
 };
 
 // Clavet's density sums ρ0 = Σ_j (1−r/h)², ρ_near0 = Σ_j (1−r/h)³ of a particle
