@@ -8,8 +8,7 @@ layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
 layout(location = 0) out vec4 out_color;
 void main() {
-  vec3 n = normalize(v_normal);
-  if (!gl_FrontFacing) n = -n;
+  vec3 n = normalize(v_normal);  // front faces only: the pipeline culls back faces
   vec3 v = normalize(frame.camera_pos_world.xyz - v_world);
   float cos_theta = clamp(dot(n, v), 0.0, 1.0);
   float f0 = frame.water_tint.a;

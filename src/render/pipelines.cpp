@@ -235,9 +235,12 @@ Pipelines::Pipelines(const VulkanContext& ctx, const std::string& shader_dir, Vk
   lit = make_pipeline(dev, *this, extent,
                       {surface_vert, lit_frag, VertexInput::kPositionNormal, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
                        VK_CULL_MODE_BACK_BIT, true, true, false});
+  // The liquid surface is closed and CCW outward (mesh stage contract), so its
+  // back faces are always behind its front faces: culling them halves the
+  // triangles a CPU rasteriser has to set up.
   water = make_pipeline(dev, *this, extent,
                         {surface_vert, water_frag, VertexInput::kPositionNormal, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
-                         VK_CULL_MODE_NONE, true, true, false});
+                         VK_CULL_MODE_BACK_BIT, true, true, false});
   lines = make_pipeline(dev, *this, extent,
                         {flat_vert, flat_frag, VertexInput::kPosition, VK_PRIMITIVE_TOPOLOGY_LINE_LIST,
                          VK_CULL_MODE_NONE, true, true, false});

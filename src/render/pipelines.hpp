@@ -6,7 +6,7 @@
 // swapchain image. Draw order and state, back to front:
 //   background  full-screen camera image, no depth
 //   lit         solids, depth test + write, back faces culled
-//   water       liquid, depth test + write, both faces (the surface may be open)
+//   water       liquid, depth test + write, back faces culled (the surface is closed)
 //   lines       wireframes and axes, depth test
 //   translucent tank walls, depth test without write, alpha blended
 //   overlay     status text panel, no depth, alpha blended

@@ -1,5 +1,5 @@
-// Renderer throughput and latency at the load: 1280x720, a liquid
-// mesh of ~200 000 triangles (a wavy sheet filling the tank), a solid, the tank
+// Renderer throughput and latency at the load: 1280x720, a closed
+// liquid mesh of ~200 000 triangles (a wavy block filling the tank), a solid, the tank
 // and the overlay, over a camera image — on whatever Vulkan device there is
 // (lavapipe on CI's 2 cores).
 //
@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+
+#include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
 
@@ -31,25 +33,52 @@ capture::CameraCalibration hd_calibration() {
   return c;
 }
 
-// A (n x n)-vertex sheet over the tank's floor with travelling waves:
-// 2 (n-1)^2 triangles; n = 317 gives 199 712.
-TriangleMesh wavy_sheet(int n, float half, float depth) {
+// The liquid filling the tank as the mesh stage delivers it: a closed surface,
+// CCW outward — a wavy top of (n x n) vertices, a flat bottom on the tank floor
+// of the same resolution, and four side walls. 4 (n-1)^2 + 8 (n-1) triangles;
+// n = 224 gives 200 700.
+TriangleMesh liquid_block(int n, float half, float depth) {
   TriangleMesh m;
+  const float k = 40.0f, a = 0.004f;
+  const auto grid_x = [&](int i) { return -half + 2 * half * i / (n - 1); };
+  const std::uint32_t top = 0;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      const float x = -half + 2 * half * i / (n - 1), y = -half + 2 * half * j / (n - 1);
-      const float k = 40.0f, a = 0.004f;
-      const float z = depth + a * std::sin(k * x) * std::cos(0.7f * k * y);
+      const float x = grid_x(i), y = grid_x(j);
+      m.positions.emplace_back(x, y, depth + a * std::sin(k * x) * std::cos(0.7f * k * y));
       const Eigen::Vector3f grad(a * k * std::cos(k * x) * std::cos(0.7f * k * y),
                                  -a * 0.7f * k * std::sin(k * x) * std::sin(0.7f * k * y), 0);
-      m.positions.emplace_back(x, y, z);
       m.normals.push_back(Eigen::Vector3f(-grad.x(), -grad.y(), 1).normalized());
+    }
+  const std::uint32_t bottom = static_cast<std::uint32_t>(m.positions.size());
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.positions.emplace_back(grid_x(i), grid_x(j), 0.0f);
+      m.normals.emplace_back(0.0f, 0.0f, -1.0f);
     }
   for (int j = 0; j + 1 < n; ++j)
     for (int i = 0; i + 1 < n; ++i) {
-      const std::uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-      m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
+      const std::uint32_t a0 = j * n + i, b = a0 + 1, c = a0 + n, d = c + 1;
+      m.indices.insert(m.indices.end(), {top + a0, top + b, top + d, top + a0, top + d, top + c});
+      m.indices.insert(m.indices.end(), {bottom + a0, bottom + d, bottom + b, bottom + a0, bottom + c, bottom + d});
     }
+  // Side walls: one quad per edge cell between the top's rim and the bottom's.
+  const auto wall = [&](int i0, int j0, int di, int dj, const Eigen::Vector3f& normal) {
+    for (int s = 0; s + 1 < n; ++s) {
+      const std::uint32_t p = (j0 + dj * s) * n + (i0 + di * s), q = (j0 + dj * (s + 1)) * n + (i0 + di * (s + 1));
+      const std::uint32_t base = static_cast<std::uint32_t>(m.positions.size());
+      for (std::uint32_t v : {top + p, top + q, bottom + q, bottom + p}) {
+        m.positions.push_back(m.positions[v]);
+        m.normals.push_back(normal);
+      }
+      // Edges walk the rim counter-clockwise seen from above, so (p, q, down) is CCW from outside.
+      m.indices.insert(m.indices.end(), {base, base + 3, base + 2, base, base + 2, base + 1});
+    }
+  };
+  wall(0, 0, 1, 0, {0, -1, 0});          // y = -half, walking +x
+  wall(n - 1, 0, 0, 1, {1, 0, 0});       // x = +half, walking +y
+  wall(n - 1, n - 1, -1, 0, {0, 1, 0});  // y = +half, walking -x
+  wall(0, n - 1, 0, -1, {-1, 0, 0});     // x = -half, walking -y
   return m;
 }
 
@@ -67,7 +96,7 @@ Pose board_camera() {
 
 struct Load {
   capture::CameraCalibration calib = hd_calibration();
-  TriangleMesh liquid = wavy_sheet(317, 0.12f, 0.04f);
+  TriangleMesh liquid = liquid_block(224, 0.12f, 0.04f);
   cv::Mat camera;
   Solid ball{SolidShape::kSphere, 0.03f, Eigen::Vector3f::Zero(), Pose::Identity()};
   Load() {
@@ -86,6 +115,14 @@ struct Load {
     return in;
   }
 };
+
+// CPU time of the whole process (all threads: ours and the Vulkan driver's), ns.
+std::int64_t process_cpu_ns() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto ns = [](const timeval& t) { return std::int64_t{t.tv_sec} * 1000000000 + std::int64_t{t.tv_usec} * 1000; };
+  return ns(u.ru_utime) + ns(u.ru_stime);
+}
 
 const Load& load() {
   static const Load l;
@@ -107,6 +144,7 @@ void run_frames(benchmark::State& state, Renderer& renderer, bool serial, Window
   renderer.finish();
   FrameTiming sum;
   std::int64_t frames = 0, completed = 0;
+  const std::int64_t cpu0_ns = process_cpu_ns();
   for (auto _ : state) {
     if (window) window->poll_events();
     renderer.render(in);
@@ -120,6 +158,7 @@ void run_frames(benchmark::State& state, Renderer& renderer, bool serial, Window
     ++frames;
   }
   renderer.finish();
+  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / static_cast<double>(std::max<std::int64_t>(frames, 1));
   report(state, {sum.upload_ns, sum.draw_ns, 0}, frames);
   state.counters["submit_to_present_ms"] = completed ? sum.submit_to_present_ns * 1e-6 / completed : 0.0;
 }
@@ -134,6 +173,34 @@ void BM_Frame(benchmark::State& state) {
   state.SetLabel(std::string(serial ? "serial" : "pipelined") + " " + renderer.context().properties().deviceName);
 }
 BENCHMARK(BM_Frame)->Arg(0)->Arg(1)->ArgName("serial")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// Where the time goes: 0 camera image only, 1 + liquid, 2 + solid and tank,
+// 3 + overlay (the full frame of BM_Frame). Serial, so each row is one frame's latency.
+void BM_Layers(benchmark::State& state) {
+  RendererConfig cfg;
+  cfg.validation = Validation::kOff;
+  cfg.read_back = false;
+  Renderer renderer(load().calib, cfg);
+  FrameInputs in = load().inputs();
+  const int layers = static_cast<int>(state.range(0));
+  if (layers < 1) in.liquid = {};
+  if (layers < 2) {
+    in.solids = {};
+    in.tank.reset();
+  }
+  if (layers < 3) in.overlay = {};
+  for (int i = 0; i < 3; ++i) renderer.render(in);
+  renderer.finish();
+  std::int64_t frames = 0;
+  const std::int64_t cpu0_ns = process_cpu_ns();
+  for (auto _ : state) {
+    renderer.render(in);
+    renderer.finish();
+    ++frames;
+  }
+  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / static_cast<double>(std::max<std::int64_t>(frames, 1));
+}
+BENCHMARK(BM_Layers)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 void BM_FrameReadBack(benchmark::State& state) {
   // Offscreen output: every frame also copied to host memory (then encoded by the caller).
