@@ -133,6 +133,17 @@ class BoundedFifo {
   bool try_pop(T& out) noexcept { return finish_pop(queue_.try_dequeue(out)); }
   bool try_pop(Consumer& c, T& out) noexcept { return finish_pop(queue_.try_dequeue(c.token_, out)); }
 
+  // Pops up to `max` items into out[0..n) (each producer's in order); returns n.
+  // One pass over moodycamel's blocks instead of one per item.
+  std::size_t try_pop_bulk(Consumer& c, T* out, std::size_t max) noexcept {
+    const std::size_t n = queue_.try_dequeue_bulk(c.token_, out, max);
+    if (n > 0) {
+      hot_.occupied.fetch_sub(static_cast<std::int64_t>(n), std::memory_order_acq_rel);
+      counters_.popped.fetch_add(n, std::memory_order_relaxed);
+    }
+    return n;
+  }
+
   // Pops every queued item, returns how many (for a stage that discards on stop).
   std::size_t clear() noexcept {
     std::size_t n = 0;

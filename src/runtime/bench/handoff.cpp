@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <deque>
 #include <fstream>
@@ -184,26 +185,39 @@ ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, std::in
   };
   using Q = BoundedFifo<std::uint64_t>;
   Q q1(capacity, OnFull::kDropNewest), q2(capacity, OnFull::kDropNewest), q3(capacity, OnFull::kDropNewest);
-  std::unique_ptr<Q::Producer> t1, t2, t3;
+  std::unique_ptr<Q::Producer> t1;
   std::uint64_t next = 0;
   std::atomic<std::uint64_t> delivered{0};
 
-  // A full downstream queue is back-pressure here, not a drop: yield and retry.
-  auto relay = [](Q& in, Q& out, std::unique_ptr<Q::Producer>& token, std::uint64_t& held, bool& holding) {
-    if (!token) token = std::make_unique<Q::Producer>(out);
-    if (!holding) {
-      if (!in.try_pop(held)) return false;
-      holding = true;
+  // Relays take what is queued in one bulk pop and pass it on item by item;
+  // a full downstream queue is back-pressure here, not a drop: yield, retry.
+  struct Relay {
+    std::array<std::uint64_t, 64> batch{};
+    std::size_t n = 0, next = 0;
+    std::unique_ptr<Q::Consumer> in;
+    std::unique_ptr<Q::Producer> out;
+  };
+  auto relay = [](Q& in, Q& out, Relay& r) {
+    if (!r.out) {
+      r.in = std::make_unique<Q::Consumer>(in);
+      r.out = std::make_unique<Q::Producer>(out);
     }
-    if (out.try_push(*token, std::uint64_t{held})) {
-      holding = false;
-    } else {
-      std::this_thread::yield();
+    if (r.next == r.n) {
+      r.n = in.try_pop_bulk(*r.in, r.batch.data(), r.batch.size());
+      r.next = 0;
+      if (r.n == 0) return false;
+    }
+    while (r.next < r.n) {
+      if (!out.try_push(*r.out, std::uint64_t{r.batch[r.next]})) {
+        std::this_thread::yield();
+        return true;
+      }
+      ++r.next;
     }
     return true;
   };
-  std::uint64_t held_a = 0, held_b = 0;
-  bool holding_a = false, holding_b = false;
+  Relay ra, rb;
+  std::unique_ptr<Q::Consumer> sink_token;
 
   Stage source(options("chain-source"), [&](StageContext& ctx) {
     if (ctx.stopping() || next >= items) return false;
@@ -212,12 +226,14 @@ ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, std::in
     else std::this_thread::yield();
     return true;
   });
-  Stage a(options("chain-relay-a"), [&](StageContext&) { return relay(q1, q2, t2, held_a, holding_a); });
-  Stage b(options("chain-relay-b"), [&](StageContext&) { return relay(q2, q3, t3, held_b, holding_b); });
+  Stage a(options("chain-relay-a"), [&](StageContext&) { return relay(q1, q2, ra); });
+  Stage b(options("chain-relay-b"), [&](StageContext&) { return relay(q2, q3, rb); });
   Stage sink(options("chain-sink"), [&](StageContext&) {
-    std::uint64_t v;
-    if (!q3.try_pop(v)) return false;
-    delivered.store(delivered.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+    if (!sink_token) sink_token = std::make_unique<Q::Consumer>(q3);
+    std::array<std::uint64_t, 64> batch;
+    const std::size_t n = q3.try_pop_bulk(*sink_token, batch.data(), batch.size());
+    if (n == 0) return false;
+    delivered.store(delivered.load(std::memory_order_relaxed) + n, std::memory_order_release);
     return true;
   });
   q1.connect(&a.doorbell());

@@ -75,6 +75,22 @@ TEST(BoundedFifo, DropOldestEvictsThenInserts) {
   EXPECT_FALSE(q.try_pop(c, v));
 }
 
+TEST(BoundedFifo, BulkPopKeepsOrderAndCounts) {
+  BoundedFifo<int> q(100, OnFull::kDropNewest);
+  BoundedFifo<int>::Producer p(q);
+  BoundedFifo<int>::Consumer c(q);
+  for (int i = 0; i < 70; ++i) ASSERT_TRUE(q.try_push(p, int{i}));
+  int out[64];
+  ASSERT_EQ(q.try_pop_bulk(c, out, 64), 64u);
+  for (int i = 0; i < 64; ++i) EXPECT_EQ(out[i], i);
+  EXPECT_EQ(q.size(), 6u);
+  EXPECT_EQ(q.try_pop_bulk(c, out, 64), 6u);
+  EXPECT_EQ(out[5], 69);
+  EXPECT_EQ(q.try_pop_bulk(c, out, 64), 0u);
+  EXPECT_EQ(q.popped(), 70u);
+  EXPECT_EQ(q.size(), 0u);
+}
+
 TEST(BoundedFifo, RejectsCapacitiesItCannotPreallocate) {
   EXPECT_THROW(BoundedFifo<int>(0, OnFull::kDropNewest), std::invalid_argument);
   EXPECT_THROW(BoundedFifo<int>(BoundedFifo<int>::kMaxCapacity + 1, OnFull::kDropNewest), std::invalid_argument);
