@@ -29,7 +29,7 @@ struct TrackOptions {
   double fps = 0, duration_s = 0;
   long long frames = -1;
   int width = 0, height = 0;
-  double noise = -1;
+  double noise = -1, blur = 0;
 };
 
 int run_track(const TrackOptions& o) {
@@ -44,6 +44,7 @@ int run_track(const TrackOptions& o) {
   so.width = o.width;
   so.height = o.height;
   so.noise_sigma = o.noise;
+  so.blur_sigma = o.blur;
   so.markers = layout;
   if (synthetic) {
     const double fps = o.fps > 0 ? o.fps : 30.0;
@@ -105,6 +106,7 @@ void register_track(CLI::App& app, CommandFn& run) {
   cmd->add_option("--width", o->width, "camera / synthetic width request")->check(CLI::PositiveNumber);
   cmd->add_option("--height", o->height, "camera / synthetic height request")->check(CLI::PositiveNumber);
   cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (default none)")->check(CLI::NonNegativeNumber);
   cmd->callback([o, &run] { run = [o] { return run_track(*o); }; });
 }
 

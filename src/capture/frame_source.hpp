@@ -62,6 +62,7 @@ struct SourceOptions {
   int width = 0, height = 0;       // camera request / synthetic size (default 1280x720)
   std::int64_t frames = -1;        // synthetic: number of frames (default 300 = 10 s at 30 fps)
   double noise_sigma = -1;         // synthetic: image noise in grey levels (default 1)
+  double blur_sigma = 0;           // synthetic: Gaussian blur in pixels (default none)
   std::optional<MarkerLayout> markers;  // synthetic: what to draw (default_marker_layout())
 };
 

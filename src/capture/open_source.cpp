@@ -21,6 +21,7 @@ std::unique_ptr<FrameSource> open_source(const SourceOptions& o) {
     if (o.fps > 0) so.fps = o.fps;
     if (o.frames >= 0) so.frames = o.frames;
     if (o.noise_sigma >= 0) so.noise_sigma = o.noise_sigma;
+    so.blur_sigma = o.blur_sigma;
     const int w = o.width > 0 ? o.width : 1280, h = o.height > 0 ? o.height : 720;
     return std::make_unique<SyntheticCamera>(synthetic_calibration(w, h),
                                              o.markers ? *o.markers : default_marker_layout(),
