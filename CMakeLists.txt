@@ -51,7 +51,9 @@ endfunction()
 # ---- warnings and sanitizers ------------------------------------------------
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
 if(ARFLUID_SANITIZE STREQUAL "thread")
-  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=thread> $<$<COMPILE_LANGUAGE:CXX>:-fno-omit-frame-pointer>)
+  # -Wno-tsan: moodycamel uses std::atomic_thread_fence, which TSan cannot model; the
+  # runtime tests carry the suppressions that go with it.
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=thread> $<$<COMPILE_LANGUAGE:CXX>:-fno-omit-frame-pointer> $<$<COMPILE_LANGUAGE:CXX>:-Wno-tsan>)
   add_link_options(-fsanitize=thread)
   add_compile_definitions(ARFLUID_TSAN=1)
 elseif(ARFLUID_SANITIZE STREQUAL "address")

@@ -10,6 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${ARFLUID_JOBS:-$(nproc)}
 start=$(date +%s)
+# Tests share 2 cores with each other: OpenMP threads must sleep, not spin, when idle.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 
 bash scripts/setup.sh
 
