@@ -32,7 +32,16 @@ CameraCalibration load_calibration(const std::string& path) {
     if (fs["image_height"].empty()) throw InputError(path, "missing key 'image_height'");
     cv::Mat K, d;
     fs["camera_matrix"] >> K;
-    fs["distortion_coefficients"] >> d;
+    // OpenCV writes an !!opencv-matrix; hand-written files often use a plain list.
+    if (fs["distortion_coefficients"].isSeq()) {
+      std::vector<double> list;
+      fs["distortion_coefficients"] >> list;
+      d = cv::Mat(list, true);
+    } else if (fs["distortion_coefficients"].isMap()) {
+      fs["distortion_coefficients"] >> d;
+    } else {
+      throw InputError(path, "'distortion_coefficients' must be a matrix or a list of numbers");
+    }
     fs["image_width"] >> c.image_width;
     fs["image_height"] >> c.image_height;
     if (K.rows != 3 || K.cols != 3) throw InputError(path, "'camera_matrix' must be 3x3");

@@ -77,6 +77,22 @@ TEST(Calibration, BadFilesNameTheFileAndTheFault) {
   EXPECT_NE(error_of((d / "size.yaml").string()).find("positive"), std::string::npos);
 }
 
+TEST(Calibration, DistortionAsAPlainListOrNamedFault) {
+  const auto d = temp_dir();
+  const std::string head =
+      "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
+      "  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
+  write(d / "list.yaml", head + "distortion_coefficients: [0.1, -0.2, 0.0, 0.0, 0.03]\n");
+  const CameraCalibration c = load_calibration((d / "list.yaml").string());
+  ASSERT_EQ(c.distortion.size(), 5u);
+  EXPECT_DOUBLE_EQ(c.distortion[1], -0.2);
+  EXPECT_DOUBLE_EQ(c.distortion[4], 0.03);
+  write(d / "scalar.yaml", head + "distortion_coefficients: 0.1\n");
+  const std::string e = error_of((d / "scalar.yaml").string());
+  EXPECT_NE(e.find("scalar.yaml"), std::string::npos);
+  EXPECT_NE(e.find("distortion_coefficients"), std::string::npos);
+}
+
 TEST(Calibration, ImageSizeCheckNamesTheSource) {
   const CameraCalibration c = synthetic_calibration();
   EXPECT_NO_THROW(check_image_size(c, 1280, 720, "cam"));
