@@ -23,6 +23,20 @@ inline Pose make_pose(double tx, double ty, double tz, double qw, double qx, dou
   return make_pose(Eigen::Vector3d(tx, ty, tz), Eigen::Quaterniond(qw, qx, qy, qz));
 }
 
+// `T_world_camera` of an OpenCV camera (x right, y down, z forward) at `eye`
+// looking at `target`, with world +z up in the picture (`target - eye` must not
+// be parallel to z).
+inline Pose look_at_camera(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d forward = (target - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Pose T = Pose::Identity();
+  T.linear().col(0) = right;
+  T.linear().col(1) = forward.cross(right);  // down
+  T.linear().col(2) = forward;
+  T.translation() = eye;
+  return T;
+}
+
 // Rotation of a pose as a unit quaternion with qw >= 0 (one sign, for files and tests).
 inline Eigen::Quaterniond rotation_of(const Pose& T) {
   Eigen::Quaterniond q(T.linear());

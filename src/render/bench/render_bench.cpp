@@ -83,15 +83,7 @@ TriangleMesh liquid_block(int n, float half, float depth) {
 }
 
 Pose board_camera() {
-  const Eigen::Vector3d eye(0.0, -0.32, 0.30);
-  const Eigen::Vector3d forward = (-eye).normalized();
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Pose T = Pose::Identity();
-  T.linear().col(0) = right;
-  T.linear().col(1) = forward.cross(right);
-  T.linear().col(2) = forward;
-  T.translation() = eye;
-  return T;
+  return look_at_camera(Eigen::Vector3d(0.0, -0.32, 0.30), Eigen::Vector3d::Zero());
 }
 
 struct Load {

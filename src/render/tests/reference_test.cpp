@@ -43,15 +43,7 @@ cv::Mat camera_image(const capture::CameraCalibration& c) {
 
 Pose board_camera(double dx = 0.0) {
   // 0.5 m above and in front of the board, looking down at it at about 45 degrees.
-  const Eigen::Vector3d eye(dx, -0.35, 0.35);
-  const Eigen::Vector3d forward = (Eigen::Vector3d(0, 0, 0.03) - eye).normalized();
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Pose T = Pose::Identity();
-  T.linear().col(0) = right;
-  T.linear().col(1) = forward.cross(right);
-  T.linear().col(2) = forward;
-  T.translation() = eye;
-  return T;
+  return look_at_camera(Eigen::Vector3d(dx, -0.35, 0.35), Eigen::Vector3d(0, 0, 0.03));
 }
 
 struct Scene {

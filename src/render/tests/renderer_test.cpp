@@ -26,16 +26,7 @@ using testing::test_calibration;
 // A camera 0.6 m from the world origin, looking at it from above and aside,
 // so the world is seen at an oblique angle (as a board on a table).
 Pose oblique_camera() {
-  const Eigen::Vector3d eye(0.25, -0.45, 0.35);
-  const Eigen::Vector3d forward = (-eye).normalized();
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d down = forward.cross(right);
-  Pose T = Pose::Identity();
-  T.linear().col(0) = right;
-  T.linear().col(1) = down;
-  T.linear().col(2) = forward;
-  T.translation() = eye;
-  return T;
+  return look_at_camera(Eigen::Vector3d(0.25, -0.45, 0.35), Eigen::Vector3d::Zero());
 }
 
 cv::Mat uniform_image(const capture::CameraCalibration& c, cv::Scalar bgr) {
