@@ -4,15 +4,15 @@ arfluid_add_test(NAME render_frame_writer_test SOURCES frame_writer_test.cpp LIB
 arfluid_add_test(NAME render_soak_test SOURCES soak_test.cpp LIBS arfluid_render LABELS render TIMEOUT 180)
 arfluid_add_test(NAME render_reference_test SOURCES reference_test.cpp LIBS arfluid_render LABELS render TIMEOUT 120)
 
-# Window mode needs an X server: ctest starts a private Xvfb through xvfb-run
-# (CI installs xvfb; scripts/setup.sh lists it). Without xvfb-run the test runs
+# Window mode needs an X server: ctest starts a private Xvfb through
+# with_xvfb.sh (CI installs xvfb; scripts/setup.sh lists it). Without Xvfb the test runs
 # as is and fails when there is no display, rather than being skipped.
 if(ARFLUID_TESTS)
   add_executable(render_window_test window_test.cpp)
   target_link_libraries(render_window_test PRIVATE arfluid_render GTest::gtest GTest::gtest_main)
-  find_program(ARFLUID_XVFB_RUN xvfb-run)
-  if(ARFLUID_XVFB_RUN)
-    set(_window_cmd ${ARFLUID_XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:render_window_test>)
+  find_program(ARFLUID_XVFB Xvfb)
+  if(ARFLUID_XVFB)
+    set(_window_cmd bash ${CMAKE_CURRENT_SOURCE_DIR}/with_xvfb.sh $<TARGET_FILE:render_window_test>)
   else()
     set(_window_cmd $<TARGET_FILE:render_window_test>)
   endif()
