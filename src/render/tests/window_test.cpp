@@ -1,4 +1,4 @@
-// Window mode under a real X server (ctest runs this under xvfb-run): a GLFW
+// Window mode under a real X server (ctest runs this under with_xvfb.sh): a GLFW
 // window opens, 60 frames are rendered and presented with vsync off, more
 // with vsync on and after a resize (the swapchain is rebuilt), and everything
 // closes cleanly with the validation layer silent. Without a display this
