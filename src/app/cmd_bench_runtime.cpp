@@ -5,7 +5,8 @@
 // For each transport (BoundedFifo, Mailbox, std::mutex + std::deque with the
 // same Doorbell wake-up, and with a condition variable) measures isolated
 // hand-offs between two stage threads, paced (consumer asleep when the item
-// comes) and burst (item comes within the consumer's spin window); then the
+// comes), burst (item comes within the consumer's spin window) and periodic
+// (a camera's fixed rhythm, which the consumer learns); then the
 // throughput of a four-stage chain of empty stages. Prints medians over the
 // repetitions of each run's p50 and p99, and the machine it ran on.
 #include <algorithm>
@@ -37,14 +38,11 @@ int run_bench(const BenchArgs& a) {
   if (a.items < 1000) throw InputError("--items", "must be 1000 or more");
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
-  std::printf("  %-22s %-6s %9s %9s %9s\n", "transport", "mode", "p50", "p99", "max");
-  for (const bool paced : {true, false}) {
+  std::printf("  %-22s %-8s %9s %9s %9s\n", "transport", "mode", "p50", "p99", "max");
+  for (const bench::Pacing pacing : {bench::Pacing::kPaced, bench::Pacing::kBurst, bench::Pacing::kPeriodic}) {
     for (const bench::Handoff h : {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
                                    bench::Handoff::kMutexCondvar}) {
-      bench::HandoffOptions o;
-      o.samples = a.samples;
-      o.gap_min_ns = paced ? 500'000 : 2'000;
-      o.gap_max_ns = paced ? 2'000'000 : 40'000;
+      const bench::HandoffOptions o = bench::options_for(pacing, a.samples);
       std::vector<double> p50, p99, mx;
       for (int r = 0; r < a.repetitions; ++r) {
         const bench::LatencyStats s = bench::measure_handoff(h, o);
@@ -52,7 +50,7 @@ int run_bench(const BenchArgs& a) {
         p99.push_back(s.p99_us);
         mx.push_back(s.max_us);
       }
-      std::printf("  %-22s %-6s %9.2f %9.2f %9.1f\n", bench::to_string(h), paced ? "paced" : "burst", median(p50),
+      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f\n", bench::to_string(h), bench::to_string(pacing), median(p50),
                   median(p99), median(mx));
       std::fflush(stdout);
     }

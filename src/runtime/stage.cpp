@@ -2,6 +2,7 @@
 #include "runtime/stage.hpp"
 
 #include <pthread.h>
+#include <sys/prctl.h>
 
 #include <algorithm>
 
@@ -62,6 +63,9 @@ bool Stage::run_body() {
 void Stage::run() noexcept {
   // Linux limits thread names to 15 characters.
   pthread_setname_np(pthread_self(), options_.name.substr(0, 15).c_str());
+  // Timed sleeps (sleep_until, the Doorbell's cadence window) end when asked,
+  // not up to the default 50 µs later that the kernel may batch them by.
+  prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
   try {
     while (!ctx_.stopping()) {
       if (!run_body() && !ctx_.stopping()) {

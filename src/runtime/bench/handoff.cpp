@@ -95,6 +95,32 @@ const char* to_string(Handoff h) {
   return "unknown";
 }
 
+const char* to_string(Pacing p) {
+  switch (p) {
+    case Pacing::kPaced: return "paced";
+    case Pacing::kBurst: return "burst";
+    case Pacing::kPeriodic: return "periodic";
+  }
+  return "unknown";
+}
+
+HandoffOptions options_for(Pacing p, int samples) {
+  HandoffOptions o;
+  o.samples = samples;
+  switch (p) {
+    case Pacing::kPaced:
+      o.gap_min_ns = 500'000;
+      o.gap_max_ns = 2'000'000;
+      break;
+    case Pacing::kBurst:
+      o.gap_min_ns = 2'000;
+      o.gap_max_ns = 40'000;
+      break;
+    case Pacing::kPeriodic: o.period_ns = 1'000'000; break;
+  }
+  return o;
+}
+
 LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   const std::int64_t spin_ns = o.spin_ns < 0 ? Doorbell::kDefaultSpinNs : o.spin_ns;
   BoundedFifo<Sample> fifo(64, OnFull::kDropNewest);
@@ -108,6 +134,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   std::mt19937_64 rng(42);
   std::uniform_int_distribution<std::int64_t> gap(o.gap_min_ns, o.gap_max_ns);
   std::uint64_t sent = 0;
+  std::int64_t grid_start_ns = 0;
   std::unique_ptr<BoundedFifo<Sample>::Producer> token;
 
   auto record = [&](const Sample& s) {
@@ -149,7 +176,12 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
       if (ctx.stopping()) return false;
       std::this_thread::yield();
     }
-    if (!ctx.sleep_until(now_ns() + gap(rng))) return false;
+    if (o.period_ns > 0) {
+      if (grid_start_ns == 0) grid_start_ns = now_ns();
+      if (!ctx.sleep_until(grid_start_ns + static_cast<std::int64_t>(sent + 1) * o.period_ns)) return false;
+    } else if (!ctx.sleep_until(now_ns() + gap(rng))) {
+      return false;
+    }
     const Sample s{now_ns(), ++sent};
     switch (kind) {
       case Handoff::kFifo:

@@ -3,7 +3,8 @@
 //
 // Latency: a producer stage sends one time-stamped item, then idles for a
 // random gap (so each hand-off finds the consumer idle, as a frame does); the
-// consumer stage records receive time minus stamp. The transports compared are
+// consumer stage records receive time minus stamp. Or the producer sends on a
+// fixed time grid, as a camera does, and the consumer's Doorbell may learn it. The transports compared are
 // BoundedFifo and Mailbox (lock-free, Doorbell wake-up) and a std::mutex +
 // std::deque queue, woken either by the same Doorbell (same waiting, different
 // queue) or by a std::condition_variable (the classic blocking queue).
@@ -28,9 +29,22 @@ struct HandoffOptions {
   int samples = 20000;
   std::int64_t gap_min_ns = 20'000;   // producer idles between hand-offs
   std::int64_t gap_max_ns = 200'000;
+  std::int64_t period_ns = 0;         // > 0: send on a fixed grid t0 + k·period instead (a camera)
   std::int64_t spin_ns = -1;          // Doorbell spin before sleeping; -1: the default
 };
 LatencyStats measure_handoff(Handoff kind, const HandoffOptions& options);
+
+// The producer rhythms every latency benchmark runs:
+//   paced     random gaps of 0.5–2 ms, far beyond the consumer's spin: it is
+//             asleep in the kernel when the item comes and nothing can tell when;
+//   burst     random gaps of 2–40 µs, inside the spin window (sim steps catching
+//             up, a stage finishing just before its successor looks again);
+//   periodic  one item every 1 ms on a fixed grid, as a camera sends frames
+//             (30–120 Hz behave the same per frame; only the spin's share of a
+//             core, 2·guard/period, is smaller): the Doorbell learns the cadence.
+enum class Pacing { kPaced, kBurst, kPeriodic };
+const char* to_string(Pacing p);
+HandoffOptions options_for(Pacing p, int samples);
 
 struct ThroughputStats {
   std::uint64_t items = 0;

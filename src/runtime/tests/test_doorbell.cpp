@@ -1,0 +1,157 @@
+// Doorbell and Cadence: the cadence locks onto a steady rhythm and only onto
+// one, rides out a dropped arrival, learns a new rhythm, and a doorbell that waits by it never misses or
+// delays a ring it would have caught without it, and still times out on time.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <random>
+#include <thread>
+
+#include "runtime/cadence.hpp"
+#include "runtime/doorbell.hpp"
+
+namespace arfluid {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+
+TEST(Cadence, LocksOntoASteadyRhythmAfterEightIntervals) {
+  Cadence c;
+  std::int64_t t = 5 * kMs;
+  for (int i = 0; i < Cadence::kLockIntervals; ++i, t += kMs) {
+    c.observe(t);
+    EXPECT_FALSE(c.locked()) << "after " << i << " intervals";
+  }
+  c.observe(t);
+  ASSERT_TRUE(c.locked());
+  EXPECT_EQ(c.expected_ns(), t + kMs);
+  EXPECT_LT(c.window_open_ns(), c.expected_ns());
+  EXPECT_GT(c.window_close_ns(), c.expected_ns());
+  EXPECT_LE(c.window_close_ns() - c.window_open_ns(), kMs / 2);
+}
+
+TEST(Cadence, NeverLocksOntoRandomGapsOrTooFastARhythm) {
+  Cadence random_gaps;
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<std::int64_t> gap(kMs / 2, 2 * kMs);
+  std::int64_t t = 0;
+  for (int i = 0; i < 1000; ++i) {
+    random_gaps.observe(t += gap(rng));
+    EXPECT_FALSE(random_gaps.locked()) << "arrival " << i;
+  }
+  Cadence fast;
+  for (int i = 0; i < 100; ++i) fast.observe(i * (Cadence::kMinPeriodNs / 2));
+  EXPECT_FALSE(fast.locked());
+}
+
+TEST(Cadence, ADroppedArrivalKeepsTheLockANewRhythmIsLearnt) {
+  Cadence c;
+  std::int64_t t = 0;
+  for (int i = 0; i < 20; ++i) c.observe(t += kMs);
+  ASSERT_TRUE(c.locked());
+  c.observe(t += 2 * kMs);  // a dropped frame: the next one is still due on the grid
+  EXPECT_TRUE(c.locked());
+  EXPECT_NEAR(c.period_ns(), static_cast<double>(kMs), 1000.0);
+  EXPECT_EQ(c.expected_ns(), t + static_cast<std::int64_t>(c.period_ns()));
+
+  int regained_after = -1;  // the camera switches to 3 ms
+  bool lost = false;
+  for (int i = 0; i < 40 && regained_after < 0; ++i) {
+    c.observe(t += 3 * kMs);
+    lost = lost || !c.locked();
+    if (lost && c.locked()) regained_after = i + 1;
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_GT(regained_after, 0);
+  EXPECT_NEAR(c.period_ns(), 3.0 * kMs, 0.05 * kMs);
+
+  c.lose();  // an arrival of unknown time: nothing to expect until the next one
+  EXPECT_FALSE(c.locked());
+  c.observe(t += 7 * kMs);
+  EXPECT_TRUE(c.locked());
+  EXPECT_EQ(c.expected_ns(), t + static_cast<std::int64_t>(c.period_ns()));
+}
+
+TEST(Cadence, WindowOpensEarlierByHowLateSleepsWake) {
+  Cadence c;
+  std::int64_t t = 0;
+  for (int i = 0; i < 20; ++i) c.observe(t += kMs);
+  const std::int64_t open = c.window_open_ns();
+  c.woke_late(80'000);
+  EXPECT_EQ(c.window_open_ns(), open - 80'000);
+  for (int i = 0; i < 200; ++i) c.woke_late(0);  // decays back
+  EXPECT_GT(c.window_open_ns(), open - 10'000);
+  c.woke_late(10 * kMs);  // never more than a quarter period
+  EXPECT_GE(c.window_open_ns(), c.expected_ns() - c.guard_ns() - kMs / 4);
+}
+
+// A cadence locked onto a grid of `period_ns` whose last arrival is now.
+Cadence locked_cadence(std::int64_t period_ns) {
+  Cadence c;
+  const std::int64_t now = now_ns();
+  for (int k = Cadence::kLockIntervals + 1; k >= 0; --k) c.observe(now - k * period_ns);
+  return c;
+}
+
+// Every ring on a 10 ms grid wakes the consumer by itself: none is swallowed
+// or held back by the cadence's sleeps. The doorbell starts locked onto the
+// grid (so the window path runs from the first ring) and goes on learning from
+// what it sees.
+TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
+#if defined(ARFLUID_TSAN) || defined(ARFLUID_ASAN)
+  constexpr int kRings = 60;
+#else
+  constexpr int kRings = 100;
+#endif
+  constexpr std::int64_t kPeriod = 10 * kMs;
+  Doorbell bell;
+  std::atomic<int> rung{0};
+  bell.cadence() = locked_cadence(kPeriod);
+  ASSERT_TRUE(bell.cadence().locked());
+  std::thread producer([&] {
+    const std::int64_t t0 = now_ns();
+    for (int k = 1; k <= kRings; ++k) {
+      const std::int64_t t = t0 + k * kPeriod;
+      while (now_ns() < t - 300'000) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      while (now_ns() < t) {
+      }
+      rung.fetch_add(1);
+      bell.ring();
+    }
+  });
+  int seen = 0, wakes = 0;
+  while (seen < kRings) {
+    if (bell.wait_for(500 * kMs)) {
+      ++wakes;
+      seen = rung.load();
+    }
+  }
+  producer.join();
+  EXPECT_EQ(seen, kRings);
+  EXPECT_GE(wakes, kRings * 9 / 10);
+}
+
+// Locked onto a 20 ms grid whose next arrival is 20 ms away: a ring 2 ms from
+// now wakes the waiter at once, not at the window; a wait with nothing rung
+// ends at its 1 ms timeout although the window lies beyond it.
+TEST(DoorbellCadence, EarlyRingsWakeAndTimeoutsHold) {
+  Doorbell bell;
+  bell.cadence() = locked_cadence(20 * kMs);
+  const std::int64_t early_at = now_ns() + 2 * kMs;
+  std::thread early([&] {
+    while (now_ns() < early_at) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    bell.ring();
+  });
+  ASSERT_TRUE(bell.wait_for(500 * kMs));
+  const std::int64_t woke_at = now_ns();
+  early.join();
+  EXPECT_LT(woke_at - early_at, 8 * kMs) << "an early ring waited for the cadence window";
+
+  bell.cadence() = locked_cadence(20 * kMs);
+  const std::int64_t start = now_ns();
+  EXPECT_FALSE(bell.wait_for(kMs));
+  EXPECT_LT(now_ns() - start, 8 * kMs);
+}
+
+}  // namespace
+}  // namespace arfluid
