@@ -112,11 +112,7 @@ class VideoSource final : public FrameSource {
     }
     if (m.size() != size_)
       throw InputError(path_, "frame " + std::to_string(next_id_) + " changes size mid-stream (corrupt video)");
-    const std::int64_t t_ns = now_ns();
-    Frame f;
-    f.bgr = to_bgr(m);
-    f.media_ns = s_to_ns(static_cast<double>(next_id_) / fps_);
-    return stamp(next_id_++, t_ns, std::move(f), t_ns);
+    return stamp_recorded_frame(next_id_++, to_bgr(m), fps_);
   }
 
   std::string name() const override { return path_; }

@@ -40,6 +40,16 @@ struct Frame {
 
 using StampedFrame = Stamped<Frame>;
 
+// Frame `id` of a recorded source (a file, an image sequence): grabbed now,
+// shown at id / fps on the recording's timeline.
+inline StampedFrame stamp_recorded_frame(FrameId id, cv::Mat bgr, double fps) {
+  const std::int64_t t_ns = now_ns();
+  Frame f;
+  f.bgr = std::move(bgr);
+  f.media_ns = s_to_ns(static_cast<double>(id) / fps);
+  return stamp(id, t_ns, std::move(f), t_ns);
+}
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;

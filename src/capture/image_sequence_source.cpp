@@ -42,11 +42,7 @@ class ImageListSource final : public FrameSource {
                                    " but the sequence began at " + std::to_string(size_.width) + "x" +
                                    std::to_string(size_.height));
     }
-    const std::int64_t t_ns = now_ns();
-    Frame f;
-    f.bgr = m;
-    f.media_ns = s_to_ns(static_cast<double>(next_id_) / fps_);
-    return stamp(next_id_++, t_ns, std::move(f), t_ns);
+    return stamp_recorded_frame(next_id_++, m, fps_);
   }
 
   std::string name() const override { return name_; }
