@@ -3,6 +3,7 @@
 add_library(arfluid_render
   vk_util.cpp
   context.cpp
+  cpu_device_heap.cpp
   gpu_memory.cpp
   pipelines.cpp
   projection.cpp

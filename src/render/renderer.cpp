@@ -14,6 +14,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "render/cpu_device_heap.hpp"
 #include "render/font.hpp"
 #include "render/gpu_layout.hpp"
 #include "render/gpu_memory.hpp"
@@ -201,6 +202,7 @@ Renderer::Impl::Impl(const capture::CameraCalibration& calib_in, const RendererC
     cc.create_surface = [w = window](VkInstance instance) { return w->create_surface(instance); };
   }
   ctx = std::make_unique<VulkanContext>(cc);
+  if (ctx->properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) keep_freed_memory_in_heap();
   const VkDevice dev = ctx->device();
   const VkExtent2D extent{width, height};
   const VkFormat depth_format = pick_depth_format(*ctx);

@@ -116,6 +116,14 @@ std::int64_t process_cpu_ns() {
   return ns(u.ru_utime) + ns(u.ru_stime);
 }
 
+// Page faults of the whole process so far: memory the driver takes back from
+// the kernel each frame shows here, independent of the machine's load.
+std::int64_t process_page_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt + u.ru_majflt;
+}
+
 const Load& load() {
   static const Load l;
   return l;
@@ -136,7 +144,7 @@ void run_frames(benchmark::State& state, Renderer& renderer, bool serial, Window
   renderer.finish();
   FrameTiming sum;
   std::int64_t frames = 0, completed = 0;
-  const std::int64_t cpu0_ns = process_cpu_ns();
+  const std::int64_t cpu0_ns = process_cpu_ns(), faults0 = process_page_faults();
   for (auto _ : state) {
     if (window) window->poll_events();
     renderer.render(in);
@@ -150,7 +158,9 @@ void run_frames(benchmark::State& state, Renderer& renderer, bool serial, Window
     ++frames;
   }
   renderer.finish();
-  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / static_cast<double>(std::max<std::int64_t>(frames, 1));
+  const double n = static_cast<double>(std::max<std::int64_t>(frames, 1));
+  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / n;
+  state.counters["page_faults"] = static_cast<double>(process_page_faults() - faults0) / n;
   report(state, {sum.upload_ns, sum.draw_ns, 0}, frames);
   state.counters["submit_to_present_ms"] = completed ? sum.submit_to_present_ns * 1e-6 / completed : 0.0;
 }
@@ -184,13 +194,15 @@ void BM_Layers(benchmark::State& state) {
   for (int i = 0; i < 3; ++i) renderer.render(in);
   renderer.finish();
   std::int64_t frames = 0;
-  const std::int64_t cpu0_ns = process_cpu_ns();
+  const std::int64_t cpu0_ns = process_cpu_ns(), faults0 = process_page_faults();
   for (auto _ : state) {
     renderer.render(in);
     renderer.finish();
     ++frames;
   }
-  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / static_cast<double>(std::max<std::int64_t>(frames, 1));
+  const double n = static_cast<double>(std::max<std::int64_t>(frames, 1));
+  state.counters["process_cpu_ms"] = (process_cpu_ns() - cpu0_ns) * 1e-6 / n;
+  state.counters["page_faults"] = static_cast<double>(process_page_faults() - faults0) / n;
 }
 BENCHMARK(BM_Layers)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
