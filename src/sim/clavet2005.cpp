@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "sim/neighbour_grid.hpp"
+#include "sim/simd4.hpp"
 
 namespace arfluid::sim {
 
@@ -16,21 +17,62 @@ using Eigen::Vector3f;
 // guard pushes them apart along ±z by index order, the same from both sides.
 constexpr float kMinSeparation = 1e-5f;
 
-struct Pair {
-  float w;        // 1 − r/h, clamped at 0 beyond h
-  Vector3f unit;  // r̂_ij, from i towards j
+using simd::f4;
+using simd::kLanes;
+using simd::splat;
+using simd::u4;
+
+static_assert(kMaxNeighbours % kLanes == 0, "lists are padded to whole vectors in place");
+
+// Copies positions (and velocities) into the axis-split arrays the SIMD loops read.
+// An orphaned `omp for`: called inside a parallel region, it ends with its barrier.
+void split_axes(FluidState& s, bool velocities) {
+  const int n = static_cast<int>(s.size());
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    s.px[i] = s.x[i].x();
+    s.py[i] = s.x[i].y();
+    s.pz[i] = s.x[i].z();
+    if (velocities) {
+      s.pvx[i] = s.v[i].x();
+      s.pvy[i] = s.v[i].y();
+      s.pvz[i] = s.v[i].z();
+    }
+  }
+}
+
+// The pair loops take a particle's neighbours four at a time (simd4.hpp): list
+// slots 4q..4q+3, whose padding slots hold the particle itself. `Offsets` is
+// x_j − x_i of one such vector, with padding lanes moved 4h away (weight 0, so
+// they add exactly nothing), and the side (+1 when i < j, else −1) along which
+// the r → 0 guard pushes.
+struct Offsets {
+  f4 x, y, z, side;
 };
 
-// Branch-free: neighbour lists hold pairs slightly beyond h, which get w = 0.
-inline Pair pair_of(const Vector3f& xi, const Vector3f& xj, uint32_t i, uint32_t j, float inv_h) {
-  const Vector3f d = (xj - xi) * inv_h;
-  const float q = std::sqrt(d.squaredNorm());
-  Pair out;
-  out.w = std::max(1.0f - q, 0.0f);
-  // One division, not three.
-  out.unit = q > kMinSeparation ? Vector3f(d * (1.0f / q)) : Vector3f(0.0f, 0.0f, i < j ? 1.0f : -1.0f);
-  return out;
+inline Offsets offsets(const FluidState& s, const uint32_t* j, uint32_t i, f4 xi, f4 yi, f4 zi, float h) {
+  const u4 ju = simd::load(j);
+  const auto self = ju == splat(i);
+  Offsets d;
+  d.x = self ? splat(4.0f * h) : simd::gather(s.px.data(), j) - xi;
+  d.y = self ? splat(0.0f) : simd::gather(s.py.data(), j) - yi;
+  d.z = self ? splat(0.0f) : simd::gather(s.pz.data(), j) - zi;
+  d.side = ju > splat(i) ? splat(1.0f) : splat(-1.0f);
+  return d;
 }
+
+// Unit vector of d, whose length is r, or (0, 0, side) when r is too small to give one.
+struct Unit {
+  f4 x, y, z;
+};
+
+inline Unit unit_of(const Offsets& d, f4 r, float min_r) {
+  const auto apart = r > splat(min_r);
+  const f4 inv_r = apart ? splat(1.0f) / (apart ? r : splat(1.0f)) : splat(0.0f);
+  return {d.x * inv_r, d.y * inv_r, apart ? d.z * inv_r : d.side};
+}
+
+inline int vectors(int count) { return (count + kLanes - 1) / kLanes; }
 
 // Calls f(z, n) for every wall within h of x, z its wall-weight sums and n the
 // direction they push along: container faces (n into the liquid) with their
@@ -72,55 +114,84 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   const int n = static_cast<int>(s.size());
   const float r2 = radius * radius;
   const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
+  const u4 lane{0, 1, 2, 3};
   uint64_t dropped = 0;
-  // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
-  // cells is one contiguous index range and the scan streams through memory.
-#pragma omp parallel for schedule(static) reduction(+ : dropped)
-  for (int i = 0; i < n; ++i) {
-    const Vector3f xi = s.x[i];
-    uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
-    int count = 0;
-    const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
-    for (int ck = lo.z(); ck <= hi.z(); ++ck) {
-      for (int cj = lo.y(); cj <= hi.y(); ++cj) {
-        const uint32_t row = grid.linear(0, cj, ck);
-        const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
-        for (uint32_t j = begin; j < end; ++j) {
-          // Branch-free append (the test is unpredictable); the last slot absorbs overflow.
-          list[std::min(count, kMaxNeighbours - 1)] = j;
-          count += static_cast<int>(j != static_cast<uint32_t>(i)) & static_cast<int>((s.x[j] - xi).squaredNorm() < r2);
+#pragma omp parallel reduction(+ : dropped)
+  {
+    split_axes(s, false);
+    // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
+    // cells is one contiguous index range: four candidates are tested at once.
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vector3f xi = s.x[i];
+      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+      const uint32_t self = static_cast<uint32_t>(i);
+      uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+      int count = 0;
+      const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
+      for (int ck = lo.z(); ck <= hi.z(); ++ck) {
+        for (int cj = lo.y(); cj <= hi.y(); ++cj) {
+          const uint32_t row = grid.linear(0, cj, ck);
+          const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
+          for (uint32_t j = begin; j < end; j += kLanes) {
+            const f4 dx = simd::load(&s.px[j]) - xv, dy = simd::load(&s.py[j]) - yv, dz = simd::load(&s.pz[j]) - zv;
+            const u4 jv = splat(j) + lane;
+            const auto near = (dx * dx + dy * dy + dz * dz < splat(r2)) & (jv < splat(end)) & (jv != splat(self));
+            // Branch-free append (the test is unpredictable); the scratch slot absorbs overflow.
+            for (int l = 0; l < kLanes; ++l) {
+              list[std::min(count, kMaxNeighbours)] = j + l;
+              count -= near[l];
+            }
+          }
         }
       }
+      dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
+      count = std::min(count, kMaxNeighbours);
+      s.neighbour_count[i] = static_cast<uint16_t>(count);
+      for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = self;
     }
-    dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
-    s.neighbour_count[i] = static_cast<uint16_t>(std::min(count, kMaxNeighbours));
   }
   overflow += dropped;
 }
 
 void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
   const int n = static_cast<int>(s.size());
-  const float inv_h = 1.0f / p.h;
+  const float h = p.h, inv_h = 1.0f / p.h;
   const Vector3f dv_gravity = dt * p.gravity;
   const bool viscous = p.viscosity_linear > 0.0f || p.viscosity_quadratic > 0.0f;
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const Vector3f xi = s.x[i], vi = s.v[i];
-    Vector3f dv = Vector3f::Zero();
-    if (viscous) {
-      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
-      for (int k = 0; k < s.neighbour_count[i]; ++k) {
-        const uint32_t j = list[k];
-        const Pair pr = pair_of(xi, s.x[j], i, j, inv_h);
-        // Inward-only: separating pairs (u < 0) feel no viscosity.
-        const float u = std::max((vi - s.v[j]).dot(pr.unit), 0.0f);
-        dv -= (0.5f * dt * pr.w * (p.viscosity_linear * u + p.viscosity_quadratic * u * u)) * pr.unit;
+  const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
+#pragma omp parallel
+  {
+    split_axes(s, true);
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Vector3f xi = s.x[i], vi = s.v[i];
+      f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+      if (viscous) {
+        const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+        const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+        const f4 vx = splat(vi.x()), vy = splat(vi.y()), vz = splat(vi.z());
+        for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
+          const uint32_t* j = list + q * kLanes;
+          const Offsets d = offsets(s, j, static_cast<uint32_t>(i), xv, yv, zv, h);
+          const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+          const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
+          const Unit e = unit_of(d, r, kMinSeparation * h);
+          // Inward-only: separating pairs (u < 0) feel no viscosity.
+          const f4 u = simd::max0((vx - simd::gather(s.pvx.data(), j)) * e.x + (vy - simd::gather(s.pvy.data(), j)) * e.y +
+                                  (vz - simd::gather(s.pvz.data(), j)) * e.z);
+          const f4 impulse = half_dt * w * (sigma * u + beta * u * u);
+          ax -= impulse * e.x;
+          ay -= impulse * e.y;
+          az -= impulse * e.z;
+        }
       }
+      const Vector3f dv(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
+      const Vector3f v_new = vi + dv + dv_gravity;
+      s.v_tmp[i] = v_new;
+      s.x_prev[i] = xi;
+      s.x_tmp[i] = xi + dt * v_new;
     }
-    const Vector3f v_new = vi + dv + dv_gravity;
-    s.v_tmp[i] = v_new;
-    s.x_prev[i] = xi;
-    s.x_tmp[i] = xi + dt * v_new;
   }
   s.v.swap(s.v_tmp);
   s.x.swap(s.x_tmp);
@@ -137,7 +208,7 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
     float* rest = &s.spring_rest[static_cast<size_t>(i) * kMaxSprings];
     int count = s.spring_count[i];
     // Alg. 4: a spring for every neighbour pair that has none, at rest length r.
-    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
+    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
     for (int k = 0; k < s.neighbour_count[i] && count < kMaxSprings; ++k) {
       const uint32_t j = list[k];
       const float r = (s.x[j] - xi).norm();
@@ -180,20 +251,25 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
 void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const int n = static_cast<int>(s.size());
   const float h = p.h, inv_h = 1.0f / p.h;
+  const f4 half_dt2 = splat(0.5f * dt * dt);
 #pragma omp parallel
   {
+    split_axes(s, false);
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];
-      float rho = 0, rho_near = 0;
-      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
-      float* weight = &s.pair_weight[static_cast<size_t>(i) * kMaxNeighbours];
-      for (int k = 0; k < s.neighbour_count[i]; ++k) {
-        const float w = std::max(1.0f - (s.x[list[k]] - xi).norm() * inv_h, 0.0f);
-        weight[k] = w;
-        rho += w * w;
-        rho_near += w * w * w;
+      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+      float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
+      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+      f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
+      for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
+        const Offsets d = offsets(s, list + q * kLanes, static_cast<uint32_t>(i), xv, yv, zv, h);
+        const f4 w = simd::max0(splat(1.0f) - simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) * splat(inv_h));
+        simd::store(weight + q * kLanes, w);  // padding slots get 0, which the displacement pass relies on
+        lane_rho += w * w;
+        lane_rho_near += w * w * w;
       }
+      float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
       for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
         rho += z.density;
         rho_near += z.near_density;
@@ -203,23 +279,28 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
       s.pressure[i] = p.stiffness * (rho - p.rest_density);
       s.near_pressure[i] = p.near_stiffness * rho_near;
     }
-    const float dt2 = dt * dt;
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];
       const float Pi = s.pressure[i], Pni = s.near_pressure[i];
-      Vector3f dx = Vector3f::Zero();
-      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kMaxNeighbours];
-      const float* weight = &s.pair_weight[static_cast<size_t>(i) * kMaxNeighbours];
-      for (int k = 0; k < s.neighbour_count[i]; ++k) {
-        const uint32_t j = list[k];
+      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+      const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
+      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+      f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+      for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
+        const uint32_t* j = list + q * kLanes;
+        const Offsets d = offsets(s, j, static_cast<uint32_t>(i), xv, yv, zv, h);
         // r = h (1 − w) from the density pass: the direction needs no second square root.
-        const float w = weight[k];
-        const Vector3f d = s.x[j] - xi;
-        const float r = h * (1.0f - w);
-        const Vector3f unit = r > kMinSeparation * h ? Vector3f(d * (1.0f / r)) : Vector3f(0.0f, 0.0f, static_cast<uint32_t>(i) < j ? 1.0f : -1.0f);
-        dx -= (0.5f * dt2 * ((Pi + s.pressure[j]) * w + (Pni + s.near_pressure[j]) * w * w)) * unit;
+        const f4 w = simd::load(weight + q * kLanes);
+        const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h);
+        const f4 push = half_dt2 * ((splat(Pi) + simd::gather(s.pressure.data(), j)) * w +
+                                    (splat(Pni) + simd::gather(s.near_pressure.data(), j)) * w * w);
+        ax -= push * e.x;
+        ay -= push * e.y;
+        az -= push * e.z;
       }
+      Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
+      const float dt2 = dt * dt;
       for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
         dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
       });

@@ -5,7 +5,9 @@
 // cell (re-sorted every substep) so neighbours sit close in memory; `id` is each
 // particle's stable identity (what files and springs refer to) and
 // `index_of_id` its inverse. Neighbour lists have a fixed stride
-// (`kMaxNeighbours` slots per particle, `neighbour_count` used), springs too.
+// (`kNeighbourSlots` per particle: `neighbour_count` ≤ kMaxNeighbours used, then
+// the particle's own index up to a multiple of four, then a scratch slot that
+// the branch-free append writes once the list is full), springs too.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +18,7 @@
 namespace arfluid::sim {
 
 inline constexpr int kMaxNeighbours = 96;
+inline constexpr int kNeighbourSlots = kMaxNeighbours + 4;
 inline constexpr int kMaxSprings = 64;
 
 struct FluidState {
@@ -29,9 +32,14 @@ struct FluidState {
   std::vector<Eigen::Vector3f> x_tmp;   // Jacobi output / permutation buffer
   std::vector<Eigen::Vector3f> v_tmp;
   std::vector<float> density, near_density, pressure, near_pressure;
-  std::vector<uint32_t> neighbours;     // kMaxNeighbours slots per particle, indices
+  std::vector<uint32_t> neighbours;     // kNeighbourSlots per particle, indices
   std::vector<uint16_t> neighbour_count;
   std::vector<float> pair_weight;       // 1 − r/h per neighbour slot, from the density pass
+  // Positions and velocities split by axis for the SIMD pair loops (simd4.hpp),
+  // copied by each pass from x and v; kPad longer, so four-wide loads may run
+  // past the last particle.
+  static constexpr size_t kPad = 4;
+  std::vector<float> px, py, pz, pvx, pvy, pvz;
 
   // Viscoelastic springs (Clavet 2005 §5), kMaxSprings slots per particle.
   std::vector<uint32_t> spring_partner;  // partner's stable id
@@ -52,9 +60,10 @@ struct FluidState {
     near_density.resize(n);
     pressure.resize(n);
     near_pressure.resize(n);
-    neighbours.resize(n * kMaxNeighbours);
+    neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
-    pair_weight.resize(n * kMaxNeighbours);
+    pair_weight.resize(n * kNeighbourSlots);
+    for (std::vector<float>* a : {&px, &py, &pz, &pvx, &pvy, &pvz}) a->assign(n + kPad, 0.0f);
     if (springs) {
       spring_partner.resize(n * kMaxSprings);
       spring_rest.resize(n * kMaxSprings);

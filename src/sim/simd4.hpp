@@ -1,0 +1,56 @@
+// Four-lane float vectors for the solver's pair loops.
+//
+// GCC/Clang vector extensions: SSE on x86-64 (the baseline, no -march needed),
+// plain per-lane code on targets without SIMD. Every operation is the IEEE one
+// per lane and the compiler reassociates nothing, so a loop written with these
+// gives the same bits as the same loop written lane by lane — for any thread
+// count and instruction set. Lanes are summed in one fixed order (`sum_lanes`).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#if defined(__SSE__)
+#include <immintrin.h>
+#endif
+
+namespace arfluid::sim::simd {
+
+inline constexpr int kLanes = 4;
+
+using f4 = float __attribute__((vector_size(16)));
+using u4 = uint32_t __attribute__((vector_size(16)));
+
+inline f4 splat(float s) { return f4{s, s, s, s}; }
+inline u4 splat(uint32_t s) { return u4{s, s, s, s}; }
+
+inline f4 max0(f4 a) { return a > splat(0.0f) ? a : splat(0.0f); }
+inline float sum_lanes(f4 a) { return (a[0] + a[1]) + (a[2] + a[3]); }
+
+inline f4 sqrt(f4 a) {
+#if defined(__SSE__)
+  return _mm_sqrt_ps(a);
+#else
+  for (int l = 0; l < kLanes; ++l) a[l] = std::sqrt(a[l]);
+  return a;
+#endif
+}
+
+// Unaligned loads and stores of four consecutive values.
+inline f4 load(const float* p) {
+  f4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline u4 load(const uint32_t* p) {
+  u4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(float* p, f4 v) { std::memcpy(p, &v, sizeof v); }
+
+// a[j[0]], ..., a[j[3]].
+inline f4 gather(const float* a, const uint32_t* j) { return f4{a[j[0]], a[j[1]], a[j[2]], a[j[3]]}; }
+
+}  // namespace arfluid::sim::simd
