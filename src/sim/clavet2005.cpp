@@ -136,12 +136,17 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
           for (uint32_t j = begin; j < end; j += kLanes) {
             const f4 dx = simd::load(&s.px[j]) - xv, dy = simd::load(&s.py[j]) - yv, dz = simd::load(&s.pz[j]) - zv;
             const u4 jv = splat(j) + lane;
-            const auto near = (dx * dx + dy * dy + dz * dz < splat(r2)) & (jv < splat(end)) & (jv != splat(self));
-            // Branch-free append (the test is unpredictable); the scratch slot absorbs overflow.
-            for (int l = 0; l < kLanes; ++l) {
-              list[std::min(count, kMaxNeighbours)] = j + l;
-              count -= near[l];
-            }
+            const int near = simd::bits((dx * dx + dy * dy + dz * dz < splat(r2)) & (jv < splat(end)) & (jv != splat(self)));
+            // Branch-free append (the test is unpredictable): every candidate is
+            // written, the next one over it unless it was near; once the list is
+            // full, into the scratch slots.
+            uint32_t* out = list + std::min(count, kMaxNeighbours);
+            const int at1 = near & 1, at2 = at1 + ((near >> 1) & 1), at3 = at2 + ((near >> 2) & 1);
+            out[0] = j;
+            out[at1] = j + 1;
+            out[at2] = j + 2;
+            out[at3] = j + 3;
+            count += at3 + ((near >> 3) & 1);
           }
         }
       }

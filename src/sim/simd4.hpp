@@ -25,6 +25,8 @@ using u4 = uint32_t __attribute__((vector_size(16)));
 inline f4 splat(float s) { return f4{s, s, s, s}; }
 inline u4 splat(uint32_t s) { return u4{s, s, s, s}; }
 
+using mask4 = int32_t __attribute__((vector_size(16)));  // what comparisons give: lanes all ones or zero
+
 inline f4 max0(f4 a) { return a > splat(0.0f) ? a : splat(0.0f); }
 inline float sum_lanes(f4 a) { return (a[0] + a[1]) + (a[2] + a[3]); }
 
@@ -34,6 +36,17 @@ inline f4 sqrt(f4 a) {
 #else
   for (int l = 0; l < kLanes; ++l) a[l] = std::sqrt(a[l]);
   return a;
+#endif
+}
+
+// Bit l set when lane l of a comparison is true.
+inline int bits(mask4 m) {
+#if defined(__SSE__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m));
+#else
+  int b = 0;
+  for (int l = 0; l < kLanes; ++l) b |= (m[l] != 0) << l;
+  return b;
 #endif
 }
 
