@@ -10,7 +10,7 @@ layout(set = 0, binding = 0) uniform FrameUniforms {
   vec4 env_zenith;        // environment colour straight up (+z world)
   vec4 env_horizon;       // environment colour at the horizon
   vec4 water_tint;        // rgb: absorption tint of refracted light; a: F0 of water
-  vec4 params;            // x: refraction offset scale, y: viewport width, z: viewport height, w: specular exponent
+  vec4 params;            // x: refraction offset scale, y: viewport width, z: viewport height, w: 0 (spare)
 } frame;
 
 layout(set = 0, binding = 1) uniform sampler2D background_tex;

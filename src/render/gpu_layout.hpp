@@ -15,7 +15,7 @@ struct FrameUniforms {
   float env_zenith[4];
   float env_horizon[4];
   float water_tint[4];  // rgb tint, a = F0
-  float params[4];      // refraction scale, viewport width, viewport height, specular exponent
+  float params[4];      // refraction scale, viewport width, viewport height, 0 (spare)
 };
 static_assert(sizeof(FrameUniforms) == 2 * 64 + 6 * 16, "must match FrameUniforms in shaders/common.glsl");
 

@@ -443,7 +443,7 @@ void Renderer::Impl::fill_uniforms(Slot& s, const Pose& T_world_camera) {
   store4(u.env_zenith, {0.75f, 0.85f, 1.0f, 1.0f});
   store4(u.env_horizon, {0.35f, 0.42f, 0.5f, 1.0f});
   store4(u.water_tint, {0.8f, 0.93f, 1.0f, 0.02f});  // F0 = ((1.33 - 1) / (1.33 + 1))^2
-  store4(u.params, {0.03f, static_cast<float>(width), static_cast<float>(height), 180.0f});
+  store4(u.params, {0.03f, static_cast<float>(width), static_cast<float>(height), 0.0f});
   std::memcpy(s.uniforms.mapped(), &u, sizeof(u));
 }
 
