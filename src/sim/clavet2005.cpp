@@ -24,6 +24,11 @@ using simd::u4;
 
 static_assert(kMaxNeighbours % kLanes == 0, "lists are padded to whole vectors in place");
 
+// Pair loops hand out particles in chunks on demand: the cost per particle
+// varies (the bottom of a column has more neighbours than a splash), and each
+// particle's result does not depend on which thread computes it.
+constexpr int kChunk = 64;
+
 // Copies positions (and velocities) into the axis-split arrays the SIMD loops read.
 // An orphaned `omp for`: called inside a parallel region, it ends with its barrier.
 void split_axes(FluidState& s, bool velocities) {
@@ -121,7 +126,7 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
     split_axes(s, false);
     // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
     // cells is one contiguous index range: four candidates are tested at once.
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];
       const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
@@ -168,7 +173,7 @@ void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
 #pragma omp parallel
   {
     split_axes(s, true);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i], vi = s.v[i];
       f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
@@ -260,7 +265,7 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
 #pragma omp parallel
   {
     split_axes(s, false);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];
       const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
@@ -284,7 +289,7 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
       s.pressure[i] = p.stiffness * (rho - p.rest_density);
       s.near_pressure[i] = p.near_stiffness * rho_near;
     }
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];
       const float Pi = s.pressure[i], Pni = s.near_pressure[i];

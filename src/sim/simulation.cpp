@@ -28,24 +28,9 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
   return s;
 }
 
-template <class T>
-void permute(std::vector<T>& data, std::vector<T>& scratch, std::span<const uint32_t> order) {
-  scratch.resize(data.size());
-  const int n = static_cast<int>(order.size());
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < n; ++k) scratch[k] = data[order[k]];
-  data.swap(scratch);
-}
-
 template <class T, int Stride>
-void permute_slots(std::vector<T>& data, std::vector<T>& scratch, std::span<const uint32_t> order) {
-  scratch.resize(data.size());
-  const int n = static_cast<int>(order.size());
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < n; ++k) {
-    std::copy_n(&data[static_cast<size_t>(order[k]) * Stride], Stride, &scratch[static_cast<size_t>(k) * Stride]);
-  }
-  data.swap(scratch);
+void copy_slots(const std::vector<T>& from, size_t i, std::vector<T>& to, size_t k) {
+  std::copy_n(&from[i * Stride], Stride, &to[k * Stride]);
 }
 
 }  // namespace
@@ -116,19 +101,41 @@ void Simulation::fill_blocks(const std::string& source) {
 }
 
 void Simulation::sort_by_cell() {
-  const std::span<const uint32_t> order = grid_.sorted_ids;
-  permute(state_.x, state_.x_tmp, order);
-  permute(state_.v, state_.v_tmp, order);
-  permute(state_.id, id_tmp_, order);
-  permute(grid_.particle_cell, id_tmp_, order);
+  FluidState& s = state_;
+  const int n = static_cast<int>(s.size());
+  id_tmp_.resize(n);
+  cell_tmp_.resize(n);
   if (params_.springs) {
-    permute_slots<uint32_t, kMaxSprings>(state_.spring_partner, spring_partner_tmp_, order);
-    permute_slots<float, kMaxSprings>(state_.spring_rest, spring_rest_tmp_, order);
-    permute(state_.spring_count, spring_count_tmp_, order);
+    spring_partner_tmp_.resize(s.spring_partner.size());
+    spring_rest_tmp_.resize(s.spring_rest.size());
+    spring_count_tmp_.resize(n);
   }
-  for (size_t k = 0; k < state_.size(); ++k) {
-    grid_.sorted_ids[k] = static_cast<uint32_t>(k);
-    state_.index_of_id[state_.id[k]] = static_cast<uint32_t>(k);
+  // One loop for every permuted array: at 1k particles a parallel region costs
+  // more than the copying. Iteration k reads sorted_ids[k] before it writes it.
+  uint32_t* order = grid_.sorted_ids.data();
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < n; ++k) {
+    const uint32_t from = order[k];
+    s.x_tmp[k] = s.x[from];
+    s.v_tmp[k] = s.v[from];
+    id_tmp_[k] = s.id[from];
+    cell_tmp_[k] = grid_.particle_cell[from];
+    s.index_of_id[s.id[from]] = static_cast<uint32_t>(k);
+    if (params_.springs) {
+      copy_slots<uint32_t, kMaxSprings>(s.spring_partner, from, spring_partner_tmp_, k);
+      copy_slots<float, kMaxSprings>(s.spring_rest, from, spring_rest_tmp_, k);
+      spring_count_tmp_[k] = s.spring_count[from];
+    }
+    order[k] = static_cast<uint32_t>(k);
+  }
+  s.x.swap(s.x_tmp);
+  s.v.swap(s.v_tmp);
+  s.id.swap(id_tmp_);
+  grid_.particle_cell.swap(cell_tmp_);
+  if (params_.springs) {
+    s.spring_partner.swap(spring_partner_tmp_);
+    s.spring_rest.swap(spring_rest_tmp_);
+    s.spring_count.swap(spring_count_tmp_);
   }
 }
 

@@ -106,7 +106,7 @@ class Simulation {
   ContactStats substep_contacts_;
   uint64_t substep_overflow_ = 0;
   float max_speed_ = 0;  // at the end of the last substep
-  std::vector<uint32_t> id_tmp_;
+  std::vector<uint32_t> id_tmp_, cell_tmp_;  // permutation scratch of id and grid_.particle_cell
   std::optional<NanReport> nan_;
   // Permutation scratch of the spring slots.
   std::vector<uint32_t> spring_partner_tmp_;

@@ -1,10 +1,13 @@
 // Invariants of the solver's parts, quick enough for the sanitizer builds:
 // SDFs, keyframe paths, Harada wall weights against the interior lattice,
-// momentum conservation of the symmetric pair terms.
+// momentum conservation of the symmetric pair terms, neighbour lists against
+// brute force.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "sim/simulation.hpp"
 #include "sim/solid_path.hpp"
@@ -114,3 +117,50 @@ void expect_momentum_conserved(bool springs, double tolerance) {
 
 TEST(SimCore, PairTermsConserveMomentum) { expect_momentum_conserved(false, 1e-6); }
 TEST(SimCore, SpringsConserveMomentum) { expect_momentum_conserved(true, 1e-4); }
+
+// The solver's neighbour lists (four candidates at a time, branch-free append)
+// hold exactly the other particles within the radius, padded with the
+// particle's own index to whole vectors of four, and count what did not fit.
+TEST(SimCore, NeighbourListsMatchBruteForce) {
+  const Vector3f lo(0, 0, 0), hi(0.3f, 0.2f, 0.25f);
+  std::mt19937 rng(7);
+  std::vector<Vector3f> points(3000);
+  for (Vector3f& p : points) {
+    for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<float>(lo[a], hi[a])(rng);
+  }
+  // A clump denser than any list can hold, to exercise the overflow slot.
+  for (int k = 0; k < 150; ++k) points.push_back(Vector3f(0.15f, 0.1f, 0.1f) + 1e-4f * Vector3f::Constant(static_cast<float>(k % 7)));
+  const float radius = 0.03f;
+  // The solver's layout: sorted by cell, so that the grid's order is the identity.
+  NeighbourGrid grid;
+  grid.build(points, 0.5f * radius, lo, hi);
+  FluidState s;
+  s.resize(points.size(), false);
+  for (size_t k = 0; k < points.size(); ++k) s.x[k] = points[grid.sorted_ids[k]];
+  grid.build(s.x, 0.5f * radius, lo, hi);
+  uint64_t overflow = 0;
+  BuildNeighbourLists(s, grid, radius, overflow);
+
+  uint64_t expected_overflow = 0;
+  for (uint32_t i = 0; i < s.size(); ++i) {
+    std::vector<uint32_t> truth;
+    for (uint32_t j = 0; j < s.size(); ++j) {
+      if (j != i && (s.x[j] - s.x[i]).squaredNorm() < radius * radius) truth.push_back(j);
+    }
+    const int count = s.neighbour_count[i];
+    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+    std::vector<uint32_t> got(list, list + count);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(std::adjacent_find(got.begin(), got.end()), got.end()) << "a neighbour listed twice, particle " << i;
+    if (truth.size() <= static_cast<size_t>(kMaxNeighbours)) {
+      ASSERT_EQ(got, truth) << "particle " << i;
+    } else {
+      ASSERT_EQ(count, kMaxNeighbours);
+      ASSERT_TRUE(std::includes(truth.begin(), truth.end(), got.begin(), got.end())) << "particle " << i;
+      expected_overflow += truth.size() - kMaxNeighbours;
+    }
+    for (int k = count; k % 4 != 0; ++k) ASSERT_EQ(list[k], i) << "padding of particle " << i;
+  }
+  EXPECT_GT(expected_overflow, 0u) << "the clump should overflow some lists";
+  EXPECT_EQ(overflow, expected_overflow);
+}

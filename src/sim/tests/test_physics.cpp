@@ -219,6 +219,7 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
     contacts += sim.last_step().contacts;
     peak_speed = std::max(peak_speed, sim.last_step().max_speed);
   }
+  RecordProperty("peak_speed", std::to_string(peak_speed));
   EXPECT_GT(contacts, 100u) << "the ball should have pushed liquid";
   EXPECT_GT(peak_speed, 0.5f) << "the liquid should have been stirred";
 }
@@ -270,11 +271,16 @@ TEST(SimPhysics, SameSceneTwiceIsBitIdentical) {
   const Snapshot b = run_mixed_scene(30);
   EXPECT_TRUE(a == b);
 #ifdef _OPENMP
-  // And for any thread count: every particle sums its own terms in a fixed order.
+  // And for any thread count: every particle sums its own terms in a fixed
+  // order. One thread, and seven (more threads than chunks of some loops, and
+  // not a divisor of the particle count), against the default.
   const int threads = omp_get_max_threads();
-  omp_set_num_threads(threads == 1 ? 2 : 1);
-  const Snapshot c = run_mixed_scene(30);
-  omp_set_num_threads(threads);
-  EXPECT_TRUE(a == c) << "thread count changed the result";
+  for (const int other : {1, 7}) {
+    if (other == threads) continue;
+    omp_set_num_threads(other);
+    const Snapshot c = run_mixed_scene(30);
+    omp_set_num_threads(threads);
+    EXPECT_TRUE(a == c) << other << " threads changed the result of " << threads;
+  }
 #endif
 }
