@@ -67,3 +67,8 @@ expect render_output_untouched 0 "" -- cmp "$rd/out.png" "$rd/before.png"
 expect render_window_no_display 0 "no display.*offscreen" -- env -u DISPLAY -u WAYLAND_DISPLAY "$ARFLUID" render "${render_ok[@]}" --out "$rd/w.png" --window --frames 3
 expect render_window_no_display_png 0 "" -- test -s "$rd/w.png"
 rm -rf "$render_dir"
+
+# `arfluid bench render`: a short run prints both modes and the device; bad --frames is named.
+expect bench_render_runs 0 "^pipelined +3 +[0-9.]+ +[0-9.]+ ms" -- "$ARFLUID" bench render --frames 3
+expect bench_render_frames_text 2 "--frames" -- "$ARFLUID" bench render --frames many
+expect bench_render_frames_zero 2 "--frames" -- "$ARFLUID" bench render --frames 0

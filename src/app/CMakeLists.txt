@@ -12,6 +12,7 @@ add_executable(arfluid
   cmd_bench_runtime.cpp
   cmd_bench_sim.cpp
   cmd_bench_mesh.cpp
+  cmd_bench_render.cpp
 )
 target_include_directories(arfluid PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(arfluid PRIVATE

@@ -26,6 +26,7 @@ void register_render(CLI::App& app, CommandFn& run);     // cmd_render.cpp
 void register_bench_runtime(CLI::App& bench, CommandFn& run);  // cmd_bench_runtime.cpp
 void register_bench_sim(CLI::App& bench, CommandFn& run);      // cmd_bench_sim.cpp
 void register_bench_mesh(CLI::App& bench, CommandFn& run);     // cmd_bench_mesh.cpp
+void register_bench_render(CLI::App& bench, CommandFn& run);   // cmd_bench_render.cpp
 
 // The demo that `arfluid` runs with no subcommand.
 int run_default_demo();

@@ -36,11 +36,12 @@ int main(int argc, char** argv) {
   register_sim(app, run);
   register_mesh(app, run);
   register_render(app, run);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|sim|mesh> [options]");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|sim|mesh|render> [options]");
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
+  register_bench_render(*bench, run);
 
   try {
     app.parse(argc, argv);

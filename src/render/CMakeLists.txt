@@ -13,6 +13,7 @@ add_library(arfluid_render
   swapchain.cpp
   renderer.cpp
   frame_writer.cpp
+  bench_frame.cpp
 )
 target_include_directories(arfluid_render PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(arfluid_render PUBLIC arfluid_runtime arfluid_capture Vulkan::Vulkan ${OpenCV_LIBS}
