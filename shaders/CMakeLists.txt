@@ -9,7 +9,6 @@ else()
 endif()
 
 set(_sources
-  background.vert background.frag
   surface.vert lit.frag water.frag
   flat.vert flat.frag
   overlay.vert overlay.frag

@@ -129,15 +129,17 @@ UniqueRenderPass make_render_pass(VkDevice dev, VkFormat depth_format) {
   VkAttachmentDescription att[2]{};
   att[0].format = kColorFormat;
   att[0].samples = VK_SAMPLE_COUNT_1_BIT;
-  att[0].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  att[0].loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;  // the camera image, copied in before the pass
   att[0].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
   att[0].stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
   att[0].stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  att[0].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  att[0].initialLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
   att[0].finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
   att[1] = att[0];
   att[1].format = depth_format;
+  att[1].loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   att[1].storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  att[1].initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
   att[1].finalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
 
   const VkAttachmentReference color_ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
@@ -149,16 +151,17 @@ UniqueRenderPass make_render_pass(VkDevice dev, VkFormat depth_format) {
   sub.pDepthStencilAttachment = &depth_ref;
 
   VkSubpassDependency deps[2]{};
-  // The previous frame in this slot read the colour target (copy/blit) and
-  // wrote depth; this frame overwrites both.
+  // The camera image was just copied into the colour target, which the pass
+  // loads and draws over; the previous frame in this slot wrote depth, which
+  // this frame clears.
   deps[0].srcSubpass = VK_SUBPASS_EXTERNAL;
   deps[0].dstSubpass = 0;
   deps[0].srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].srcAccessMask = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+  deps[0].srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
   deps[0].dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
                          VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
-                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
+  deps[0].dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT |
+                          VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT;
   // The colour target is read by the transfer (readback copy, swapchain blit) after the pass.
   deps[1].srcSubpass = 0;
   deps[1].dstSubpass = VK_SUBPASS_EXTERNAL;
@@ -221,8 +224,6 @@ Pipelines::Pipelines(const VulkanContext& ctx, const std::string& shader_dir, Vk
   vk_check(vkCreatePipelineLayout(dev, &pl, nullptr, &l), "vkCreatePipelineLayout");
   layout = UniquePipelineLayout(dev, l);
 
-  const auto bg_vert = load_shader(dev, shader_dir, "background.vert");
-  const auto bg_frag = load_shader(dev, shader_dir, "background.frag");
   const auto surface_vert = load_shader(dev, shader_dir, "surface.vert");
   const auto lit_frag = load_shader(dev, shader_dir, "lit.frag");
   const auto water_frag = load_shader(dev, shader_dir, "water.frag");
@@ -231,7 +232,6 @@ Pipelines::Pipelines(const VulkanContext& ctx, const std::string& shader_dir, Vk
   const auto overlay_vert = load_shader(dev, shader_dir, "overlay.vert");
   const auto overlay_frag = load_shader(dev, shader_dir, "overlay.frag");
 
-  background = make_pipeline(dev, *this, extent, {bg_vert, bg_frag});
   lit = make_pipeline(dev, *this, extent,
                       {surface_vert, lit_frag, VertexInput::kPositionNormal, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
                        VK_CULL_MODE_BACK_BIT, true, true, false});

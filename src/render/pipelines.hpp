@@ -3,8 +3,9 @@
 // One render pass draws everything into the colour target (B8G8R8A8_UNORM,
 // the byte order of OpenCV's BGRA) and a depth buffer; afterwards the colour
 // target is copied to host memory (offscreen) and/or blitted to the window's
-// swapchain image. Draw order and state, back to front:
-//   background  full-screen camera image, no depth
+// swapchain image. The pass loads the colour target, into which the camera
+// image was copied before it (the background), and clears depth. Draw order
+// and state, back to front:
 //   lit         solids, depth test + write, back faces culled
 //   water       liquid, depth test + write, back faces culled (the surface is closed)
 //   lines       wireframes and axes, depth test
@@ -32,7 +33,7 @@ struct Pipelines {
   UniqueRenderPass render_pass;
   UniqueDescriptorSetLayout set_layout;
   UniquePipelineLayout layout;
-  UniquePipeline background, lit, water, lines, translucent, overlay;
+  UniquePipeline lit, water, lines, translucent, overlay;
 };
 
 // A depth format the device can render to (D32_SFLOAT preferred).

@@ -267,7 +267,8 @@ Renderer::Impl::Impl(const capture::CameraCalibration& calib_in, const RendererC
     s.overlay = Image(*ctx, kOverlayWidth, kOverlayHeight, VK_FORMAT_R8_UNORM,
                       VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
     s.color = Image(*ctx, width, height, kColorFormat,
-                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                    VK_IMAGE_ASPECT_COLOR_BIT);
     s.depth = Image(*ctx, width, height, depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                     VK_IMAGE_ASPECT_DEPTH_BIT);
     const VkImageView views[2] = {s.color.view(), s.depth.view()};
@@ -390,7 +391,7 @@ void Renderer::Impl::update_geometry(const FrameInputs& in) {
 void Renderer::Impl::upload_background(Slot& s, const cv::Mat* image) {
   cv::Mat staging(static_cast<int>(height), static_cast<int>(width), CV_8UC4, s.background_staging.mapped());
   if (!image) {
-    staging.setTo(cv::Scalar::all(0));
+    staging.setTo(cv::Scalar(0, 0, 0, 255));  // opaque black
     return;
   }
   if (image->type() != CV_8UC3 || image->cols != static_cast<int>(width) || image->rows != static_cast<int>(height)) {
@@ -497,20 +498,27 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
 
-  // Camera image and overlay: staging -> sampled images. The previous frame
-  // of this slot finished reading them (its fence was waited for).
+  // Camera image and overlay: staging -> sampled images, and the camera image
+  // also straight into the colour target as the frame's background (a copy,
+  // where a full-screen pass would cost a CPU rasteriser a shader run per
+  // pixel). The previous frame of this slot finished reading them all (its
+  // fence was waited for).
   const bool overlay = !in.overlay.empty();
-  VkImageMemoryBarrier to_dst[2] = {
+  VkImageMemoryBarrier to_dst[3] = {
       image_barrier(s.background.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
                     VK_ACCESS_TRANSFER_WRITE_BIT),
       image_barrier(s.overlay.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                    VK_ACCESS_TRANSFER_WRITE_BIT),
+      image_barrier(s.color.get(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
                     VK_ACCESS_TRANSFER_WRITE_BIT)};
-  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0,
-                       nullptr, 2, to_dst);
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 3, to_dst);
   VkBufferImageCopy copy{};
   copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   copy.imageExtent = {width, height, 1};
   vkCmdCopyBufferToImage(cmd, s.background_staging.get(), s.background.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                         &copy);
+  vkCmdCopyBufferToImage(cmd, s.background_staging.get(), s.color.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                          &copy);
   copy.imageExtent = {kOverlayWidth, kOverlayHeight, 1};
   vkCmdCopyBufferToImage(cmd, s.overlay_staging.get(), s.overlay.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
@@ -523,8 +531,7 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0, nullptr, 0,
                        nullptr, 2, to_read);
 
-  VkClearValue clear[2]{};
-  clear[0].color = {{0.0f, 0.0f, 0.0f, 1.0f}};
+  VkClearValue clear[2]{};  // the colour target is loaded (it holds the camera image), depth cleared
   clear[1].depthStencil = {1.0f, 0};
   VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
   rp.renderPass = pipelines->render_pass;
@@ -535,10 +542,6 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   vkCmdBeginRenderPass(cmd, &rp, VK_SUBPASS_CONTENTS_INLINE);
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines->layout, 0, 1, &s.set, 0, nullptr);
   const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
-
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines->background);
-  push(cmd, identity, {0, 0, 0, 0});
-  vkCmdDraw(cmd, 3, 1, 0, 0);
 
   const bool filled = in.solid_style != SolidStyle::kWireframe;
   const bool wire = in.solid_style != SolidStyle::kFilled;

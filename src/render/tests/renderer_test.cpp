@@ -275,7 +275,7 @@ TEST(Renderer, MissingShaderFileIsNamed) {
     Renderer renderer(test_calibration(), cfg);
     FAIL() << "renderer made without shaders";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/arfluid-shaders/background.vert.spv"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/arfluid-shaders/surface.vert.spv"), std::string::npos)
         << e.what();
   }
 }
