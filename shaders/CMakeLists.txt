@@ -9,7 +9,7 @@ else()
 endif()
 
 set(_sources
-  surface.vert lit.frag water.frag
+  surface.vert lit.frag water.vert water.frag
   flat.vert flat.frag
   overlay.vert overlay.frag
 )

@@ -226,6 +226,7 @@ Pipelines::Pipelines(const VulkanContext& ctx, const std::string& shader_dir, Vk
 
   const auto surface_vert = load_shader(dev, shader_dir, "surface.vert");
   const auto lit_frag = load_shader(dev, shader_dir, "lit.frag");
+  const auto water_vert = load_shader(dev, shader_dir, "water.vert");
   const auto water_frag = load_shader(dev, shader_dir, "water.frag");
   const auto flat_vert = load_shader(dev, shader_dir, "flat.vert");
   const auto flat_frag = load_shader(dev, shader_dir, "flat.frag");
@@ -239,7 +240,7 @@ Pipelines::Pipelines(const VulkanContext& ctx, const std::string& shader_dir, Vk
   // back faces are always behind its front faces: culling them halves the
   // triangles a CPU rasteriser has to set up.
   water = make_pipeline(dev, *this, extent,
-                        {surface_vert, water_frag, VertexInput::kPositionNormal, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
+                        {water_vert, water_frag, VertexInput::kPositionNormal, VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
                          VK_CULL_MODE_BACK_BIT, true, true, false});
   lines = make_pipeline(dev, *this, extent,
                         {flat_vert, flat_frag, VertexInput::kPosition, VK_PRIMITIVE_TOPOLOGY_LINE_LIST,
