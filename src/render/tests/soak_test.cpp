@@ -1,14 +1,19 @@
 // 1 000 frames with a liquid mesh whose size changes every frame: the liquid
 // buffers stop growing once they hold the largest mesh, resident memory does
-// not grow, and the validation layer stays silent throughout.
+// not grow, and the validation layer stays silent throughout. And on a CPU
+// device, the driver's per-frame memory is reused, not faulted back in from
+// the kernel every frame (cpu_device_heap.hpp).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sys/resource.h>
 #include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "render/bench_frame.hpp"
+#include "render/cpu_device_heap.hpp"
 #include "render/renderer.hpp"
 #include "render/tests/render_test_support.hpp"
 
@@ -21,6 +26,36 @@ long resident_bytes() {
   long size = 0, resident = 0;
   statm >> size >> resident;
   return resident * sysconf(_SC_PAGESIZE);
+}
+
+long page_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt + u.ru_majflt;
+}
+
+TEST(RendererSoak, CpuDeviceReusesDriverMemoryBetweenFrames) {
+  EXPECT_TRUE(keep_freed_memory_in_heap());  // glibc takes all three settings
+  const BenchFrame load;  // 1280x720, a 200 700-triangle liquid: ~36 MB of lavapipe binning memory a frame
+  RendererConfig cfg = testing::offscreen_config();
+  cfg.read_back = false;
+  Renderer renderer(load.calib, cfg);
+  if (renderer.context().properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU)
+    GTEST_SKIP() << "not a CPU device: " << renderer.context().properties().deviceName;
+  const FrameInputs in = load.inputs();
+  for (int i = 0; i < 5; ++i) renderer.render(in);
+  renderer.finish();
+  constexpr int kFrames = 10;
+  const long before = page_faults();
+  for (int i = 0; i < kFrames; ++i) {
+    renderer.render(in);
+    renderer.finish();
+  }
+  // glibc's defaults return that memory to the kernel after each frame: ~7 000
+  // faults per frame here. Kept in the heap, a frame faults at most a few hundred.
+  const double per_frame = static_cast<double>(page_faults() - before) / kFrames;
+  EXPECT_LT(per_frame, 1000.0);
+  EXPECT_EQ(renderer.stats().validation_messages, 0u);
 }
 
 TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
