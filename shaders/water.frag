@@ -7,10 +7,9 @@
 // The Fresnel weight, environment colour and offset come per vertex
 // (water.vert); the highlight, too sharp to interpolate, and the lookup are
 // per pixel.
-layout(location = 0) in vec3 v_world;
-layout(location = 1) in vec3 v_normal;
+layout(location = 0) in vec4 v_world_offset_x;
+layout(location = 1) in vec4 v_normal_offset_y;
 layout(location = 2) in vec4 v_reflection;
-layout(location = 3) in vec2 v_refraction_offset;
 layout(location = 0) out vec4 out_color;
 
 // x^180 by multiplication: llvmpipe evaluates pow() as exp2(y * log2(x)), two
@@ -21,11 +20,11 @@ float pow180(float x) {
 }
 
 void main() {
-  vec3 n = normalize(v_normal);  // front faces only: the pipeline culls back faces
-  vec3 v = normalize(frame.camera_pos_world.xyz - v_world);
+  vec3 n = normalize(v_normal_offset_y.xyz);  // front faces only: the pipeline culls back faces
+  vec3 v = normalize(frame.camera_pos_world.xyz - v_world_offset_x.xyz);
   vec3 h = normalize(frame.light_dir_world.xyz + v);
   float specular = pow180(max(dot(n, h), 0.0));
-  vec2 uv = gl_FragCoord.xy / frame.params.yz + v_refraction_offset;
+  vec2 uv = gl_FragCoord.xy / frame.params.yz + vec2(v_world_offset_x.w, v_normal_offset_y.w);
   vec3 refracted = texture(background_tex, uv).rgb * frame.water_tint.rgb;
   out_color = vec4(v_reflection.a * refracted + v_reflection.rgb + vec3(specular), 1.0);
 }

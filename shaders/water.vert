@@ -11,10 +11,11 @@
 // background lookup stay per pixel: see water.frag.
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
-layout(location = 0) out vec3 v_world;
-layout(location = 1) out vec3 v_normal;
-layout(location = 2) out vec4 v_reflection;  // rgb: F * environment colour, a: 1 - F (the refracted share)
-layout(location = 3) out vec2 v_refraction_offset;
+// Three vec4 varyings (the offset rides in the w of the first two): the
+// rasteriser sets up and interpolates whole slots, so four were slower.
+layout(location = 0) out vec4 v_world_offset_x;   // xyz: world position, w: refraction offset x
+layout(location = 1) out vec4 v_normal_offset_y;  // xyz: world normal, w: refraction offset y
+layout(location = 2) out vec4 v_reflection;       // rgb: F * environment colour, a: 1 - F (the refracted share)
 
 float pow5(float x) {
   float x2 = x * x;
@@ -29,9 +30,9 @@ void main() {
   float fresnel = f0 + (1.0 - f0) * pow5(1.0 - clamp(dot(n, v), 0.0, 1.0));
   vec3 r = reflect(-v, n);
   vec3 env = mix(frame.env_horizon.rgb, frame.env_zenith.rgb, clamp(r.z, 0.0, 1.0));
-  v_world = world.xyz;
-  v_normal = n;
+  vec2 offset = (mat3(frame.view_from_world) * n).xy * frame.params.x;
+  v_world_offset_x = vec4(world.xyz, offset.x);
+  v_normal_offset_y = vec4(n, offset.y);
   v_reflection = vec4(fresnel * env, 1.0 - fresnel);
-  v_refraction_offset = (mat3(frame.view_from_world) * n).xy * frame.params.x;
   gl_Position = frame.clip_from_world * world;
 }
