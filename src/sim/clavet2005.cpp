@@ -29,20 +29,26 @@ static_assert(kMaxNeighbours % kLanes == 0, "lists are padded to whole vectors i
 // particle's result does not depend on which thread computes it.
 constexpr int kChunk = 64;
 
-// Copies positions (and velocities) into the axis-split arrays the SIMD loops read.
-// An orphaned `omp for`: called inside a parallel region, it ends with its barrier.
-void split_axes(FluidState& s, bool velocities) {
+// Copies positions into the axis-split arrays of the list build. An orphaned
+// `omp for`: called inside a parallel region, it ends with its barrier.
+void split_axes(FluidState& s) {
   const int n = static_cast<int>(s.size());
 #pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
     s.px[i] = s.x[i].x();
     s.py[i] = s.x[i].y();
     s.pz[i] = s.x[i].z();
-    if (velocities) {
-      s.pvx[i] = s.v[i].x();
-      s.pvy[i] = s.v[i].y();
-      s.pvz[i] = s.v[i].z();
-    }
+  }
+}
+
+// Copies positions (and velocities) into the packed records of the pair loops;
+// an orphaned `omp for` as above.
+void pack(FluidState& s, bool velocities) {
+  const int n = static_cast<int>(s.size());
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    std::copy_n(s.x[i].data(), 3, &s.packed_x[4 * static_cast<size_t>(i)]);
+    if (velocities) std::copy_n(s.v[i].data(), 3, &s.packed_v[4 * static_cast<size_t>(i)]);
   }
 }
 
@@ -58,10 +64,12 @@ struct Offsets {
 inline Offsets offsets(const FluidState& s, const uint32_t* j, uint32_t i, f4 xi, f4 yi, f4 zi, float h) {
   const u4 ju = simd::load(j);
   const auto self = ju == splat(i);
+  f4 xj, yj, zj;
+  simd::gather_xyz(s.packed_x.data(), j, xj, yj, zj);
   Offsets d;
-  d.x = self ? splat(4.0f * h) : simd::gather(s.px.data(), j) - xi;
-  d.y = self ? splat(0.0f) : simd::gather(s.py.data(), j) - yi;
-  d.z = self ? splat(0.0f) : simd::gather(s.pz.data(), j) - zi;
+  d.x = self ? splat(4.0f * h) : xj - xi;
+  d.y = self ? splat(0.0f) : yj - yi;
+  d.z = self ? splat(0.0f) : zj - zi;
   d.side = ju > splat(i) ? splat(1.0f) : splat(-1.0f);
   return d;
 }
@@ -123,7 +131,7 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   uint64_t dropped = 0;
 #pragma omp parallel reduction(+ : dropped)
   {
-    split_axes(s, false);
+    split_axes(s);
     // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
     // cells is one contiguous index range: four candidates are tested at once.
 #pragma omp for schedule(dynamic, kChunk)
@@ -172,7 +180,7 @@ void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
   const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
 #pragma omp parallel
   {
-    split_axes(s, true);
+    pack(s, true);
 #pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i], vi = s.v[i];
@@ -188,8 +196,9 @@ void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
           const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
           const Unit e = unit_of(d, r, kMinSeparation * h);
           // Inward-only: separating pairs (u < 0) feel no viscosity.
-          const f4 u = simd::max0((vx - simd::gather(s.pvx.data(), j)) * e.x + (vy - simd::gather(s.pvy.data(), j)) * e.y +
-                                  (vz - simd::gather(s.pvz.data(), j)) * e.z);
+          f4 vxj, vyj, vzj;
+          simd::gather_xyz(s.packed_v.data(), j, vxj, vyj, vzj);
+          const f4 u = simd::max0((vx - vxj) * e.x + (vy - vyj) * e.y + (vz - vzj) * e.z);
           const f4 impulse = half_dt * w * (sigma * u + beta * u * u);
           ax -= impulse * e.x;
           ay -= impulse * e.y;
@@ -264,7 +273,7 @@ void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Bounda
   const f4 half_dt2 = splat(0.5f * dt * dt);
 #pragma omp parallel
   {
-    split_axes(s, false);
+    pack(s, false);
 #pragma omp for schedule(dynamic, kChunk)
     for (int i = 0; i < n; ++i) {
       const Vector3f xi = s.x[i];

@@ -35,11 +35,13 @@ struct FluidState {
   std::vector<uint32_t> neighbours;     // kNeighbourSlots per particle, indices
   std::vector<uint16_t> neighbour_count;
   std::vector<float> pair_weight;       // 1 − r/h per neighbour slot, from the density pass
-  // Positions and velocities split by axis for the SIMD pair loops (simd4.hpp),
-  // copied by each pass from x and v; kPad longer, so four-wide loads may run
-  // past the last particle.
+  // Copies of x and v for the SIMD loops (simd4.hpp), made by each pass:
+  // positions split by axis (four consecutive particles are one load each; kPad
+  // longer, so such loads may run past the last particle), and positions and
+  // velocities packed four floats a particle (x, y, z, 0: one load a neighbour).
   static constexpr size_t kPad = 4;
-  std::vector<float> px, py, pz, pvx, pvy, pvz;
+  std::vector<float> px, py, pz;
+  std::vector<float> packed_x, packed_v;
 
   // Viscoelastic springs (Clavet 2005 §5), kMaxSprings slots per particle.
   std::vector<uint32_t> spring_partner;  // partner's stable id
@@ -63,7 +65,8 @@ struct FluidState {
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
     pair_weight.resize(n * kNeighbourSlots);
-    for (std::vector<float>* a : {&px, &py, &pz, &pvx, &pvy, &pvz}) a->assign(n + kPad, 0.0f);
+    for (std::vector<float>* a : {&px, &py, &pz}) a->assign(n + kPad, 0.0f);
+    for (std::vector<float>* a : {&packed_x, &packed_v}) a->assign(4 * n, 0.0f);
     if (springs) {
       spring_partner.resize(n * kMaxSprings);
       spring_rest.resize(n * kMaxSprings);

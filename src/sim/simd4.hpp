@@ -66,4 +66,22 @@ inline void store(float* p, f4 v) { std::memcpy(p, &v, sizeof v); }
 // a[j[0]], ..., a[j[3]].
 inline f4 gather(const float* a, const uint32_t* j) { return f4{a[j[0]], a[j[1]], a[j[2]], a[j[3]]}; }
 
+// From records of four floats (x, y, z, unused) at packed + 4 j[l]: the x, y and
+// z of the four records, one load each and a 4×4 transpose.
+inline void gather_xyz(const float* packed, const uint32_t* j, f4& x, f4& y, f4& z) {
+#if defined(__SSE__)
+  __m128 a = _mm_loadu_ps(packed + 4 * size_t{j[0]}), b = _mm_loadu_ps(packed + 4 * size_t{j[1]});
+  __m128 c = _mm_loadu_ps(packed + 4 * size_t{j[2]}), d = _mm_loadu_ps(packed + 4 * size_t{j[3]});
+  _MM_TRANSPOSE4_PS(a, b, c, d);
+  x = a;
+  y = b;
+  z = c;
+#else
+  const float* r[kLanes] = {packed + 4 * size_t{j[0]}, packed + 4 * size_t{j[1]}, packed + 4 * size_t{j[2]}, packed + 4 * size_t{j[3]}};
+  x = f4{r[0][0], r[1][0], r[2][0], r[3][0]};
+  y = f4{r[0][1], r[1][1], r[2][1], r[3][1]};
+  z = f4{r[0][2], r[1][2], r[2][2], r[3][2]};
+#endif
+}
+
 }  // namespace arfluid::sim::simd
