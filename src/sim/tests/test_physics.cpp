@@ -99,16 +99,22 @@ TEST(SimPhysics, DamBreakFrontMatchesMartinMoyce1952) {
 TEST(SimPhysics, TankAtRestSettles) {
   Simulation sim(tank(0.01f), "tank");
   const SimParameters& p = sim.parameters();
-  std::vector<double> ke;
-  for (int step = 1; step <= 150; ++step) {
+  // Kinetic energy per window of 30 steps (a quarter second), averaged over
+  // the window: the tank still sloshes gently, and one sample would judge
+  // where in a slosh it fell rather than how far the tank has settled.
+  constexpr int kWindow = 30, kWindows = 8;
+  std::vector<double> ke(kWindows, 0.0);
+  for (int step = 1; step <= kWindow * kWindows; ++step) {
     ASSERT_TRUE(sim.step());
     ASSERT_EQ(sim.last_step().penetrations, 0u) << "step " << step;
     ASSERT_EQ(sim.penetrations(), 0u) << "step " << step;
-    if (step % 30 == 0) ke.push_back(kinetic_energy(sim));
+    ke[(step - 1) / kWindow] += kinetic_energy(sim) / kWindow;
   }
-  // Kinetic energy decays: each half-second window ends lower than the first, and is small at the end.
+  // Kinetic energy decays: the last window is below the first, and small.
+  RecordProperty("ke_first_window", std::to_string(ke.front() / sim.particle_count()));
+  RecordProperty("ke_last_window", std::to_string(ke.back() / sim.particle_count()));
   EXPECT_LT(ke.back(), ke.front());
-  EXPECT_LT(ke.back() / sim.particle_count(), 1e-4) << "mean KE per unit mass (J/kg)";
+  EXPECT_LT(ke.back() / sim.particle_count(), 1e-4) << "mean KE per unit mass (J/kg) over the last window";
 
   // Interior: more than h from every wall and below the surface layer.
   double sum = 0;
