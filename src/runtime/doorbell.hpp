@@ -19,6 +19,8 @@
 // without the cadence; one that comes on time finds the consumer awake.
 #pragma once
 
+#include <sched.h>
+
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
@@ -71,6 +73,9 @@ class Doorbell {
         if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived();
         relax();
       }
+      // On 2 cores the producer often wakes on this very core: let it run
+      // (a no-op when nothing else is runnable here), or it waits out our spin.
+      sched_yield();
     }
     return sleep_until(deadline) ? arrived() : false;
   }
