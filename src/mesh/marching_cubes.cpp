@@ -20,17 +20,6 @@ constexpr int kEdgesPerBrick = BrickField::kBrickNodes * 3;
 constexpr int apron_index(int i, int j, int k) noexcept { return (i + 1) + kA * ((j + 1) + kA * (k + 1)); }
 constexpr int apron_step[3] = {1, kA, kA * kA};
 
-// Calls f(i, j, k, a, l) for every cell of a brick, in memory order, with its
-// apron index a and brick-local index l.
-template <class F>
-inline void for_each_brick_cell(F&& f) {
-  for (int k = 0; k < kB; ++k) {
-    for (int j = 0; j < kB; ++j) {
-      for (int i = 0; i < kB; ++i) f(i, j, k, apron_index(i, j, k), BrickField::local_index(i, j, k));
-    }
-  }
-}
-
 // Copies nodes -1..9 (per axis) around brick b into `apron`; unstored nodes read 0.
 void gather_apron(const BrickField& field, const Eigen::Vector3i& b, float* apron) noexcept {
   struct Segment {
@@ -140,13 +129,19 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
       uint8_t* cases = cube_case_.data() + static_cast<size_t>(s) * BrickField::kBrickNodes;
       int vertices = 0;
       uint32_t triangles = 0;
-      for_each_brick_cell([&](int, int, int, int a, int l) {
-        for (int axis = 0; axis < 3; ++axis) {
-          ids[3 * l + axis] = outside[a] != outside[a + apron_step[axis]] ? static_cast<int16_t>(vertices++) : int16_t{-1};
+      for (int k = 0; k < kB; ++k) {
+        for (int j = 0; j < kB; ++j) {
+          for (int i = 0; i < kB; ++i) {
+            const int a = apron_index(i, j, k);
+            const int l = BrickField::local_index(i, j, k);
+            for (int axis = 0; axis < 3; ++axis) {
+              ids[3 * l + axis] = outside[a] != outside[a + apron_step[axis]] ? static_cast<int16_t>(vertices++) : int16_t{-1};
+            }
+            cases[l] = cube_case(outside.data(), a);
+            triangles += mc::kTriangleCount[cases[l]];
+          }
         }
-        cases[l] = cube_case(outside.data(), a);
-        triangles += mc::kTriangleCount[cases[l]];
-      });
+      }
       vertex_offset_[s + 1] = static_cast<uint32_t>(vertices);
       triangle_offset_[s + 1] = triangles;
     }
@@ -188,38 +183,48 @@ void MarchingCubes::run(const BrickField& field, float iso, Mesh& out) {
       gather_apron(field, surface_[s], apron.data());
       const Eigen::Vector3i node0 = surface_[s] * kB;
       const int16_t* ids = edge_vertex_.data() + static_cast<size_t>(s) * kEdgesPerBrick;
-      for_each_brick_cell([&](int i, int j, int k, int a, int l) {
-        for (int axis = 0; axis < 3; ++axis) {
-          const int id = ids[3 * l + axis];
-          if (id < 0) continue;
-          const int b = a + apron_step[axis];
-          const float v0 = apron[a], v1 = apron[b];
-          const float t = std::clamp((iso - v0) / (v1 - v0), 0.0f, 1.0f);
-          Eigen::Vector3f node = (node0 + Eigen::Vector3i(i, j, k)).cast<float>();
-          node[axis] += t;
-          const uint32_t v = vertex_offset_[s] + static_cast<uint32_t>(id);
-          out.positions[v] = origin + cell * node;
-          const Eigen::Vector3f g = (1.0f - t) * gradient(apron.data(), a) + t * gradient(apron.data(), b);
-          const float norm = g.norm();
-          if (norm > 1e-12f) {
-            out.normals[v] = -g / norm;
-          } else {
-            // Flat field: the edge itself, from its inside end to its outside end.
-            out.normals[v] = Eigen::Vector3f::Unit(axis) * (v0 >= iso ? 1.0f : -1.0f);
+      for (int k = 0; k < kB; ++k) {
+        for (int j = 0; j < kB; ++j) {
+          for (int i = 0; i < kB; ++i) {
+            const int a = apron_index(i, j, k);
+            const int l = BrickField::local_index(i, j, k);
+            for (int axis = 0; axis < 3; ++axis) {
+              const int id = ids[3 * l + axis];
+              if (id < 0) continue;
+              const int b = a + apron_step[axis];
+              const float v0 = apron[a], v1 = apron[b];
+              const float t = std::clamp((iso - v0) / (v1 - v0), 0.0f, 1.0f);
+              Eigen::Vector3f node = (node0 + Eigen::Vector3i(i, j, k)).cast<float>();
+              node[axis] += t;
+              const uint32_t v = vertex_offset_[s] + static_cast<uint32_t>(id);
+              out.positions[v] = origin + cell * node;
+              const Eigen::Vector3f g = (1.0f - t) * gradient(apron.data(), a) + t * gradient(apron.data(), b);
+              const float norm = g.norm();
+              if (norm > 1e-12f) {
+                out.normals[v] = -g / norm;
+              } else {
+                // Flat field: the edge itself, from its inside end to its outside end.
+                out.normals[v] = Eigen::Vector3f::Unit(axis) * (v0 >= iso ? 1.0f : -1.0f);
+              }
+            }
           }
         }
-      });
+      }
       const uint8_t* cases = cube_case_.data() + static_cast<size_t>(s) * BrickField::kBrickNodes;
       uint32_t* tri = out.indices.data() + static_cast<size_t>(triangle_offset_[s]) * 3;
-      for_each_brick_cell([&](int i, int j, int k, int, int l) {
-        const uint8_t c = cases[l];
-        if (c == 0 || c == 255) return;
-        const int8_t* edges = mc::kTriangleTable[c];
-        for (int e = 0; edges[e] >= 0; ++e) {
-          const mc::EdgeOwner& o = mc::kEdgeOwner[edges[e]];
-          *tri++ = vertex_of(s, i + o.dx, j + o.dy, k + o.dz, o.axis);
+      for (int k = 0; k < kB; ++k) {
+        for (int j = 0; j < kB; ++j) {
+          for (int i = 0; i < kB; ++i) {
+            const uint8_t c = cases[BrickField::local_index(i, j, k)];
+            if (c == 0 || c == 255) continue;
+            const int8_t* edges = mc::kTriangleTable[c];
+            for (int e = 0; edges[e] >= 0; ++e) {
+              const mc::EdgeOwner& o = mc::kEdgeOwner[edges[e]];
+              *tri++ = vertex_of(s, i + o.dx, j + o.dy, k + o.dz, o.axis);
+            }
+          }
         }
-      });
+      }
     }
   }
   update_bounds(out);
