@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -20,6 +19,7 @@
 #include "app/commands.hpp"
 #include "mesh/bench_scenes.hpp"
 #include "mesh/surface_mesher.hpp"
+#include "runtime/machine.hpp"
 
 namespace arfluid::app {
 
@@ -38,14 +38,6 @@ double process_cpu_ms() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown CPU";
-}
 
 int run_bench_mesh(const BenchMeshOptions& o) {
 #ifdef _OPENMP
@@ -54,11 +46,9 @@ int run_bench_mesh(const BenchMeshOptions& o) {
 #else
   const int threads = 1;
 #endif
-  double load[3] = {0, 0, 0};
-  std::ifstream("/proc/loadavg") >> load[0] >> load[1] >> load[2];
   std::printf("arfluid bench mesh: %s, nproc %u, load average %.2f, %d mesher thread%s, %d timed builds per liquid "
               "after 3 warm-ups\n",
-              cpu_model().c_str(), std::thread::hardware_concurrency(), load[0], threads, threads == 1 ? "" : "s",
+              cpu_model().c_str(), std::thread::hardware_concurrency(), load_average(), threads, threads == 1 ? "" : "s",
               o.repeats);
   std::printf("%-11s %9s %10s %11s %13s %9s %11s %9s %9s %11s\n", "liquid", "particles", "box nodes", "field nodes",
               "surface nodes", "triangles", "wall median", "min", "max", "cpu median");

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -21,6 +20,7 @@
 #include "app/commands.hpp"
 #include "render/bench_frame.hpp"
 #include "render/renderer.hpp"
+#include "runtime/machine.hpp"
 
 namespace arfluid::app {
 
@@ -42,14 +42,6 @@ Usage process_usage() {
   return {ms(u.ru_utime) + ms(u.ru_stime), u.ru_minflt + u.ru_majflt};
 }
 
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown CPU";
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -91,10 +83,8 @@ std::string run_frames(const render::BenchFrame& load, int frames, bool serial) 
 
 int run_bench_render(const BenchRenderOptions& o) {
   const render::BenchFrame load;
-  double avg[3] = {0, 0, 0};
-  std::ifstream("/proc/loadavg") >> avg[0] >> avg[1] >> avg[2];
   std::printf("arfluid bench render: %s, nproc %u, load average %.2f\n", cpu_model().c_str(),
-              std::thread::hardware_concurrency(), avg[0]);
+              std::thread::hardware_concurrency(), load_average());
   std::printf("%dx%d, liquid %zu triangles, a solid, the tank and the overlay over a camera image; medians per frame\n",
               load.calib.image_width, load.calib.image_height, load.liquid.indices.size() / 3);
   std::printf("%-9s %7s %8s %13s %11s %17s %15s %12s\n", "mode", "frames", "fps", "upload", "draw",

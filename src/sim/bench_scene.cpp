@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -12,19 +11,13 @@
 #include <omp.h>
 #endif
 
+#include "runtime/machine.hpp"
 #include "sim/simulation.hpp"
 
 namespace arfluid::sim {
 
 namespace {
 
-std::string cpu_model() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

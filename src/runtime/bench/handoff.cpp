@@ -7,7 +7,6 @@
 #include <array>
 #include <condition_variable>
 #include <deque>
-#include <fstream>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "runtime/bounded_fifo.hpp"
+#include "runtime/machine.hpp"
 #include "runtime/mailbox.hpp"
 #include "runtime/pipeline.hpp"
 #include "runtime/stage.hpp"
@@ -291,16 +291,7 @@ ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, std::in
 }
 
 std::string machine_description() {
-  std::string model = "unknown CPU";
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  for (std::string line; std::getline(cpuinfo, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) model = line.substr(colon + 2);
-      break;
-    }
-  }
-  return std::to_string(std::thread::hardware_concurrency()) + " cores, " + model;
+  return std::to_string(std::thread::hardware_concurrency()) + " cores, " + cpu_model();
 }
 
 }  // namespace arfluid::bench
