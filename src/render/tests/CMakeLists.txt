@@ -2,6 +2,14 @@ arfluid_add_test(NAME render_projection_test SOURCES projection_test.cpp LIBS ar
 arfluid_add_test(NAME render_renderer_test SOURCES renderer_test.cpp LIBS arfluid_render LABELS render TIMEOUT 180)
 arfluid_add_test(NAME render_frame_writer_test SOURCES frame_writer_test.cpp LIBS arfluid_render LABELS render TIMEOUT 60)
 arfluid_add_test(NAME render_soak_test SOURCES soak_test.cpp LIBS arfluid_render LABELS render TIMEOUT 180)
+# The soak test checks lavapipe's per-frame memory too: it runs on lavapipe even
+# where a GPU would be picked first (the Vulkan loader sees only that driver).
+file(GLOB _lavapipe_icd /usr/share/vulkan/icd.d/lvp_icd*.json)
+if(_lavapipe_icd AND TARGET render_soak_test)
+  list(GET _lavapipe_icd 0 _lavapipe_icd)
+  set_property(TEST render_soak_test APPEND PROPERTY ENVIRONMENT
+    "VK_ICD_FILENAMES=${_lavapipe_icd}" "VK_DRIVER_FILES=${_lavapipe_icd}")
+endif()
 arfluid_add_test(NAME render_reference_test SOURCES reference_test.cpp LIBS arfluid_render LABELS render TIMEOUT 120)
 
 # Window mode needs an X server: ctest starts a private Xvfb through

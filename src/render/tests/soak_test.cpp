@@ -40,8 +40,9 @@ TEST(RendererSoak, CpuDeviceReusesDriverMemoryBetweenFrames) {
   RendererConfig cfg = testing::offscreen_config();
   cfg.read_back = false;
   Renderer renderer(load.calib, cfg);
-  if (renderer.context().properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU)
-    GTEST_SKIP() << "not a CPU device: " << renderer.context().properties().deviceName;
+  ASSERT_EQ(renderer.context().properties().deviceType, VK_PHYSICAL_DEVICE_TYPE_CPU)
+      << renderer.context().properties().deviceName << " is not lavapipe: ctest points the Vulkan loader at "
+      << "lavapipe's ICD (mesa-vulkan-drivers)";
   const FrameInputs in = load.inputs();
   for (int i = 0; i < 5; ++i) renderer.render(in);
   renderer.finish();
