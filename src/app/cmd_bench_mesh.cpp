@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <memory>
 #include <string>
 #include <thread>
@@ -30,15 +29,6 @@ struct BenchMeshOptions {
   int threads = 0;
 };
 
-// CPU seconds of the whole process (all threads), to read alongside wall time
-// on a machine that other work also loads.
-double process_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-
 int run_bench_mesh(const BenchMeshOptions& o) {
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -60,11 +50,11 @@ int run_bench_mesh(const BenchMeshOptions& o) {
     mesh::Mesh m;
     std::vector<double> ms, cpu;
     for (int r = 0; r < o.repeats + 3; ++r) {
-      const double c0 = process_cpu_ms();
+      const double c0 = process_cpu_ns() * 1e-6;
       const auto t0 = std::chrono::steady_clock::now();
       mesher.build(scene.positions, m);
       const auto t1 = std::chrono::steady_clock::now();
-      const double c1 = process_cpu_ms();
+      const double c1 = process_cpu_ns() * 1e-6;
       if (r < 3) continue;
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       cpu.push_back(c1 - c0);

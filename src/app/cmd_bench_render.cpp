@@ -15,8 +15,6 @@
 #include <thread>
 #include <vector>
 
-#include <sys/resource.h>
-
 #include "app/commands.hpp"
 #include "render/bench_frame.hpp"
 #include "render/renderer.hpp"
@@ -29,19 +27,6 @@ namespace {
 struct BenchRenderOptions {
   int frames = 200;
 };
-
-struct Usage {
-  double cpu_ms;
-  long page_faults;
-};
-
-Usage process_usage() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  const auto ms = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec * 1e-3; };
-  return {ms(u.ru_utime) + ms(u.ru_stime), u.ru_minflt + u.ru_majflt};
-}
-
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -61,7 +46,7 @@ std::string run_frames(const render::BenchFrame& load, int frames, bool serial) 
   renderer.finish();
 
   std::vector<double> upload_ms, draw_ms, present_ms;
-  const Usage u0 = process_usage();
+  const std::int64_t cpu0_ns = process_cpu_ns(), faults0 = process_page_faults();
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < frames; ++i) {
     renderer.render(in);
@@ -73,10 +58,10 @@ std::string run_frames(const render::BenchFrame& load, int frames, bool serial) 
   }
   renderer.finish();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const Usage u1 = process_usage();
   std::printf("%-9s %7d %8.1f %10.2f ms %8.2f ms %14.1f ms %12.1f ms %12.0f\n", serial ? "serial" : "pipelined",
               frames, frames / wall_s, median(upload_ms), median(draw_ms), median(present_ms),
-              (u1.cpu_ms - u0.cpu_ms) / frames, static_cast<double>(u1.page_faults - u0.page_faults) / frames);
+              (process_cpu_ns() - cpu0_ns) * 1e-6 / frames,
+              static_cast<double>(process_page_faults() - faults0) / frames);
   std::fflush(stdout);
   return renderer.context().properties().deviceName;
 }

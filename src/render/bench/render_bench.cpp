@@ -13,32 +13,16 @@
 #include <cstdlib>
 #include <memory>
 
-#include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
 
 #include "render/bench_frame.hpp"
 #include "render/renderer.hpp"
 #include "render/window.hpp"
+#include "runtime/machine.hpp"
 
 namespace arfluid::render {
 namespace {
-
-// CPU time of the whole process (all threads: ours and the Vulkan driver's), ns.
-std::int64_t process_cpu_ns() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  const auto ns = [](const timeval& t) { return std::int64_t{t.tv_sec} * 1000000000 + std::int64_t{t.tv_usec} * 1000; };
-  return ns(u.ru_utime) + ns(u.ru_stime);
-}
-
-// Page faults of the whole process so far: memory the driver takes back from
-// the kernel each frame shows here, independent of the machine's load.
-std::int64_t process_page_faults() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_minflt + u.ru_majflt;
-}
 
 const BenchFrame& load() {
   static const BenchFrame l;

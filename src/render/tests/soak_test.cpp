@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sys/resource.h>
 #include <unistd.h>
 #include <vector>
 
@@ -16,6 +15,7 @@
 #include "render/cpu_device_heap.hpp"
 #include "render/renderer.hpp"
 #include "render/tests/render_test_support.hpp"
+#include "runtime/machine.hpp"
 
 namespace arfluid::render {
 namespace {
@@ -26,12 +26,6 @@ long resident_bytes() {
   long size = 0, resident = 0;
   statm >> size >> resident;
   return resident * sysconf(_SC_PAGESIZE);
-}
-
-long page_faults() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_minflt + u.ru_majflt;
 }
 
 TEST(RendererSoak, CpuDeviceReusesDriverMemoryBetweenFrames) {
@@ -47,14 +41,14 @@ TEST(RendererSoak, CpuDeviceReusesDriverMemoryBetweenFrames) {
   for (int i = 0; i < 5; ++i) renderer.render(in);
   renderer.finish();
   constexpr int kFrames = 10;
-  const long before = page_faults();
+  const std::int64_t before = process_page_faults();
   for (int i = 0; i < kFrames; ++i) {
     renderer.render(in);
     renderer.finish();
   }
   // glibc's defaults return that memory to the kernel after each frame: ~7 000
   // faults per frame here. Kept in the heap, a frame faults at most a few hundred.
-  const double per_frame = static_cast<double>(page_faults() - before) / kFrames;
+  const double per_frame = static_cast<double>(process_page_faults() - before) / kFrames;
   EXPECT_LT(per_frame, 1000.0);
   EXPECT_EQ(renderer.stats().validation_messages, 0u);
 }
