@@ -8,7 +8,8 @@
 // ~50 ms for about `seconds`; the median batch gives ms per substep.
 // A "step" in the table is ONE SOLVER SUBSTEP (neighbour grid and lists,
 // viscosity, prediction, relaxation, contacts); a scene step of 1/rate s takes
-// `sub/scene` of them (CFL), and scene steps/s is printed too.
+// `sub/scene` of them (CFL), and scene steps/s is printed too. The neighbour
+// lists are rebuilt only every few substeps; `builds/100` says how often.
 #pragma once
 
 #include <cstddef>
@@ -26,6 +27,7 @@ struct BenchResult {
   double ms_per_substep = 0;  // median over batches
   int substeps_per_scene_step = 0;
   int batches = 0;
+  double list_builds_per_100 = 0;  // neighbour-list rebuilds per 100 timed substeps (Verlet lists)
 };
 
 BenchResult bench_substeps(size_t particles, double seconds);

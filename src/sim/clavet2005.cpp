@@ -24,13 +24,14 @@ using simd::u4;
 
 static_assert(kMaxNeighbours % kLanes == 0, "lists are padded to whole vectors in place");
 
-// Pair loops hand out particles in chunks on demand: the cost per particle
+// The list build hands out particles in chunks on demand: the cost per particle
 // varies (the bottom of a column has more neighbours than a splash), and each
-// particle's result does not depend on which thread computes it.
+// particle's result does not depend on which thread computes it. The other
+// passes work on each thread's fixed share (team_shares.hpp).
 constexpr int kChunk = 64;
 
-// Copies positions into the axis-split arrays of the list build. An orphaned
-// `omp for`: called inside a parallel region, it ends with its barrier.
+// Copies positions into the axis-split arrays of the list build, and keeps
+// them as the build positions.
 void split_axes(FluidState& s) {
   const int n = static_cast<int>(s.size());
 #pragma omp for schedule(static)
@@ -38,18 +39,17 @@ void split_axes(FluidState& s) {
     s.px[i] = s.x[i].x();
     s.py[i] = s.x[i].y();
     s.pz[i] = s.x[i].z();
+    s.x_build[i] = s.x[i];
   }
 }
 
-// Copies positions (and velocities) into the packed records of the pair loops;
-// an orphaned `omp for` as above.
-void pack(FluidState& s, bool velocities) {
-  const int n = static_cast<int>(s.size());
-#pragma omp for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    std::copy_n(s.x[i].data(), 3, &s.packed_x[4 * static_cast<size_t>(i)]);
-    if (velocities) std::copy_n(s.v[i].data(), 3, &s.packed_v[4 * static_cast<size_t>(i)]);
-  }
+// Every thread's largest drift, stored, then after the barrier the team's.
+float team_max_drift2(ThreadTotals& totals, float mine) {
+  PassTotals t;
+  t.drift2 = mine;
+  totals.store(t);
+#pragma omp barrier
+  return totals.total().drift2;
 }
 
 // The pair loops take a particle's neighbours four at a time (simd4.hpp): list
@@ -61,11 +61,11 @@ struct Offsets {
   f4 x, y, z, side;
 };
 
-inline Offsets offsets(const FluidState& s, const uint32_t* j, uint32_t i, f4 xi, f4 yi, f4 zi, float h) {
+inline Offsets offsets(const float* packed, const uint32_t* j, uint32_t i, f4 xi, f4 yi, f4 zi, float h) {
   const u4 ju = simd::load(j);
   const auto self = ju == splat(i);
   f4 xj, yj, zj;
-  simd::gather_xyz(s.packed_x.data(), j, xj, yj, zj);
+  simd::gather_xyz(packed, j, xj, yj, zj);
   Offsets d;
   d.x = self ? splat(4.0f * h) : xj - xi;
   d.y = self ? splat(0.0f) : yj - yi;
@@ -129,9 +129,8 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
   const u4 lane{0, 1, 2, 3};
   uint64_t dropped = 0;
-#pragma omp parallel reduction(+ : dropped)
+  split_axes(s);
   {
-    split_axes(s);
     // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
     // cells is one contiguous index range: four candidates are tested at once.
 #pragma omp for schedule(dynamic, kChunk)
@@ -169,59 +168,59 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
       for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = self;
     }
   }
+  // After the loop's barrier: nobody reads `overflow` before the region ends.
+#pragma omp atomic
   overflow += dropped;
 }
 
-void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt) {
-  const int n = static_cast<int>(s.size());
+float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, ListKind lists, ThreadTotals& totals) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const Vector3f dv_gravity = dt * p.gravity;
   const bool viscous = p.viscosity_linear > 0.0f || p.viscosity_quadratic > 0.0f;
   const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
-#pragma omp parallel
-  {
-    pack(s, true);
-#pragma omp for schedule(dynamic, kChunk)
-    for (int i = 0; i < n; ++i) {
-      const Vector3f xi = s.x[i], vi = s.v[i];
-      f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
-      if (viscous) {
-        const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
-        const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-        const f4 vx = splat(vi.x()), vy = splat(vi.y()), vz = splat(vi.z());
-        for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
-          const uint32_t* j = list + q * kLanes;
-          const Offsets d = offsets(s, j, static_cast<uint32_t>(i), xv, yv, zv, h);
-          const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-          const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
-          const Unit e = unit_of(d, r, kMinSeparation * h);
-          // Inward-only: separating pairs (u < 0) feel no viscosity.
-          f4 vxj, vyj, vzj;
-          simd::gather_xyz(s.packed_v.data(), j, vxj, vyj, vzj);
-          const f4 u = simd::max0((vx - vxj) * e.x + (vy - vyj) * e.y + (vz - vzj) * e.z);
-          const f4 impulse = half_dt * w * (sigma * u + beta * u * u);
-          ax -= impulse * e.x;
-          ay -= impulse * e.y;
-          az -= impulse * e.z;
-        }
+  float drift2 = 0;
+  // Particle i writes only its own x, v and x_prev; neighbours are read from the packed copies.
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
+    const Vector3f xi = s.x[i], vi = s.v[i];
+    f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+    if (viscous) {
+      const uint32_t* list = s.list(lists, static_cast<size_t>(i));
+      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+      const f4 vx = splat(vi.x()), vy = splat(vi.y()), vz = splat(vi.z());
+      for (int q = 0; q < vectors(s.list_count(lists, static_cast<size_t>(i))); ++q) {
+        const uint32_t* j = list + q * kLanes;
+        const Offsets d = offsets(s.packed_x.data(), j, static_cast<uint32_t>(i), xv, yv, zv, h);
+        const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
+        const Unit e = unit_of(d, r, kMinSeparation * h);
+        // Inward-only: separating pairs (u < 0) feel no viscosity.
+        f4 vxj, vyj, vzj;
+        simd::gather_xyz(s.packed_v.data(), j, vxj, vyj, vzj);
+        const f4 u = simd::max0((vx - vxj) * e.x + (vy - vyj) * e.y + (vz - vzj) * e.z);
+        const f4 impulse = half_dt * w * (sigma * u + beta * u * u);
+        ax -= impulse * e.x;
+        ay -= impulse * e.y;
+        az -= impulse * e.z;
       }
-      const Vector3f dv(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-      const Vector3f v_new = vi + dv + dv_gravity;
-      s.v_tmp[i] = v_new;
-      s.x_prev[i] = xi;
-      s.x_tmp[i] = xi + dt * v_new;
     }
+    const Vector3f dv(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
+    const Vector3f v_new = vi + dv + dv_gravity;
+    const Vector3f x_new = xi + dt * v_new;
+    s.v[i] = v_new;
+    s.x_prev[i] = xi;
+    s.x[i] = x_new;
+    store_packed(s.packed_pred, static_cast<size_t>(i), x_new);
+    drift2 = std::max(drift2, (x_new - s.x_build[i]).squaredNorm());
   }
-  s.v.swap(s.v_tmp);
-  s.x.swap(s.x_tmp);
+  return team_max_drift2(totals, drift2);
 }
 
-void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
-  const int n = static_cast<int>(s.size());
+float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, ThreadTotals& totals) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const float dt2k = dt * dt * p.spring_stiffness;
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
     uint32_t* partner = &s.spring_partner[static_cast<size_t>(i) * kMaxSprings];
     float* rest = &s.spring_rest[static_cast<size_t>(i) * kMaxSprings];
@@ -264,69 +263,98 @@ void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt) {
     s.spring_count[i] = static_cast<uint8_t>(kept);
     s.x_tmp[i] = xi + dx;
   }
-  s.x.swap(s.x_tmp);
+  float drift2 = 0;
+#pragma omp barrier
+  for (int i = range.begin; i < range.end; ++i) {
+    s.x[i] = s.x_tmp[i];
+    store_packed(s.packed_pred, static_cast<size_t>(i), s.x[i]);
+    drift2 = std::max(drift2, (s.x[i] - s.x_build[i]).squaredNorm());
+  }
+  return team_max_drift2(totals, drift2);
 }
 
-void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
-  const int n = static_cast<int>(s.size());
+void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin) {
   const float h = p.h, inv_h = 1.0f / p.h;
-  const f4 half_dt2 = splat(0.5f * dt * dt);
-#pragma omp parallel
-  {
-    pack(s, false);
-#pragma omp for schedule(dynamic, kChunk)
-    for (int i = 0; i < n; ++i) {
-      const Vector3f xi = s.x[i];
-      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
-      float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
-      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-      f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
-      for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
-        const Offsets d = offsets(s, list + q * kLanes, static_cast<uint32_t>(i), xv, yv, zv, h);
-        const f4 w = simd::max0(splat(1.0f) - simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) * splat(inv_h));
-        simd::store(weight + q * kLanes, w);  // padding slots get 0, which the displacement pass relies on
-        lane_rho += w * w;
-        lane_rho_near += w * w * w;
-      }
-      float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
-      for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
-        rho += z.density;
-        rho_near += z.near_density;
-      });
-      s.density[i] = rho;
-      s.near_density[i] = rho_near;
-      s.pressure[i] = p.stiffness * (rho - p.rest_density);
-      s.near_pressure[i] = p.near_stiffness * rho_near;
+  const f4 close_radius = splat(h + close_margin);
+  const float* packed = s.packed_pred.data();
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
+    const Vector3f xi = s.x[i];
+    const uint32_t self = static_cast<uint32_t>(i);
+    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+    uint32_t* close = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
+    float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
+    const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+    f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
+    int kept = 0;
+    for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
+      const uint32_t* j = list + q * kLanes;
+      const Offsets d = offsets(packed, j, self, xv, yv, zv, h);
+      const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
+      lane_rho += w * w;
+      lane_rho_near += w * w * w;
+      // Branch-free append to the close list, as in the list build (padding lanes lie 4h away).
+      const int keep = simd::bits(r < close_radius);
+      const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
+      uint32_t* out = close + kept;
+      float* out_w = weight + kept;
+      out[0] = j[0], out_w[0] = w[0];
+      out[at1] = j[1], out_w[at1] = w[1];
+      out[at2] = j[2], out_w[at2] = w[2];
+      out[at3] = j[3], out_w[at3] = w[3];
+      kept += at3 + ((keep >> 3) & 1);
     }
-#pragma omp for schedule(dynamic, kChunk)
-    for (int i = 0; i < n; ++i) {
-      const Vector3f xi = s.x[i];
-      const float Pi = s.pressure[i], Pni = s.near_pressure[i];
-      const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
-      const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
-      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-      f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
-      for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
-        const uint32_t* j = list + q * kLanes;
-        const Offsets d = offsets(s, j, static_cast<uint32_t>(i), xv, yv, zv, h);
-        // r = h (1 − w) from the density pass: the direction needs no second square root.
-        const f4 w = simd::load(weight + q * kLanes);
-        const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h);
-        const f4 push = half_dt2 * ((splat(Pi) + simd::gather(s.pressure.data(), j)) * w +
-                                    (splat(Pni) + simd::gather(s.near_pressure.data(), j)) * w * w);
-        ax -= push * e.x;
-        ay -= push * e.y;
-        az -= push * e.z;
-      }
-      Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-      const float dt2 = dt * dt;
-      for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
-        dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
-      });
-      s.x_tmp[i] = xi + dx;
-    }
+    s.close_count[i] = static_cast<uint16_t>(kept);
+    // Padding: the particle itself with weight 0, which the displacement pass relies on.
+    for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = self, weight[k] = 0.0f;
+    float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
+    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
+      rho += z.density;
+      rho_near += z.near_density;
+    });
+    s.density[i] = rho;
+    s.near_density[i] = rho_near;
+    s.pressure[i] = p.stiffness * (rho - p.rest_density);
+    s.near_pressure[i] = p.near_stiffness * rho_near;
   }
-  s.x.swap(s.x_tmp);
+#pragma omp barrier
+}
+
+void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
+  const float h = p.h;
+  const f4 half_dt2 = splat(0.5f * dt * dt);
+  const float dt2 = dt * dt;
+  const float* packed = s.packed_pred.data();
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
+    const Vector3f xi = s.x[i];
+    const float Pi = s.pressure[i], Pni = s.near_pressure[i];
+    const uint32_t* list = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
+    const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
+    const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+    f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+    for (int q = 0; q < vectors(s.close_count[i]); ++q) {
+      const uint32_t* j = list + q * kLanes;
+      const Offsets d = offsets(packed, j, static_cast<uint32_t>(i), xv, yv, zv, h);
+      // r = h (1 − w) from the density pass: the direction needs no second square
+      // root (for r ≥ h it is wrong, but then w = 0 and the push is zero).
+      const f4 w = simd::load(weight + q * kLanes);
+      const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h);
+      const f4 push = half_dt2 * ((splat(Pi) + simd::gather(s.pressure.data(), j)) * w +
+                                  (splat(Pni) + simd::gather(s.near_pressure.data(), j)) * w * w);
+      ax -= push * e.x;
+      ay -= push * e.y;
+      az -= push * e.z;
+    }
+    Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
+    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
+      dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
+    });
+    // In place: this pass reads the other particles' positions from packed_pred.
+    s.x[i] = xi + dx;
+  }
+#pragma omp barrier
 }
 
 }  // namespace arfluid::sim

@@ -16,6 +16,7 @@
 #include "sim/parameters.hpp"
 #include "sim/scene.hpp"
 #include "sim/solid.hpp"
+#include "sim/thread_totals.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
@@ -26,7 +27,14 @@ struct Boundaries {
   const WallWeight* wall_weight = nullptr;
 };
 
-// Neighbour lists: for every particle, the others within `radius` (grid built on s.x).
+// Every function below is one pass over the particles written as an orphaned
+// `omp for`: called inside a parallel region (Simulation keeps one per
+// substep) the threads share its loop, and it returns after a barrier, so the
+// next pass sees its results; called outside a region, one thread runs it.
+
+// Neighbour lists: for every particle, the others within `radius` (grid built on
+// s.x, particles sorted by its cells); records x_build = x, and the lists'
+// overflow, added to `overflow` (a variable shared by the team).
 class NeighbourGrid;
 void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow);
 
@@ -34,18 +42,25 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
 // impulse of Alg. 5
 //   I = Δt (1 − q)(σ u + β u²) r̂,  u = (v_i − v_j)·r̂ > 0 (approaching pairs only),
 // applied half to each particle (v_i −= I/2), then x_prev ← x, x ← x + Δt v.
-void ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt);
+// Reads the neighbours (of the `lists` given) from packed_x and packed_v, writes
+// packed_pred. Returns (to every thread) max |x − x_build|² of the predicted positions.
+float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, ListKind lists, ThreadTotals& totals);
 
 // Alg. 3-4: springs between neighbours, rest length L yielding by plasticity α
 // beyond the yield ratio γ, displacement D = Δt² k_s (1 − L/h)(L − r) r̂, half to each.
-// A spring breaks when L > h (the paper) or its ends part beyond h.
-void ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt);
+// A spring breaks when L > h (the paper) or its ends part beyond h. Writes x and
+// packed_pred; returns max |x − x_build|² as above.
+float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, ThreadTotals& totals);
 
-// Alg. 2, double density relaxation, with wall weights (seed eq. 6):
+// Alg. 2, double density relaxation, with wall weights (seed eq. 6), at the
+// positions of packed_pred (= x), in its two loops. First, over the Verlet lists:
 //   ρ_i = Σ_j (1 − q)² + Z_wall(d_i),  ρ_near_i = Σ_j (1 − q)³ + Z_wall_near(d_i)
 //   P_i = k (ρ_i − ρ0),  P_near_i = k_near ρ_near_i
+// keeping the close lists (entries within h + close_margin) with their 1 − q.
+void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin);
+// Then, over the close lists:
 //   Δx_i = −½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //          + Δt² Σ_walls [P_i G_wall(d) + P_near_i G_wall_near(d)] n_wall
-void DoubleDensityRelaxation(FluidState& s, const SimParameters& p, const Boundaries& b, float dt);
+void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt);
 
 }  // namespace arfluid::sim

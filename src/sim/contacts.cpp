@@ -34,19 +34,17 @@ inline bool penetrates(const Vector3f& x, const Boundaries& b) {
 
 }  // namespace
 
-ContactStats RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
-  const int n = static_cast<int>(s.size());
+void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt,
+                                           ThreadTotals& totals) {
   // Projected particles sit this far inside the fluid side: clear of round-off.
   const float skin = 1e-3f * p.spacing;
   const Vector3f lo = b.container.min + Vector3f::Constant(skin);
   const Vector3f hi = b.container.max - Vector3f::Constant(skin);
   const float inv_dt = 1.0f / dt;
   const float cap2 = p.max_speed * p.max_speed;
-  uint64_t contacts = 0, penetrations = 0;
-  float vmax2 = 0;
-  uint32_t first_bad = std::numeric_limits<uint32_t>::max();
-#pragma omp parallel for schedule(static) reduction(+ : contacts, penetrations) reduction(max : vmax2) reduction(min : first_bad)
-  for (int i = 0; i < n; ++i) {
+  PassTotals t;
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
     Vector3f x = s.x[i];
     Vector3f v = (x - s.x_prev[i]) * inv_dt;
     const float v2 = v.squaredNorm();
@@ -73,14 +71,18 @@ ContactStats RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParam
         }
       }
     }
-    contacts += touched;
-    penetrations += penetrates(x, b);
-    vmax2 = std::max(vmax2, v.squaredNorm());
-    if (!x.allFinite() || !v.allFinite()) first_bad = std::min(first_bad, s.id[i]);
+    t.contacts += touched;
+    t.penetrations += penetrates(x, b);
+    t.speed2 = std::max(t.speed2, v.squaredNorm());
+    t.drift2 = std::max(t.drift2, (x - s.x_build[i]).squaredNorm());
+    t.moved2 = std::max(t.moved2, (x - Vector3f(&s.packed_pred[4 * static_cast<size_t>(i)])).squaredNorm());
+    if (!x.allFinite() || !v.allFinite()) t.first_bad_id = std::min(t.first_bad_id, s.id[i]);
     s.x[i] = x;
     s.v[i] = v;
+    store_packed(s.packed_x, static_cast<size_t>(i), x);
+    store_packed(s.packed_v, static_cast<size_t>(i), v);
   }
-  return {contacts, penetrations, std::sqrt(vmax2), first_bad};
+  totals.store(t);
 }
 
 uint64_t CountPenetrations(const FluidState& s, const Boundaries& b) {

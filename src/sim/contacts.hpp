@@ -11,22 +11,20 @@
 #pragma once
 
 #include <cstdint>
-#include <limits>
 
 #include "sim/clavet2005.hpp"
 
 namespace arfluid::sim {
 
-struct ContactStats {
-  uint64_t contacts = 0;      // particles projected this substep
-  uint64_t penetrations = 0;  // particles still inside a solid or outside the container after projection
-  float max_speed = 0;        // after the cap and the contacts (m/s)
-  uint32_t first_bad_id = std::numeric_limits<uint32_t>::max();  // lowest id with a non-finite position or velocity
-};
-
 // The end of a substep, one loop: Alg. 1 line 11, v ← (x − x_prev)/Δt capped at
-// p.max_speed, then the contact projection, then the NaN check.
-ContactStats RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt);
+// p.max_speed, then the contact projection, then the NaN check; x and v are
+// copied into packed_x and packed_v for the next substep. An orphaned `omp for`
+// without a barrier at its end (clavet2005.hpp): each thread stores its counts,
+// top speed, drift from x_build, distance from packed_pred (the positions of
+// the density pass) and lowest non-finite id in `totals`, to be
+// combined after the region (or a barrier).
+void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt,
+                                           ThreadTotals& totals);
 
 // Particles now inside a solid (signed distance < 0) or outside the container.
 uint64_t CountPenetrations(const FluidState& s, const Boundaries& b);

@@ -2,12 +2,12 @@
 //
 // Flat arrays a GPU kernel can read as they are: `std::vector<Eigen::Vector3f>`
 // is packed float3 (12 bytes, contiguous). Particles are kept sorted by grid
-// cell (re-sorted every substep) so neighbours sit close in memory; `id` is each
-// particle's stable identity (what files and springs refer to) and
-// `index_of_id` its inverse. Neighbour lists have a fixed stride
-// (`kNeighbourSlots` per particle: `neighbour_count` ≤ kMaxNeighbours used, then
-// the particle's own index up to a multiple of four, then a scratch slot that
-// the branch-free append writes once the list is full), springs too.
+// cell (re-sorted whenever the neighbour lists are rebuilt) so neighbours sit
+// close in memory; `id` is each particle's stable identity (what files and
+// springs refer to) and `index_of_id` its inverse. Neighbour lists have a fixed
+// stride (`kNeighbourSlots` per particle: `neighbour_count` ≤ kMaxNeighbours
+// used, then the particle's own index up to a multiple of four, then a scratch
+// slot that the branch-free append writes once the list is full), springs too.
 #pragma once
 
 #include <cstdint>
@@ -15,11 +15,20 @@
 
 #include <Eigen/Core>
 
+#include "sim/team_shares.hpp"
+
 namespace arfluid::sim {
 
-inline constexpr int kMaxNeighbours = 96;
+inline constexpr int kMaxNeighbours = 124;
 inline constexpr int kNeighbourSlots = kMaxNeighbours + 4;
 inline constexpr int kMaxSprings = 64;
+
+// Two lists per particle, same layout: the Verlet lists (`neighbours`: within
+// h + skin of the build positions, rebuilt every few substeps) and the close
+// lists (`close`: the entries of the Verlet list within h + margin at the
+// positions of the last density pass), which the other pair passes read while
+// they still hold every pair within h (simulation.cpp says when).
+enum class ListKind { verlet, close };
 
 struct FluidState {
   std::vector<Eigen::Vector3f> x;       // position (m)
@@ -29,19 +38,26 @@ struct FluidState {
 
   // Substep scratch.
   std::vector<Eigen::Vector3f> x_prev;  // positions at the substep's start
-  std::vector<Eigen::Vector3f> x_tmp;   // Jacobi output / permutation buffer
+  std::vector<Eigen::Vector3f> x_tmp;   // springs' output / permutation buffer
   std::vector<Eigen::Vector3f> v_tmp;
+  std::vector<Eigen::Vector3f> x_build; // positions the neighbour lists were built at
   std::vector<float> density, near_density, pressure, near_pressure;
-  std::vector<uint32_t> neighbours;     // kNeighbourSlots per particle, indices
+  std::vector<uint32_t> neighbours;     // Verlet lists, kNeighbourSlots per particle, indices
   std::vector<uint16_t> neighbour_count;
-  std::vector<float> pair_weight;       // 1 − r/h per neighbour slot, from the density pass
-  // Copies of x and v for the SIMD loops (simd4.hpp), made by each pass:
-  // positions split by axis (four consecutive particles are one load each; kPad
-  // longer, so such loads may run past the last particle), and positions and
-  // velocities packed four floats a particle (x, y, z, 0: one load a neighbour).
+  std::vector<uint32_t> close;          // close lists, same layout
+  std::vector<uint16_t> close_count;
+  std::vector<float> pair_weight;       // 1 − r/h per close-list slot, from the density pass
+  // Copies for the SIMD loops (simd4.hpp): positions split by axis at the list
+  // build (four consecutive particles are one load each; kPad longer, so such
+  // loads may run past the last particle), and records of four floats a
+  // particle (x, y, z, 0: one load a neighbour). Between substeps `packed_x`
+  // and `packed_v` hold x and v (the contacts pass writes them); `packed_pred`
+  // holds the predicted positions that the relaxation reads.
   static constexpr size_t kPad = 4;
   std::vector<float> px, py, pz;
-  std::vector<float> packed_x, packed_v;
+  std::vector<float> packed_x, packed_v, packed_pred;
+
+  TeamShares shares;  // each thread's particles in the pair passes and contacts
 
   // Viscoelastic springs (Clavet 2005 §5), kMaxSprings slots per particle.
   std::vector<uint32_t> spring_partner;  // partner's stable id
@@ -49,6 +65,11 @@ struct FluidState {
   std::vector<uint8_t> spring_count;
 
   size_t size() const { return x.size(); }
+
+  const uint32_t* list(ListKind k, size_t i) const {
+    return &(k == ListKind::verlet ? neighbours : close)[i * kNeighbourSlots];
+  }
+  int list_count(ListKind k, size_t i) const { return (k == ListKind::verlet ? neighbour_count : close_count)[i]; }
 
   void resize(size_t n, bool springs) {
     x.resize(n);
@@ -58,15 +79,18 @@ struct FluidState {
     x_prev.resize(n);
     x_tmp.resize(n);
     v_tmp.resize(n);
+    x_build.resize(n);
     density.resize(n);
     near_density.resize(n);
     pressure.resize(n);
     near_pressure.resize(n);
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
+    close.resize(n * kNeighbourSlots);
+    close_count.resize(n);
     pair_weight.resize(n * kNeighbourSlots);
     for (std::vector<float>* a : {&px, &py, &pz}) a->assign(n + kPad, 0.0f);
-    for (std::vector<float>* a : {&packed_x, &packed_v}) a->assign(4 * n, 0.0f);
+    for (std::vector<float>* a : {&packed_x, &packed_v, &packed_pred}) a->assign(4 * n, 0.0f);
     if (springs) {
       spring_partner.resize(n * kMaxSprings);
       spring_rest.resize(n * kMaxSprings);
@@ -74,5 +98,13 @@ struct FluidState {
     }
   }
 };
+
+// Writes x into a packed record array (x, y, z, 0 per particle).
+inline void store_packed(std::vector<float>& packed, size_t i, const Eigen::Vector3f& x) {
+  float* r = &packed[4 * i];
+  r[0] = x.x();
+  r[1] = x.y();
+  r[2] = x.z();
+}
 
 }  // namespace arfluid::sim

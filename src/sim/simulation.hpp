@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -29,6 +30,7 @@
 #include "sim/parameters.hpp"
 #include "sim/scene.hpp"
 #include "sim/solid.hpp"
+#include "sim/thread_totals.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
@@ -40,6 +42,14 @@ struct StepStats {
   uint64_t penetrations = 0;       // particles left inside a solid or outside the container, summed over substeps
   uint64_t neighbour_overflow = 0; // neighbours beyond kMaxNeighbours, dropped
   bool cfl_limited = false;        // max_substeps was too few for the CFL limit
+};
+
+// The pair passes of a substep, in order, and the positions each evaluates pairs at.
+enum class PairPass {
+  viscosity,     // the substep's start positions
+  springs,       // the predicted positions (scenes with springs)
+  density,       // the predicted positions, after the springs
+  displacement,  // the same
 };
 
 struct NanReport {
@@ -84,6 +94,15 @@ class Simulation {
   uint64_t step_index() const { return step_index_; }
   double time_s() const { return static_cast<double>(step_index_) / params_.rate; }
   const StepStats& last_step() const { return last_; }
+  // Neighbour-list builds since construction (Verlet lists: not every substep),
+  // and the lists' skin: they hold the pairs within h + skin at state().x_build.
+  uint64_t list_builds() const { return list_builds_; }
+  float list_skin() const { return skin_; }
+  // Called by one thread before each pair pass, once the lists are fit for it,
+  // with state().x holding the positions the pass evaluates pairs at and the
+  // lists it reads (tests check the lists' invariant with it). Empty: no call.
+  using PairPassObserver = std::function<void(PairPass, const FluidState&, ListKind)>;
+  void set_pair_pass_observer(PairPassObserver f) { observer_ = std::move(f); }
   const std::optional<NanReport>& nan() const { return nan_; }
   // Particles inside a solid or outside the container now.
   uint64_t penetrations() const;
@@ -91,7 +110,12 @@ class Simulation {
 
  private:
   void fill_blocks(const std::string& source);
-  void sort_by_cell();
+  // Inside the parallel region: grid, re-order by cell (x, v, x_prev, ids,
+  // springs; positions packed into `packed_positions`), neighbour lists.
+  void rebuild_lists(std::vector<float>& packed_positions);
+  void sort_by_cell(std::vector<float>& packed_positions);
+  void observe(PairPass pass, ListKind lists);
+  void balance_shares();
 
   SceneDesc scene_;
   SimParameters params_;
@@ -103,10 +127,20 @@ class Simulation {
   Eigen::Vector3f grid_lo_, grid_hi_;
   uint64_t step_index_ = 0;
   StepStats last_;
-  ContactStats substep_contacts_;
+  ThreadTotals totals_;
+  PassTotals substep_totals_;  // contacts, penetrations, NaN of this step's substeps
   uint64_t substep_overflow_ = 0;
   float max_speed_ = 0;  // at the end of the last substep
+  float skin_ = 0;          // Verlet skin of the neighbour lists (m)
+  float drift_limit2_ = 0;  // (skin/2)², less a rounding margin
+  float drift2_ = 0;        // max |x − x_build|² at the end of the last substep
+  float close_margin_ = 0;  // the close lists' radius is h + this (m)
+  float moved_limit2_ = 0;  // (margin/2)², less a rounding margin
+  float moved2_ = 0;        // max |x − x_pred|² at the end of the last substep
+  uint64_t list_builds_ = 0;
   std::vector<uint32_t> id_tmp_, cell_tmp_;  // permutation scratch of id and grid_.particle_cell
+  std::vector<Eigen::Vector3f> prev_tmp_;
+  PairPassObserver observer_;
   std::optional<NanReport> nan_;
   // Permutation scratch of the spring slots.
   std::vector<uint32_t> spring_partner_tmp_;

@@ -195,7 +195,9 @@ TEST(SimPhysics, DropCubeRelaxesTowardsASphere) {
 
 // A ball of radius 3 cm driven through the tank at 1 m/s and back: no particle
 // is ever inside it or outside the tank, and nothing goes non-finite.
-TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
+namespace {
+
+SceneDesc tank_with_driven_ball() {
   SceneDesc s = tank(0.01f);
   SolidDesc ball;
   ball.type = SolidType::sphere;
@@ -205,6 +207,13 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
                {0.2, Vector3f(0.05f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()}};
   ball.position = ball.path[0].position;
   s.solids = {ball};
+  return s;
+}
+
+}  // namespace
+
+TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
+  const SceneDesc s = tank_with_driven_ball();
   Simulation sim(s, "ball");
   EXPECT_GT(sim.parameters().reference_speed, 1.0f);
   uint64_t contacts = 0;
@@ -228,6 +237,51 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
   RecordProperty("peak_speed", std::to_string(peak_speed));
   EXPECT_GT(contacts, 100u) << "the ball should have pushed liquid";
   EXPECT_GT(peak_speed, 0.5f) << "the liquid should have been stirred";
+}
+
+// The neighbour lists are Verlet lists (radius h + skin), rebuilt only once a
+// particle may have drifted half the skin from where they were built. Before
+// every pair pass of a stirred scene (the ball driven through the tank), every
+// pair within h at the positions that pass evaluates must be in the lists
+// (brute force over all pairs), and no particle may be skin/2 or more from
+// where the lists were built (the condition that makes this hold in any scene).
+TEST(SimPhysics, VerletListsHoldEveryPairWithinH) {
+  Simulation sim(tank_with_driven_ball(), "lists");
+  const float h2 = sim.parameters().h * sim.parameters().h;
+  uint64_t passes = 0, pairs = 0, missing = 0;
+  float max_drift = 0;
+  std::vector<uint64_t> listed(sim.particle_count(), 0);
+  sim.set_pair_pass_observer([&](PairPass, const FluidState& st, ListKind lists) {
+    ++passes;
+    for (uint32_t i = 0; i < st.size(); ++i) {
+      max_drift = std::max(max_drift, (st.x[i] - st.x_build[i]).norm());
+      const uint64_t mark = passes * st.size() + i + 1;
+      const uint32_t* list = st.list(lists, i);
+      for (int k = 0; k < st.list_count(lists, i); ++k) listed[list[k]] = mark;
+      for (uint32_t j = 0; j < st.size(); ++j) {
+        if (j == i || (st.x[j] - st.x[i]).squaredNorm() >= h2) continue;
+        ++pairs;
+        missing += listed[j] != mark;
+      }
+    }
+  });
+  uint64_t substeps = 0;
+  for (int step = 1; step <= 18; ++step) {
+    sim.drive_solids_by_path();
+    ASSERT_TRUE(sim.step()) << "NaN at step " << step;
+    substeps += sim.last_step().substeps;
+    ASSERT_EQ(sim.last_step().neighbour_overflow, 0u) << "step " << step;
+  }
+  RecordProperty("list_builds", std::to_string(sim.list_builds()));
+  RecordProperty("substeps", std::to_string(substeps));
+  RecordProperty("max_drift_over_skin", std::to_string(max_drift / sim.list_skin()));
+  EXPECT_EQ(passes, 3 * substeps);
+  EXPECT_LT(max_drift, 0.5f * sim.list_skin());
+  EXPECT_GT(pairs, passes * sim.particle_count() * 10) << "the check saw too few pairs to prove anything";
+  EXPECT_EQ(missing, 0u) << "pairs within h missing from the lists, of " << pairs;
+  // Kept across substeps, and rebuilt as the ball stirs: otherwise the check proves little.
+  EXPECT_LT(sim.list_builds(), substeps / 2);
+  EXPECT_GT(sim.list_builds(), 2u);
 }
 
 namespace {
