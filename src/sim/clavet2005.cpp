@@ -53,36 +53,31 @@ float team_max_drift2(ThreadTotals& totals, float mine) {
 }
 
 // The pair loops take a particle's neighbours four at a time (simd4.hpp): list
-// slots 4q..4q+3, whose padding slots hold the particle itself. `Offsets` is
-// x_j − x_i of one such vector, with padding lanes moved 4h away (weight 0, so
-// they add exactly nothing), and the side (+1 when i < j, else −1) along which
-// the r → 0 guard pushes.
+// slots 4q..4q+3, whose padding slots hold the sentinel (fluid_state.hpp), a
+// record so far away that its weight is exactly 0. `Offsets` is x_j − x_i of
+// one such vector.
 struct Offsets {
-  f4 x, y, z, side;
+  f4 x, y, z;
 };
 
-inline Offsets offsets(const float* packed, const uint32_t* j, uint32_t i, f4 xi, f4 yi, f4 zi, float h) {
-  const u4 ju = simd::load(j);
-  const auto self = ju == splat(i);
+inline Offsets offsets(const float* packed, const uint32_t* j, f4 xi, f4 yi, f4 zi) {
   f4 xj, yj, zj;
   simd::gather_xyz(packed, j, xj, yj, zj);
-  Offsets d;
-  d.x = self ? splat(4.0f * h) : xj - xi;
-  d.y = self ? splat(0.0f) : yj - yi;
-  d.z = self ? splat(0.0f) : zj - zi;
-  d.side = ju > splat(i) ? splat(1.0f) : splat(-1.0f);
-  return d;
+  return {xj - xi, yj - yi, zj - zi};
 }
 
-// Unit vector of d, whose length is r, or (0, 0, side) when r is too small to give one.
+// Unit vector of d, whose length is r, or (0, 0, ±1) when r is too small to
+// give one: +1 when i < j, else −1, the same push from both sides.
 struct Unit {
   f4 x, y, z;
 };
 
-inline Unit unit_of(const Offsets& d, f4 r, float min_r) {
+inline Unit unit_of(const Offsets& d, f4 r, float min_r, const uint32_t* j, uint32_t i) {
   const auto apart = r > splat(min_r);
   const f4 inv_r = apart ? splat(1.0f) / (apart ? r : splat(1.0f)) : splat(0.0f);
-  return {d.x * inv_r, d.y * inv_r, apart ? d.z * inv_r : d.side};
+  Unit e{d.x * inv_r, d.y * inv_r, d.z * inv_r};
+  if (simd::bits(apart) != 0xF) e.z = apart ? e.z : (simd::load(j) > splat(i) ? splat(1.0f) : splat(-1.0f));
+  return e;
 }
 
 inline int vectors(int count) { return (count + kLanes - 1) / kLanes; }
@@ -165,7 +160,7 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
       dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
       count = std::min(count, kMaxNeighbours);
       s.neighbour_count[i] = static_cast<uint16_t>(count);
-      for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = self;
+      for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = static_cast<uint32_t>(n);
     }
   }
   // After the loop's barrier: nobody reads `overflow` before the region ends.
@@ -190,10 +185,10 @@ float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, 
       const f4 vx = splat(vi.x()), vy = splat(vi.y()), vz = splat(vi.z());
       for (int q = 0; q < vectors(s.list_count(lists, static_cast<size_t>(i))); ++q) {
         const uint32_t* j = list + q * kLanes;
-        const Offsets d = offsets(s.packed_x.data(), j, static_cast<uint32_t>(i), xv, yv, zv, h);
+        const Offsets d = offsets(s.packed_x.data(), j, xv, yv, zv);
         const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
         const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
-        const Unit e = unit_of(d, r, kMinSeparation * h);
+        const Unit e = unit_of(d, r, kMinSeparation * h, j, static_cast<uint32_t>(i));
         // Inward-only: separating pairs (u < 0) feel no viscosity.
         f4 vxj, vyj, vzj;
         simd::gather_xyz(s.packed_v.data(), j, vxj, vyj, vzj);
@@ -280,7 +275,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
-    const uint32_t self = static_cast<uint32_t>(i);
+    const uint32_t sentinel = static_cast<uint32_t>(s.size());
     const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
     uint32_t* close = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
@@ -289,12 +284,12 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     int kept = 0;
     for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
       const uint32_t* j = list + q * kLanes;
-      const Offsets d = offsets(packed, j, self, xv, yv, zv, h);
+      const Offsets d = offsets(packed, j, xv, yv, zv);
       const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
       const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
       lane_rho += w * w;
       lane_rho_near += w * w * w;
-      // Branch-free append to the close list, as in the list build (padding lanes lie 4h away).
+      // Branch-free append to the close list, as in the list build (the sentinel lies far away).
       const int keep = simd::bits(r < close_radius);
       const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
       uint32_t* out = close + kept;
@@ -306,8 +301,8 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
       kept += at3 + ((keep >> 3) & 1);
     }
     s.close_count[i] = static_cast<uint16_t>(kept);
-    // Padding: the particle itself with weight 0, which the displacement pass relies on.
-    for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = self, weight[k] = 0.0f;
+    // Padding: the sentinel with weight 0, which the displacement pass relies on.
+    for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;
     float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
     for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
       rho += z.density;
@@ -336,11 +331,11 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
     for (int q = 0; q < vectors(s.close_count[i]); ++q) {
       const uint32_t* j = list + q * kLanes;
-      const Offsets d = offsets(packed, j, static_cast<uint32_t>(i), xv, yv, zv, h);
+      const Offsets d = offsets(packed, j, xv, yv, zv);
       // r = h (1 − w) from the density pass: the direction needs no second square
       // root (for r ≥ h it is wrong, but then w = 0 and the push is zero).
       const f4 w = simd::load(weight + q * kLanes);
-      const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h);
+      const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h, j, static_cast<uint32_t>(i));
       const f4 push = half_dt2 * ((splat(Pi) + simd::gather(s.pressure.data(), j)) * w +
                                   (splat(Pni) + simd::gather(s.near_pressure.data(), j)) * w * w);
       ax -= push * e.x;

@@ -6,8 +6,11 @@
 // close in memory; `id` is each particle's stable identity (what files and
 // springs refer to) and `index_of_id` its inverse. Neighbour lists have a fixed
 // stride (`kNeighbourSlots` per particle: `neighbour_count` ≤ kMaxNeighbours
-// used, then the particle's own index up to a multiple of four, then a scratch
+// used, then the sentinel index size() up to a multiple of four, then a scratch
 // slot that the branch-free append writes once the list is full), springs too.
+// The sentinel is one record past the particles in the packed copies and the
+// pressures: far away (kSentinelPosition on every axis), at rest, pressure 0,
+// so a padding slot adds exactly nothing to any pair sum.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +25,7 @@ namespace arfluid::sim {
 inline constexpr int kMaxNeighbours = 124;
 inline constexpr int kNeighbourSlots = kMaxNeighbours + 4;
 inline constexpr int kMaxSprings = 64;
+inline constexpr float kSentinelPosition = 1e6f;  // m
 
 // Two lists per particle, same layout: the Verlet lists (`neighbours`: within
 // h + skin of the build positions, rebuilt every few substeps) and the close
@@ -29,6 +33,14 @@ inline constexpr int kMaxSprings = 64;
 // positions of the last density pass), which the other pair passes read while
 // they still hold every pair within h (simulation.cpp says when).
 enum class ListKind { verlet, close };
+
+// Writes x into a packed record array (x, y, z, 0 per particle).
+inline void store_packed(std::vector<float>& packed, size_t i, const Eigen::Vector3f& x) {
+  float* r = &packed[4 * i];
+  r[0] = x.x();
+  r[1] = x.y();
+  r[2] = x.z();
+}
 
 struct FluidState {
   std::vector<Eigen::Vector3f> x;       // position (m)
@@ -50,7 +62,7 @@ struct FluidState {
   // Copies for the SIMD loops (simd4.hpp): positions split by axis at the list
   // build (four consecutive particles are one load each; kPad longer, so such
   // loads may run past the last particle), and records of four floats a
-  // particle (x, y, z, 0: one load a neighbour). Between substeps `packed_x`
+  // particle (x, y, z, 0: one load a neighbour), plus the sentinel's. Between substeps `packed_x`
   // and `packed_v` hold x and v (the contacts pass writes them); `packed_pred`
   // holds the predicted positions that the relaxation reads.
   static constexpr size_t kPad = 4;
@@ -82,15 +94,16 @@ struct FluidState {
     x_build.resize(n);
     density.resize(n);
     near_density.resize(n);
-    pressure.resize(n);
-    near_pressure.resize(n);
+    pressure.assign(n + 1, 0.0f);
+    near_pressure.assign(n + 1, 0.0f);
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
     close.resize(n * kNeighbourSlots);
     close_count.resize(n);
     pair_weight.resize(n * kNeighbourSlots);
     for (std::vector<float>* a : {&px, &py, &pz}) a->assign(n + kPad, 0.0f);
-    for (std::vector<float>* a : {&packed_x, &packed_v, &packed_pred}) a->assign(4 * n, 0.0f);
+    for (std::vector<float>* a : {&packed_x, &packed_v, &packed_pred}) a->assign(4 * (n + 1), 0.0f);
+    for (std::vector<float>* a : {&packed_x, &packed_pred}) store_packed(*a, n, Eigen::Vector3f::Constant(kSentinelPosition));
     if (springs) {
       spring_partner.resize(n * kMaxSprings);
       spring_rest.resize(n * kMaxSprings);
@@ -98,13 +111,5 @@ struct FluidState {
     }
   }
 };
-
-// Writes x into a packed record array (x, y, z, 0 per particle).
-inline void store_packed(std::vector<float>& packed, size_t i, const Eigen::Vector3f& x) {
-  float* r = &packed[4 * i];
-  r[0] = x.x();
-  r[1] = x.y();
-  r[2] = x.z();
-}
 
 }  // namespace arfluid::sim

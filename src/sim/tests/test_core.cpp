@@ -120,7 +120,7 @@ TEST(SimCore, SpringsConserveMomentum) { expect_momentum_conserved(true, 1e-4); 
 
 // The solver's neighbour lists (four candidates at a time, branch-free append)
 // hold exactly the other particles within the radius, padded with the
-// particle's own index to whole vectors of four, and count what did not fit.
+// sentinel index to whole vectors of four, and count what did not fit.
 TEST(SimCore, NeighbourListsMatchBruteForce) {
   const Vector3f lo(0, 0, 0), hi(0.3f, 0.2f, 0.25f);
   std::mt19937 rng(7);
@@ -159,7 +159,7 @@ TEST(SimCore, NeighbourListsMatchBruteForce) {
       ASSERT_TRUE(std::includes(truth.begin(), truth.end(), got.begin(), got.end())) << "particle " << i;
       expected_overflow += truth.size() - kMaxNeighbours;
     }
-    for (int k = count; k % 4 != 0; ++k) ASSERT_EQ(list[k], i) << "padding of particle " << i;
+    for (int k = count; k % 4 != 0; ++k) ASSERT_EQ(list[k], s.size()) << "padding (the sentinel) of particle " << i;
   }
   EXPECT_GT(expected_overflow, 0u) << "the clump should overflow some lists";
   EXPECT_EQ(overflow, expected_overflow);
