@@ -8,7 +8,8 @@
 // comes), burst (item comes within the consumer's spin window) and periodic
 // (a camera's fixed rhythm, which the consumer learns); then the
 // throughput of a four-stage chain of empty stages. Prints medians over the
-// repetitions of each run's p50 and p99, and the machine it ran on.
+// repetitions of each run's p50 and p99, the share of hand-offs that had to
+// wake a sleeping consumer (they make the tail), and the machine it ran on.
 #include <algorithm>
 #include <cstdio>
 #include <vector>
@@ -38,20 +39,23 @@ int run_bench(const BenchArgs& a) {
   if (a.items < 1000) throw InputError("--items", "must be 1000 or more");
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
-  std::printf("  %-22s %-8s %9s %9s %9s\n", "transport", "mode", "p50", "p99", "max");
+  std::printf("  %-22s %-8s %9s %9s %9s %8s\n", "transport", "mode", "p50", "p99", "max", "woken %");
   for (const bench::Pacing pacing : {bench::Pacing::kPaced, bench::Pacing::kBurst, bench::Pacing::kPeriodic}) {
     for (const bench::Handoff h : {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
                                    bench::Handoff::kMutexCondvar}) {
       const bench::HandoffOptions o = bench::options_for(pacing, a.samples);
-      std::vector<double> p50, p99, mx;
+      std::vector<double> p50, p99, mx, woken;
       for (int r = 0; r < a.repetitions; ++r) {
         const bench::LatencyStats s = bench::measure_handoff(h, o);
         p50.push_back(s.p50_us);
         p99.push_back(s.p99_us);
         mx.push_back(s.max_us);
+        woken.push_back(s.woken_pct);
       }
-      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f\n", bench::to_string(h), bench::to_string(pacing), median(p50),
-                  median(p99), median(mx));
+      char woken_text[16] = "-";
+      if (median(woken) >= 0) std::snprintf(woken_text, sizeof woken_text, "%.2f", median(woken));
+      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s\n", bench::to_string(h), bench::to_string(pacing), median(p50),
+                  median(p99), median(mx), woken_text);
       std::fflush(stdout);
     }
   }

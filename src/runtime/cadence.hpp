@@ -24,6 +24,20 @@
 // mean the rhythm changed, and it is learnt afresh. `lose()` says an
 // arrival's time is unknown (it was already waiting when the consumer looked),
 // so the next interval is not measured.
+//
+// The next arrival is expected on the producer's grid, not one period after
+// the last arrival: a producer's timed sleep never ends early and sometimes
+// ends late, so one late arrival must not move the window late for the next,
+// on-time one (which would then come before the window opens and find the
+// consumer asleep). The grid's phase follows arrivals asymmetrically: an
+// arrival earlier than the grid point moves it half the way, a later one a
+// sixteenth. One more than a quarter period late counts as a quarter period
+// late (a stalled thread, not a new phase); the second such in a row, or one
+// more than a quarter period early, re-anchors the grid on it. How late
+// arrivals have been on the grid (a decaying maximum, at most a quarter
+// period) keeps the window open after the expected time, so a late one still
+// finds the consumer spinning; that costs spinning only when an arrival really
+// is late, since an arrival ends the wait.
 #pragma once
 
 #include <algorithm>
@@ -39,6 +53,7 @@ class Cadence {
   static constexpr std::int64_t kGuardFloorNs = 50'000;
 
   void observe(std::int64_t t_ns) noexcept {
+    follow_grid(t_ns);
     if (last_ns_ != 0) {
       const double interval = static_cast<double>(t_ns - last_ns_);
       if (intervals_ == 0) {
@@ -52,6 +67,7 @@ class Cadence {
         if (outliers_in_row_ >= 4) {
           intervals_ = 0;  // a new rhythm: learn it from the next interval
           outliers_in_row_ = 0;
+          arrived_late_ns_ = 0;
         } else {
           if (!outlier) period_ns_ += (interval - period_ns_) / 8;
           jitter_ns_ += (std::min(deviation, period_ns_ / 4) - jitter_ns_) / 8;
@@ -70,8 +86,9 @@ class Cadence {
   // Where to be awake for the next arrival: from window_open_ns() (sleep until
   // then) to window_close_ns() (then sleep until rung).
   std::int64_t window_open_ns() const noexcept { return expected_ns() - guard_ns() - late_ns_; }
-  std::int64_t window_close_ns() const noexcept { return expected_ns() + guard_ns(); }
-  std::int64_t expected_ns() const noexcept { return last_ns_ + static_cast<std::int64_t>(period_ns_); }
+  std::int64_t window_close_ns() const noexcept { return expected_ns() + guard_ns() + arrived_late_ns_; }
+  // The grid point after the last arrival.
+  std::int64_t expected_ns() const noexcept { return grid_ns_ + static_cast<std::int64_t>(period_ns_); }
   std::int64_t guard_ns() const noexcept {
     return std::min(kGuardFloorNs + static_cast<std::int64_t>(4 * jitter_ns_), static_cast<std::int64_t>(period_ns_ / 4));
   }
@@ -82,9 +99,36 @@ class Cadence {
   double period_ns() const noexcept { return period_ns_; }
   double jitter_ns() const noexcept { return jitter_ns_; }
   std::int64_t late_ns() const noexcept { return late_ns_; }
+  // How late arrivals have come after their grid point (a decaying maximum).
+  std::int64_t arrived_late_ns() const noexcept { return arrived_late_ns_; }
 
  private:
+  // Moves the grid to the arrival at t (see the header comment); dropped
+  // arrivals are whole periods skipped.
+  void follow_grid(std::int64_t t_ns) noexcept {
+    const auto period = static_cast<std::int64_t>(period_ns_);
+    if (grid_ns_ == 0 || intervals_ == 0 || period <= 0) {
+      grid_ns_ = t_ns;
+      return;
+    }
+    std::int64_t point = grid_ns_ + period;
+    const std::int64_t behind = t_ns - point;
+    point += period * ((behind + (behind >= 0 ? period / 2 : -period / 2)) / period);
+    const std::int64_t off = std::min(t_ns - point, period / 4);
+    late_in_row_ = t_ns - point > period / 4 ? late_in_row_ + 1 : 0;
+    if (off < -period / 4 || late_in_row_ >= 2) {
+      grid_ns_ = t_ns;  // far earlier than the grid, or late twice running: a new phase
+      late_in_row_ = 0;
+      return;
+    }
+    grid_ns_ = point + (off < 0 ? off / 2 : off / 16);
+    arrived_late_ns_ = std::max(off, arrived_late_ns_ - arrived_late_ns_ / 64);
+  }
+
   std::int64_t last_ns_ = 0;  // 0: the last arrival's time is unknown
+  std::int64_t grid_ns_ = 0;  // the producer's grid point nearest the last arrival
+  std::int64_t arrived_late_ns_ = 0;
+  int late_in_row_ = 0;
   double period_ns_ = 0;
   double jitter_ns_ = 0;
   std::int64_t late_ns_ = 0;

@@ -9,7 +9,12 @@
 // ring at once and then polls its inputs, which is what makes that safe.
 // `ring()` is one atomic add, plus one futex wake when the consumer sleeps.
 // The spin costs at most `spin_ns` of CPU per idle period: at camera rates a
-// few per mille of a core per stage; see profiling/runtime.md for the choice.
+// few per mille of a core per stage. The default, 100 µs, covers a successor
+// that hands over within ~40 µs even when the virtual CPU under either thread
+// is stalled by its host for a typical 20–50 µs meanwhile; see
+// profiling/runtime.md for the choice. `waits()` counts how waits ended: a
+// ring caught spinning (the cheap case), a ring that had to wake the sleeper
+// (what sets a hand-off's tail latency), or a timeout.
 //
 // When the rings come in a steady rhythm (a camera), the doorbell learns it
 // (`Cadence`) and moves the spin to where the next ring is due: it sleeps until
@@ -22,6 +27,7 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cstdint>
 
@@ -38,9 +44,16 @@
 
 namespace arfluid {
 
+// How a Doorbell's waits ended, counted by the waiting thread.
+struct DoorbellWaits {
+  std::uint64_t caught_spinning = 0;  // rung before or while spinning
+  std::uint64_t woken = 0;            // rung while asleep in the kernel
+  std::uint64_t timed_out = 0;
+};
+
 class Doorbell {
  public:
-  static constexpr std::int64_t kDefaultSpinNs = 50'000;
+  static constexpr std::int64_t kDefaultSpinNs = 100'000;
 
   explicit Doorbell(std::int64_t spin_ns = kDefaultSpinNs) : spin_ns_(spin_ns), sema_(0, 0) {}
   Doorbell(const Doorbell&) = delete;
@@ -54,6 +67,7 @@ class Doorbell {
     const std::int64_t deadline = start + timeout_ns;
     if (sema_.availableApprox() > 0 && sema_.tryWait()) {
       cadence_.lose();  // it rang while we were busy: when is unknown
+      bump(caught_spinning_);
       return drain();
     }
     std::int64_t spin_from = start;
@@ -65,19 +79,27 @@ class Doorbell {
     spin_from = std::min(spin_from, deadline);
     spin_to = std::min(spin_to, deadline);
     if (spin_from > start) {
-      if (sleep_until(spin_from)) return arrived();
+      if (sleep_until(spin_from)) return arrived(woken_);
       cadence_.woke_late(now_ns() - spin_from);
     }
     for (std::int64_t t = now_ns(); t < spin_to; t = now_ns()) {
       for (int i = 0; i < 32; ++i) {
-        if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived();
+        if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived(caught_spinning_);
         relax();
       }
       // On 2 cores the producer often wakes on this very core: let it run
       // (a no-op when nothing else is runnable here), or it waits out our spin.
       sched_yield();
     }
-    return sleep_until(deadline) ? arrived() : false;
+    if (sleep_until(deadline)) return arrived(woken_);
+    bump(timed_out_);
+    return false;
+  }
+
+  // Readable from any thread; exact once the waiting thread is joined.
+  DoorbellWaits waits() const noexcept {
+    return {caught_spinning_.load(std::memory_order_relaxed), woken_.load(std::memory_order_relaxed),
+            timed_out_.load(std::memory_order_relaxed)};
   }
 
   // What the doorbell has learnt of its producers' rhythm. Only the waiting
@@ -90,9 +112,13 @@ class Doorbell {
     const std::int64_t left_us = std::max<std::int64_t>((t_ns - now_ns()) / 1000, 0);
     return sema_.wait(left_us);
   }
-  bool arrived() noexcept {
+  bool arrived(std::atomic<std::uint64_t>& how) noexcept {
     cadence_.observe(now_ns());
+    bump(how);
     return drain();
+  }
+  static void bump(std::atomic<std::uint64_t>& c) noexcept {
+    c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   }
   bool drain() noexcept {
     while (sema_.tryWaitMany(1 << 20) > 0) {
@@ -108,6 +134,7 @@ class Doorbell {
   std::int64_t spin_ns_;
   moodycamel::LightweightSemaphore sema_;
   Cadence cadence_;
+  std::atomic<std::uint64_t> caught_spinning_{0}, woken_{0}, timed_out_{0};
 };
 
 }  // namespace arfluid

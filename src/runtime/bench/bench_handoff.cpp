@@ -1,13 +1,14 @@
 // Hand-off latency between two stage threads: BoundedFifo, Mailbox and a
 // std::mutex + std::deque queue (woken by the same Doorbell, and by a
 // condition variable), in the same run. Counters p50_us / p99_us / max_us are
-// per hand-off; one iteration is a batch of isolated hand-offs, the producer
+// per hand-off, woken_pct the share that had to wake a sleeping consumer; one iteration is a batch of isolated hand-offs, the producer
 // idling between them by one of the rhythms of handoff.hpp (paced, burst,
 // periodic).
 //   build/src/runtime/bench/bench_runtime_handoff --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
 #include "runtime/bench/handoff.hpp"
+#include "runtime/doorbell.hpp"
 
 namespace {
 
@@ -31,11 +32,12 @@ void BM_Handoff(benchmark::State& state) {
   state.counters["p99_us"] = s.p99_us;
   state.counters["max_us"] = s.max_us;
   state.counters["mean_us"] = s.mean_us;
+  if (s.woken_pct >= 0) state.counters["woken_pct"] = s.woken_pct;
 }
 
 void Transports(benchmark::internal::Benchmark* b) {
   for (Pacing p : {Pacing::kPaced, Pacing::kBurst, Pacing::kPeriodic}) {
-    for (int kind : {0, 1, 2, 3}) b->Args({kind, static_cast<int>(p), 50});
+    for (int kind : {0, 1, 2, 3}) b->Args({kind, static_cast<int>(p), arfluid::Doorbell::kDefaultSpinNs / 1000});
   }
   // The same without the spin phase: every hand-off goes through the kernel.
   for (int kind : {0, 1, 2}) b->Args({kind, static_cast<int>(Pacing::kBurst), 0});

@@ -137,8 +137,17 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   std::int64_t grid_start_ns = 0;
   std::unique_ptr<BoundedFifo<Sample>::Producer> token;
 
+  // The first kWarmupHandoffs of a run are not counted: first touches, and
+  // the Doorbell learning a periodic producer's cadence (8 intervals).
+  const std::uint64_t total = static_cast<std::uint64_t>(o.samples) + kWarmupHandoffs;
+  std::uint64_t woken_in_warmup = 0;
+  Doorbell* consumer_bell = nullptr;
   auto record = [&](const Sample& s) {
-    lat.push_back(now_ns() - s.sent_ns);
+    if (s.seq <= kWarmupHandoffs) {
+      if (s.seq == kWarmupHandoffs && consumer_bell != nullptr) woken_in_warmup = consumer_bell->waits().woken;
+    } else {
+      lat.push_back(now_ns() - s.sent_ns);
+    }
     received.store(received.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   };
 
@@ -165,12 +174,13 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
     record(s);
     return true;
   });
+  consumer_bell = &consumer.doorbell();
   if (kind == Handoff::kFifo) fifo.connect(&consumer.doorbell());
   if (kind == Handoff::kMailbox) mailbox.connect(&consumer.doorbell());
   if (kind == Handoff::kMutexDeque) mutex_queue.connect(&consumer.doorbell());
 
   Stage producer({"bench-producer"}, [&](StageContext& ctx) {
-    if (ctx.stopping() || sent >= static_cast<std::uint64_t>(o.samples)) return false;
+    if (ctx.stopping() || sent >= total) return false;
     // One hand-off at a time: wait until the previous one arrived, then idle.
     while (received.load(std::memory_order_acquire) < sent) {
       if (ctx.stopping()) return false;
@@ -199,14 +209,20 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   p.add(producer);
   p.add(consumer);
   p.start();
-  while (received.load(std::memory_order_acquire) < static_cast<std::uint64_t>(o.samples)) {
+  while (received.load(std::memory_order_acquire) < total) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  // Every sample's wake came before its record; read before stop() rings once more.
+  const DoorbellWaits waits = consumer.doorbell().waits();
   producer.stop();
   stop_condvar = true;
   mutex_queue.wake_all();
   consumer.stop();
-  return summarize(lat);
+  LatencyStats stats = summarize(lat);
+  if (kind != Handoff::kMutexCondvar) {
+    stats.woken_pct = 100.0 * static_cast<double>(waits.woken - woken_in_warmup) / static_cast<double>(o.samples);
+  }
+  return stats;
 }
 
 ThroughputStats measure_chain(std::uint64_t items, std::size_t capacity, std::int64_t spin_ns) {

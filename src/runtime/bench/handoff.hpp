@@ -23,10 +23,16 @@ const char* to_string(Handoff h);
 struct LatencyStats {
   std::size_t samples = 0;
   double p50_us = 0, p99_us = 0, max_us = 0, mean_us = 0;
+  // Share of hand-offs whose ring had to wake the consumer from the kernel (the
+  // Doorbell's count; these make the tail); -1 for the condition variable.
+  double woken_pct = -1;
 };
 
+// Hand-offs at the start of every latency run that are made but not counted.
+inline constexpr std::uint64_t kWarmupHandoffs = 16;
+
 struct HandoffOptions {
-  int samples = 20000;
+  int samples = 20000;                // counted hand-offs, after kWarmupHandoffs more
   std::int64_t gap_min_ns = 20'000;   // producer idles between hand-offs
   std::int64_t gap_max_ns = 200'000;
   std::int64_t period_ns = 0;         // > 0: send on a fixed grid t0 + k·period instead (a camera)

@@ -1,5 +1,6 @@
 // Doorbell and Cadence: the cadence locks onto a steady rhythm and only onto
-// one, rides out a dropped arrival, learns a new rhythm, and a doorbell that waits by it never misses or
+// one, rides out a dropped or late arrival, learns a new rhythm, a doorbell
+// counts how its waits ended, and one that waits by the cadence never misses or
 // delays a ring it would have caught without it, and still times out on time.
 #include <gtest/gtest.h>
 
@@ -67,7 +68,10 @@ TEST(Cadence, ADroppedArrivalKeepsTheLockANewRhythmIsLearnt) {
 
   c.lose();  // an arrival of unknown time: nothing to expect until the next one
   EXPECT_FALSE(c.locked());
-  c.observe(t += 7 * kMs);
+  c.observe(t += 7 * kMs);  // 1 ms off the 3 ms grid: late, the grid holds
+  EXPECT_TRUE(c.locked());
+  EXPECT_NEAR(static_cast<double>(c.expected_ns()), static_cast<double>(t + 2 * kMs), 0.1 * kMs);
+  c.observe(t += 3 * kMs);  // late by as much again: the grid moved
   EXPECT_TRUE(c.locked());
   EXPECT_EQ(c.expected_ns(), t + static_cast<std::int64_t>(c.period_ns()));
 }
@@ -83,6 +87,68 @@ TEST(Cadence, WindowOpensEarlierByHowLateSleepsWake) {
   EXPECT_GT(c.window_open_ns(), open - 10'000);
   c.woke_late(10 * kMs);  // never more than a quarter period
   EXPECT_GE(c.window_open_ns(), c.expected_ns() - c.guard_ns() - kMs / 4);
+}
+
+// A producer's timed sleep ends late now and then. The next arrival is still
+// due on its grid: it must fall inside the next window (anchored on the late
+// arrival, the window would open 120 − guard µs after it), and for a while the
+// window stays open longer after the expected time, so a late one still finds
+// the consumer spinning; on-time arrivals shrink it back.
+TEST(Cadence, ALateArrivalKeepsTheGridAndWidensTheWindowAfterIt) {
+  Cadence c;
+  std::int64_t grid = 0;
+  for (int i = 0; i < 20; ++i) c.observe(grid += kMs);
+  ASSERT_TRUE(c.locked());
+  const std::int64_t guard = c.guard_ns();
+  EXPECT_EQ(c.window_close_ns(), grid + kMs + guard);
+  c.observe((grid += kMs) + 120'000);
+  ASSERT_TRUE(c.locked());
+  EXPECT_LE(c.window_open_ns(), grid + kMs);
+  EXPECT_GE(c.window_close_ns(), grid + kMs + 120'000);
+  EXPECT_EQ(c.arrived_late_ns(), 120'000);
+  for (int i = 0; i < 400; ++i) {
+    const std::int64_t next = grid + kMs;
+    EXPECT_LE(c.window_open_ns(), next) << "arrival " << i;
+    EXPECT_GE(c.window_close_ns(), next) << "arrival " << i;
+    c.observe(grid = next);
+  }
+  EXPECT_LT(c.arrived_late_ns(), 10'000);
+}
+
+// Arrivals that come earlier than the grid (the producer's clock moved): the
+// first comes before its window, as any surprise does, and wakes the consumer;
+// from the second on, every arrival falls inside its window again.
+TEST(Cadence, AnEarlierGridIsFollowed) {
+  Cadence c;
+  std::int64_t t = 0;
+  for (int i = 0; i < 20; ++i) c.observe(t += kMs);
+  c.observe(t += kMs - 80'000);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_TRUE(c.locked());
+    EXPECT_LE(c.window_open_ns(), t + kMs) << "arrival " << i;
+    EXPECT_GE(c.window_close_ns(), t + kMs) << "arrival " << i;
+    c.observe(t += kMs);
+  }
+  EXPECT_NEAR(static_cast<double>(c.expected_ns()), static_cast<double>(t + kMs), 5000.0);
+}
+
+// waits() tells how each wait ended: a pending ring is caught at once, a ring
+// long after the spin has to wake the sleeper, no ring is a timeout.
+TEST(Doorbell, CountsHowWaitsEnded) {
+  Doorbell bell(50'000);
+  bell.ring();
+  EXPECT_TRUE(bell.wait_for(10 * kMs));
+  EXPECT_FALSE(bell.wait_for(kMs));
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    bell.ring();
+  });
+  EXPECT_TRUE(bell.wait_for(2000 * kMs));
+  late.join();
+  const DoorbellWaits w = bell.waits();
+  EXPECT_EQ(w.caught_spinning, 1u);
+  EXPECT_EQ(w.timed_out, 1u);
+  EXPECT_EQ(w.woken, 1u);
 }
 
 // A cadence locked onto a grid of `period_ns` whose last arrival is now.
