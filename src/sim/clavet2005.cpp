@@ -125,43 +125,41 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   const u4 lane{0, 1, 2, 3};
   uint64_t dropped = 0;
   split_axes(s);
-  {
-    // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
-    // cells is one contiguous index range: four candidates are tested at once.
+  // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
+  // cells is one contiguous index range: four candidates are tested at once.
 #pragma omp for schedule(dynamic, kChunk)
-    for (int i = 0; i < n; ++i) {
-      const Vector3f xi = s.x[i];
-      const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-      const uint32_t self = static_cast<uint32_t>(i);
-      uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
-      int count = 0;
-      const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
-      for (int ck = lo.z(); ck <= hi.z(); ++ck) {
-        for (int cj = lo.y(); cj <= hi.y(); ++cj) {
-          const uint32_t row = grid.linear(0, cj, ck);
-          const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
-          for (uint32_t j = begin; j < end; j += kLanes) {
-            const f4 dx = simd::load(&s.px[j]) - xv, dy = simd::load(&s.py[j]) - yv, dz = simd::load(&s.pz[j]) - zv;
-            const u4 jv = splat(j) + lane;
-            const int near = simd::bits((dx * dx + dy * dy + dz * dz < splat(r2)) & (jv < splat(end)) & (jv != splat(self)));
-            // Branch-free append (the test is unpredictable): every candidate is
-            // written, the next one over it unless it was near; once the list is
-            // full, into the scratch slots.
-            uint32_t* out = list + std::min(count, kMaxNeighbours);
-            const int at1 = near & 1, at2 = at1 + ((near >> 1) & 1), at3 = at2 + ((near >> 2) & 1);
-            out[0] = j;
-            out[at1] = j + 1;
-            out[at2] = j + 2;
-            out[at3] = j + 3;
-            count += at3 + ((near >> 3) & 1);
-          }
+  for (int i = 0; i < n; ++i) {
+    const Vector3f xi = s.x[i];
+    const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+    const uint32_t self = static_cast<uint32_t>(i);
+    uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+    int count = 0;
+    const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
+    for (int ck = lo.z(); ck <= hi.z(); ++ck) {
+      for (int cj = lo.y(); cj <= hi.y(); ++cj) {
+        const uint32_t row = grid.linear(0, cj, ck);
+        const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
+        for (uint32_t j = begin; j < end; j += kLanes) {
+          const f4 dx = simd::load(&s.px[j]) - xv, dy = simd::load(&s.py[j]) - yv, dz = simd::load(&s.pz[j]) - zv;
+          const u4 jv = splat(j) + lane;
+          const int near = simd::bits((dx * dx + dy * dy + dz * dz < splat(r2)) & (jv < splat(end)) & (jv != splat(self)));
+          // Branch-free append (the test is unpredictable): every candidate is
+          // written, the next one over it unless it was near; once the list is
+          // full, into the scratch slots.
+          uint32_t* out = list + std::min(count, kMaxNeighbours);
+          const int at1 = near & 1, at2 = at1 + ((near >> 1) & 1), at3 = at2 + ((near >> 2) & 1);
+          out[0] = j;
+          out[at1] = j + 1;
+          out[at2] = j + 2;
+          out[at3] = j + 3;
+          count += at3 + ((near >> 3) & 1);
         }
       }
-      dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
-      count = std::min(count, kMaxNeighbours);
-      s.neighbour_count[i] = static_cast<uint16_t>(count);
-      for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = static_cast<uint32_t>(n);
     }
+    dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
+    count = std::min(count, kMaxNeighbours);
+    s.neighbour_count[i] = static_cast<uint16_t>(count);
+    for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = static_cast<uint32_t>(n);  // the sentinel
   }
   // After the loop's barrier: nobody reads `overflow` before the region ends.
 #pragma omp atomic

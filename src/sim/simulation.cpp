@@ -63,6 +63,15 @@ Simulation::Simulation(const SceneDesc& scene, const std::string& source) : scen
   close_margin_ = kCloseMarginOverH * params_.h;
   moved_limit2_ = 0.25f * close_margin_ * close_margin_ * (1.0f - 1e-3f);
   moved2_ = std::numeric_limits<float>::infinity();  // no close lists yet
+  // Permutation scratch, sized here: sort_by_cell runs inside the parallel region.
+  id_tmp_.resize(state_.size());
+  cell_tmp_.resize(state_.size());
+  prev_tmp_.resize(state_.size());
+  if (params_.springs) {
+    spring_partner_tmp_.resize(state_.spring_partner.size());
+    spring_rest_tmp_.resize(state_.spring_rest.size());
+    spring_count_tmp_.resize(state_.size());
+  }
   // Lists, the packed copies and the densities of the initial lattice, so
   // densities() means something before the first step.
   totals_.reserve();
@@ -117,14 +126,6 @@ void Simulation::fill_blocks(const std::string& source) {
 void Simulation::sort_by_cell(std::vector<float>& packed_positions) {
   FluidState& s = state_;
   const int n = static_cast<int>(s.size());
-  id_tmp_.resize(n);
-  cell_tmp_.resize(n);
-  prev_tmp_.resize(n);
-  if (params_.springs) {
-    spring_partner_tmp_.resize(s.spring_partner.size());
-    spring_rest_tmp_.resize(s.spring_rest.size());
-    spring_count_tmp_.resize(n);
-  }
   // One loop for every permuted array. Iteration k reads sorted_ids[k] before it writes it.
   uint32_t* order = grid_.sorted_ids.data();
 #pragma omp for schedule(static)
