@@ -254,6 +254,7 @@ void Simulation::substep(float dt) {
     ApplyRelaxationDisplacements(state_, params_, b, dt);
     RecomputeVelocitiesAndResolveContacts(state_, params_, b, dt, totals_);
   }
+  state_.shares.adapt();
   const PassTotals c = totals_.total();
   substep_totals_.merge(c);
   max_speed_ = std::sqrt(c.speed2);
