@@ -70,13 +70,17 @@ class TeamShares {
     double total = 0;
     for (double m : measured) total += m;
     for (size_t t = 0; t < team; ++t) {
-      speed_[t] = 0.5 * speed_[t] + 0.5 * static_cast<double>(team) * measured[t] / total;
+      // Floored, so that no thread's range empties (and stops being measured)
+      // after one pass in which its core was taken away.
+      speed_[t] = std::max(kMinSpeed, 0.5 * speed_[t] + 0.5 * static_cast<double>(team) * measured[t] / total);
       busy_[t].seconds = 0;
     }
     split();
   }
 
  private:
+  static constexpr double kMinSpeed = 0.2;  // relative to the team's mean of 1
+
   struct alignas(kCacheLineBytes) Busy {
     double seconds = 0;
   };
