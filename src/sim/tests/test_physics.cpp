@@ -210,6 +210,23 @@ SceneDesc tank_with_driven_ball() {
   return s;
 }
 
+// Dam break with viscoelastic springs and a box driven through it, turning.
+SceneDesc springs_and_moving_box() {
+  SceneDesc s;
+  s.particle_spacing = 0.01f;
+  s.container = {Vector3f(0, 0, 0), Vector3f(0.3f, 0.05f, 0.2f)};
+  s.blocks = {{Vector3f(0, 0, 0), Vector3f(0.08f, 0.05f, 0.12f)}};
+  s.fluid.springs = true;
+  SolidDesc box;
+  box.type = SolidType::box;
+  box.half_extents = Vector3f(0.02f, 0.01f, 0.02f);
+  box.path = {{0.0, Vector3f(0.2f, 0.025f, 0.03f), Eigen::Quaternionf::Identity()},
+              {0.2, Vector3f(0.15f, 0.025f, 0.03f), Eigen::Quaternionf(Eigen::AngleAxisf(0.5f, Vector3f::UnitY()))}};
+  box.position = box.path[0].position;
+  s.solids = {box};
+  return s;
+}
+
 }  // namespace
 
 TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
@@ -241,12 +258,14 @@ TEST(SimPhysics, BallDrivenThroughTankNeverPenetrated) {
 
 // The neighbour lists are Verlet lists (radius h + skin), rebuilt only once a
 // particle may have drifted half the skin from where they were built. Before
-// every pair pass of a stirred scene (the ball driven through the tank), every
-// pair within h at the positions that pass evaluates must be in the lists
-// (brute force over all pairs), and no particle may be skin/2 or more from
-// where the lists were built (the condition that makes this hold in any scene).
-TEST(SimPhysics, VerletListsHoldEveryPairWithinH) {
-  Simulation sim(tank_with_driven_ball(), "lists");
+// every pair pass of a stirred scene, every pair within h at the positions
+// that pass evaluates must be in the list that pass reads (brute force over
+// all pairs), and no particle may be skin/2 or more from where the lists were
+// built (the condition that makes this hold in any scene).
+namespace {
+
+void expect_lists_hold_every_pair_within_h(const SceneDesc& scene, int steps, int passes_per_substep) {
+  Simulation sim(scene, "lists");
   const float h2 = sim.parameters().h * sim.parameters().h;
   uint64_t passes = 0, pairs = 0, missing = 0;
   float max_drift = 0;
@@ -266,22 +285,33 @@ TEST(SimPhysics, VerletListsHoldEveryPairWithinH) {
     }
   });
   uint64_t substeps = 0;
-  for (int step = 1; step <= 18; ++step) {
+  for (int step = 1; step <= steps; ++step) {
     sim.drive_solids_by_path();
     ASSERT_TRUE(sim.step()) << "NaN at step " << step;
     substeps += sim.last_step().substeps;
     ASSERT_EQ(sim.last_step().neighbour_overflow, 0u) << "step " << step;
   }
-  RecordProperty("list_builds", std::to_string(sim.list_builds()));
-  RecordProperty("substeps", std::to_string(substeps));
-  RecordProperty("max_drift_over_skin", std::to_string(max_drift / sim.list_skin()));
-  EXPECT_EQ(passes, 3 * substeps);
+  ::testing::Test::RecordProperty("list_builds", std::to_string(sim.list_builds()));
+  ::testing::Test::RecordProperty("substeps", std::to_string(substeps));
+  ::testing::Test::RecordProperty("max_drift_over_skin", std::to_string(max_drift / sim.list_skin()));
+  EXPECT_EQ(passes, passes_per_substep * substeps);
   EXPECT_LT(max_drift, 0.5f * sim.list_skin());
   EXPECT_GT(pairs, passes * sim.particle_count() * 10) << "the check saw too few pairs to prove anything";
   EXPECT_EQ(missing, 0u) << "pairs within h missing from the lists, of " << pairs;
-  // Kept across substeps, and rebuilt as the ball stirs: otherwise the check proves little.
+  // Kept across substeps, and rebuilt as the liquid moves: otherwise the check proves little.
   EXPECT_LT(sim.list_builds(), substeps / 2);
   EXPECT_GT(sim.list_builds(), 2u);
+}
+
+}  // namespace
+
+// The ball driven through the tank: viscosity, density and displacement passes.
+TEST(SimPhysics, VerletListsHoldEveryPairWithinH) { expect_lists_hold_every_pair_within_h(tank_with_driven_ball(), 18, 3); }
+
+// Springs too (their pass reads the Verlet lists at the predicted positions,
+// and moves particles before the relaxation reads them).
+TEST(SimPhysics, VerletListsHoldEveryPairWithinHWithSprings) {
+  expect_lists_hold_every_pair_within_h(springs_and_moving_box(), 24, 4);
 }
 
 namespace {
@@ -299,19 +329,7 @@ struct Snapshot {
 
 // Dam break with a moving box and viscoelastic springs: every code path.
 Snapshot run_mixed_scene(int steps) {
-  SceneDesc s;
-  s.particle_spacing = 0.01f;
-  s.container = {Vector3f(0, 0, 0), Vector3f(0.3f, 0.05f, 0.2f)};
-  s.blocks = {{Vector3f(0, 0, 0), Vector3f(0.08f, 0.05f, 0.12f)}};
-  s.fluid.springs = true;
-  SolidDesc box;
-  box.type = SolidType::box;
-  box.half_extents = Vector3f(0.02f, 0.01f, 0.02f);
-  box.path = {{0.0, Vector3f(0.2f, 0.025f, 0.03f), Eigen::Quaternionf::Identity()},
-              {0.2, Vector3f(0.15f, 0.025f, 0.03f), Eigen::Quaternionf(Eigen::AngleAxisf(0.5f, Vector3f::UnitY()))}};
-  box.position = box.path[0].position;
-  s.solids = {box};
-  Simulation sim(s, "determinism");
+  Simulation sim(springs_and_moving_box(), "determinism");
   for (int k = 0; k < steps; ++k) {
     sim.drive_solids_by_path();
     EXPECT_TRUE(sim.step());
