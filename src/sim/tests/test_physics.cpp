@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -101,8 +102,14 @@ TEST(SimPhysics, TankAtRestSettles) {
   const SimParameters& p = sim.parameters();
   // Kinetic energy per window of 30 steps (a quarter second), averaged over
   // the window: the tank still sloshes gently, and one sample would judge
-  // where in a slosh it fell rather than how far the tank has settled.
-  constexpr int kWindow = 30, kWindows = 8;
+  // where in a slosh it fell rather than how far the tank has settled. After
+  // about 2 s the level stops falling: it is the method's residual jiggle and
+  // slosh, 4e-5 to 1.3e-4 J/kg per window (rms speed ~1–1.6 cm/s) over
+  // rounding-only variants of the solver (list margins), so a bound at 1e-4
+  // judged rounding. Settled = the mean over the last of 4 s; it must be a
+  // tenth of the first window or less (measured: 1/25 to 1/50) and below
+  // 2e-4 J/kg, rms speed 2 cm/s, 1.4 % of sqrt(2 g H).
+  constexpr int kWindow = 30, kWindows = 16;
   std::vector<double> ke(kWindows, 0.0);
   for (int step = 1; step <= kWindow * kWindows; ++step) {
     ASSERT_TRUE(sim.step());
@@ -110,11 +117,14 @@ TEST(SimPhysics, TankAtRestSettles) {
     ASSERT_EQ(sim.penetrations(), 0u) << "step " << step;
     ke[(step - 1) / kWindow] += kinetic_energy(sim) / kWindow;
   }
-  // Kinetic energy decays: the last window is below the first, and small.
-  RecordProperty("ke_first_window", std::to_string(ke.front() / sim.particle_count()));
-  RecordProperty("ke_last_window", std::to_string(ke.back() / sim.particle_count()));
-  EXPECT_LT(ke.back(), ke.front());
-  EXPECT_LT(ke.back() / sim.particle_count(), 1e-4) << "mean KE per unit mass (J/kg) over the last window";
+  // Kinetic energy decays: the settled level, the mean over the last second,
+  // is below a tenth of the first window, and small.
+  const double first = ke.front() / sim.particle_count();
+  const double settled = std::accumulate(ke.end() - 4, ke.end(), 0.0) / 4 / sim.particle_count();
+  RecordProperty("ke_first_window", std::to_string(first));
+  RecordProperty("ke_last_second", std::to_string(settled));
+  EXPECT_LT(settled, first / 10);
+  EXPECT_LT(settled, 2e-4) << "mean KE per unit mass (J/kg) over the last second";
 
   // Interior: more than h from every wall and below the surface layer.
   double sum = 0;
