@@ -114,8 +114,9 @@ class Cadence {
     std::int64_t point = grid_ns_ + period;
     const std::int64_t behind = t_ns - point;
     point += period * ((behind + (behind >= 0 ? period / 2 : -period / 2)) / period);
-    const std::int64_t off = std::min(t_ns - point, period / 4);
-    late_in_row_ = t_ns - point > period / 4 ? late_in_row_ + 1 : 0;
+    const std::int64_t raw_off = t_ns - point;
+    const std::int64_t off = std::min(raw_off, period / 4);
+    late_in_row_ = raw_off > period / 4 ? late_in_row_ + 1 : 0;
     if (off < -period / 4 || late_in_row_ >= 2) {
       grid_ns_ = t_ns;  // far earlier than the grid, or late twice running: a new phase
       late_in_row_ = 0;

@@ -36,6 +36,7 @@
 #include <concurrentqueue/lightweightsemaphore.h>
 
 #include "runtime/cadence.hpp"
+#include "runtime/single_writer.hpp"
 #include "runtime/time.hpp"
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -67,7 +68,7 @@ class Doorbell {
     const std::int64_t deadline = start + timeout_ns;
     if (sema_.availableApprox() > 0 && sema_.tryWait()) {
       cadence_.lose();  // it rang while we were busy: when is unknown
-      bump(caught_spinning_);
+      add_single_writer(caught_spinning_, std::uint64_t{1});
       return drain();
     }
     std::int64_t spin_from = start;
@@ -92,7 +93,7 @@ class Doorbell {
       sched_yield();
     }
     if (sleep_until(deadline)) return arrived(woken_);
-    bump(timed_out_);
+    add_single_writer(timed_out_, std::uint64_t{1});
     return false;
   }
 
@@ -114,11 +115,8 @@ class Doorbell {
   }
   bool arrived(std::atomic<std::uint64_t>& how) noexcept {
     cadence_.observe(now_ns());
-    bump(how);
+    add_single_writer(how, std::uint64_t{1});
     return drain();
-  }
-  static void bump(std::atomic<std::uint64_t>& c) noexcept {
-    c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   }
   bool drain() noexcept {
     while (sema_.tryWaitMany(1 << 20) > 0) {

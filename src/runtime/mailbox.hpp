@@ -20,6 +20,7 @@
 
 #include "runtime/cache_line.hpp"
 #include "runtime/doorbell.hpp"
+#include "runtime/single_writer.hpp"
 
 namespace arfluid {
 
@@ -40,7 +41,7 @@ class Mailbox {
     const std::uint64_t seq = ++writer_.seq;
     slots_[writer_.back].seq = seq;
     const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(writer_.back | kFresh), std::memory_order_acq_rel);
-    if (old & kFresh) writer_.overwritten.store(writer_.overwritten.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    if (old & kFresh) add_single_writer(writer_.overwritten, std::uint64_t{1});
     writer_.back = old & kIndexMask;
     writer_.published.store(seq, std::memory_order_relaxed);
     if (doorbell_ != nullptr) doorbell_->ring();

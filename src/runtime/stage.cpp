@@ -56,7 +56,7 @@ bool Stage::run_body() {
   ctx_.slept_ns_ = 0;
   const std::int64_t begin = now_ns();
   const bool worked = body_(ctx_);
-  if (worked) StageContext::bump(ctx_.hot_.busy_ns, std::max<std::int64_t>(now_ns() - begin - ctx_.slept_ns_, 0));
+  if (worked) add_single_writer(ctx_.hot_.busy_ns, std::max<std::int64_t>(now_ns() - begin - ctx_.slept_ns_, 0));
   return worked;
 }
 
@@ -70,7 +70,7 @@ void Stage::run() noexcept {
     while (!ctx_.stopping()) {
       if (!run_body() && !ctx_.stopping()) {
         ctx_.doorbell_.wait_for(options_.idle_timeout_ns);
-        StageContext::bump(ctx_.hot_.wakeups, std::uint64_t{1});
+        add_single_writer(ctx_.hot_.wakeups, std::uint64_t{1});
       }
     }
     if (stop_policy_ == StopPolicy::kDrain) {

@@ -34,6 +34,7 @@
 
 #include "runtime/cache_line.hpp"
 #include "runtime/doorbell.hpp"
+#include "runtime/single_writer.hpp"
 #include "runtime/time.hpp"
 
 namespace arfluid {
@@ -52,9 +53,9 @@ struct StageCounters {
 
 class StageContext {
  public:
-  void count_in(std::uint64_t n = 1) noexcept { bump(hot_.in, n); }
-  void count_out(std::uint64_t n = 1) noexcept { bump(hot_.out, n); }
-  void count_dropped(std::uint64_t n = 1) noexcept { bump(hot_.dropped, n); }
+  void count_in(std::uint64_t n = 1) noexcept { add_single_writer(hot_.in, n); }
+  void count_out(std::uint64_t n = 1) noexcept { add_single_writer(hot_.out, n); }
+  void count_dropped(std::uint64_t n = 1) noexcept { add_single_writer(hot_.dropped, n); }
 
   // True once stop() was called: a source should stop producing.
   bool stopping() const noexcept { return stop_requested_.load(std::memory_order_acquire); }
@@ -70,11 +71,6 @@ class StageContext {
  private:
   friend class Stage;
   StageContext(std::string name, std::int64_t doorbell_spin_ns) : name_(std::move(name)), doorbell_(doorbell_spin_ns) {}
-
-  template <typename U>
-  static void bump(std::atomic<U>& c, U n) noexcept {
-    c.store(c.load(std::memory_order_relaxed) + n, std::memory_order_relaxed);
-  }
 
   // Written by the stage thread on every item: one line, apart from the flags.
   struct alignas(kCacheLineBytes) Hot {
