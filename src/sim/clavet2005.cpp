@@ -173,7 +173,7 @@ float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, 
   const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
   float drift2 = 0;
   // Particle i writes only its own x, v and x_prev; neighbours are read from the packed copies.
-  const double busy_from = busy_clock_s();
+  const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i], vi = s.v[i];
@@ -207,7 +207,7 @@ float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, 
     store_packed(s.packed_pred, static_cast<size_t>(i), x_new);
     drift2 = std::max(drift2, (x_new - s.x_build[i]).squaredNorm());
   }
-  s.shares.add_busy(busy_clock_s() - busy_from);
+  s.shares.add_busy(now_ns() - busy_from);
   return team_max_drift2(totals, drift2);
 }
 
@@ -272,7 +272,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const float h = p.h, inv_h = 1.0f / p.h;
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
-  const double busy_from = busy_clock_s();
+  const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
@@ -314,7 +314,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     s.pressure[i] = p.stiffness * (rho - p.rest_density);
     s.near_pressure[i] = p.near_stiffness * rho_near;
   }
-  s.shares.add_busy(busy_clock_s() - busy_from);
+  s.shares.add_busy(now_ns() - busy_from);
 #pragma omp barrier
 }
 
@@ -323,7 +323,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const f4 half_dt2 = splat(0.5f * dt * dt);
   const float dt2 = dt * dt;
   const float* packed = s.packed_pred.data();
-  const double busy_from = busy_clock_s();
+  const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
@@ -352,7 +352,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;
   }
-  s.shares.add_busy(busy_clock_s() - busy_from);
+  s.shares.add_busy(now_ns() - busy_from);
 #pragma omp barrier
 }
 

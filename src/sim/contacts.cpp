@@ -43,7 +43,7 @@ void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p
   const float inv_dt = 1.0f / dt;
   const float cap2 = p.max_speed * p.max_speed;
   PassTotals t;
-  const double busy_from = busy_clock_s();
+  const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     Vector3f x = s.x[i];
@@ -83,7 +83,7 @@ void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p
     store_packed(s.packed_x, static_cast<size_t>(i), x);
     store_packed(s.packed_v, static_cast<size_t>(i), v);
   }
-  s.shares.add_busy(busy_clock_s() - busy_from);
+  s.shares.add_busy(now_ns() - busy_from);
   totals.store(t);
 }
 

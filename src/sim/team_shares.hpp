@@ -14,11 +14,11 @@
 #pragma once
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <vector>
 
 #include "runtime/cache_line.hpp"
+#include "runtime/time.hpp"
 #include "sim/thread_totals.hpp"
 
 namespace arfluid::sim {
@@ -26,10 +26,6 @@ namespace arfluid::sim {
 struct ParticleRange {
   int begin = 0, end = 0;
 };
-
-inline double busy_clock_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 class TeamShares {
  public:
@@ -52,8 +48,8 @@ class TeamShares {
     return {start_[t], start_[t + 1]};
   }
 
-  // The calling thread was busy `seconds` on its range in a pass.
-  void add_busy(double seconds) { busy_[static_cast<size_t>(thread_index())].seconds += seconds; }
+  // The calling thread was busy `ns` (now_ns() differences) on its range in a pass.
+  void add_busy(int64_t ns) { busy_[static_cast<size_t>(thread_index())].ns += ns; }
 
   // Serial code, after the region: each thread's speed (work per busy second)
   // from the passes since the last call, averaged with the previous estimate,
@@ -61,19 +57,19 @@ class TeamShares {
   void adapt() {
     const size_t team = speed_.size();
     if (team < 2) return;
-    std::vector<double> measured(team);
+    measured_.resize(team);
+    double total = 0;
     for (size_t t = 0; t < team; ++t) {
       const double work = static_cast<double>(prefix_[static_cast<size_t>(start_[t + 1])] - prefix_[static_cast<size_t>(start_[t])]);
-      if (!(work > 0) || !(busy_[t].seconds > 0)) return;  // nothing to learn from: keep the split
-      measured[t] = work / busy_[t].seconds;
+      if (!(work > 0) || busy_[t].ns <= 0) return;  // nothing to learn from: keep the split
+      measured_[t] = work / static_cast<double>(busy_[t].ns);
+      total += measured_[t];
     }
-    double total = 0;
-    for (double m : measured) total += m;
     for (size_t t = 0; t < team; ++t) {
       // Floored, so that no thread's range empties (and stops being measured)
       // after one pass in which its core was taken away.
-      speed_[t] = std::max(kMinSpeed, 0.5 * speed_[t] + 0.5 * static_cast<double>(team) * measured[t] / total);
-      busy_[t].seconds = 0;
+      speed_[t] = std::max(kMinSpeed, 0.5 * speed_[t] + 0.5 * static_cast<double>(team) * measured_[t] / total);
+      busy_[t].ns = 0;
     }
     split();
   }
@@ -82,7 +78,7 @@ class TeamShares {
   static constexpr double kMinSpeed = 0.2;  // relative to the team's mean of 1
 
   struct alignas(kCacheLineBytes) Busy {
-    double seconds = 0;
+    int64_t ns = 0;
   };
 
   void split() {
@@ -105,6 +101,7 @@ class TeamShares {
   std::vector<int64_t> prefix_;  // prefix_[i]: work of particles 0..i-1
   std::vector<double> speed_;    // relative speed of each thread, mean 1
   std::vector<Busy> busy_;
+  std::vector<double> measured_;  // adapt()'s scratch: work per busy ns of each thread
 };
 
 }  // namespace arfluid::sim
