@@ -7,9 +7,12 @@
 // hand-offs between two stage threads, paced (consumer asleep when the item
 // comes), burst (item comes within the consumer's spin window) and periodic
 // (a camera's fixed rhythm, which the consumer learns); then the
-// throughput of a four-stage chain of empty stages. Prints medians over the
+// throughput of a four-stage chain of empty stages. Within a rhythm the
+// transports take turns (repetition r starts with the r-th), so a minute in
+// which the host is noisy falls on all of them alike. Prints medians over the
 // repetitions of each run's p50 and p99, the share of hand-offs that had to
-// wake a sleeping consumer (they make the tail), and the machine it ran on.
+// wake a sleeping consumer (they make the tail), the consumer thread's CPU
+// time, and the machine it ran on.
 #include <algorithm>
 #include <cstdio>
 #include <vector>
@@ -39,25 +42,36 @@ int run_bench(const BenchArgs& a) {
   if (a.items < 1000) throw InputError("--items", "must be 1000 or more");
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
-  std::printf("  %-22s %-8s %9s %9s %9s %8s\n", "transport", "mode", "p50", "p99", "max", "woken %");
+  std::printf("  %-22s %-8s %9s %9s %9s %8s %6s\n", "transport", "mode", "p50", "p99", "max", "woken %", "cpu %");
+  constexpr bench::Handoff kTransports[] = {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
+                                            bench::Handoff::kMutexCondvar};
+  constexpr int kCount = 4;
   for (const bench::Pacing pacing : {bench::Pacing::kPaced, bench::Pacing::kBurst, bench::Pacing::kPeriodic}) {
-    for (const bench::Handoff h : {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
-                                   bench::Handoff::kMutexCondvar}) {
-      const bench::HandoffOptions o = bench::options_for(pacing, a.samples);
-      std::vector<double> p50, p99, mx, woken;
-      for (int r = 0; r < a.repetitions; ++r) {
-        const bench::LatencyStats s = bench::measure_handoff(h, o);
-        p50.push_back(s.p50_us);
-        p99.push_back(s.p99_us);
-        mx.push_back(s.max_us);
-        woken.push_back(s.woken_pct);
+    const bench::HandoffOptions o = bench::options_for(pacing, a.samples);
+    std::vector<double> p50[kCount], p99[kCount], mx[kCount], woken[kCount], cpu[kCount];
+    for (int r = 0; r < a.repetitions; ++r) {
+      for (int k = 0; k < kCount; ++k) {
+        const int t = (r + k) % kCount;
+        const bench::LatencyStats s = bench::measure_handoff(kTransports[t], o);
+        p50[t].push_back(s.p50_us);
+        p99[t].push_back(s.p99_us);
+        mx[t].push_back(s.max_us);
+        woken[t].push_back(s.woken_pct);
+        cpu[t].push_back(s.consumer_cpu_pct);
       }
-      char woken_text[16] = "-";
-      if (median(woken) >= 0) std::snprintf(woken_text, sizeof woken_text, "%.2f", median(woken));
-      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s\n", bench::to_string(h), bench::to_string(pacing), median(p50),
-                  median(p99), median(mx), woken_text);
-      std::fflush(stdout);
     }
+    for (int t = 0; t < kCount; ++t) {
+      char woken_text[16] = "-";
+      if (median(woken[t]) >= 0) std::snprintf(woken_text, sizeof woken_text, "%.2f", median(woken[t]));
+      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s %6.1f\n", bench::to_string(kTransports[t]), bench::to_string(pacing),
+                  median(p50[t]), median(p99[t]), median(mx[t]), woken_text, median(cpu[t]));
+    }
+    // Issue 2's target: both lock-free hand-offs under 20 µs at p99, and below the mutex queues'.
+    const double lock_free = std::max(median(p99[0]), median(p99[1]));
+    const double mutex = std::min(median(p99[2]), median(p99[3]));
+    std::printf("  %-31s lock-free p99 %s 20 us, %s the mutex queues' (%.2f against %.2f)\n", "",
+                lock_free < 20 ? "under" : "NOT under", lock_free < mutex ? "below" : "NOT below", lock_free, mutex);
+    std::fflush(stdout);
   }
   std::vector<double> rates;
   for (int r = 0; r < a.repetitions; ++r) {

@@ -14,7 +14,9 @@
 // wake-up is itself 10–100 µs late at times), so the consumer is awake when the
 // window opens rather than some time after.
 //
-// `observe()` takes the time each arrival was seen by a waiting consumer. The
+// `observe()` takes the time of each arrival: when the producer rang (the
+// Doorbell stamps its rings), not when the consumer saw it, so a consumer that
+// was busy or slow to wake does not blur the rhythm it learns. The
 // period and the mean absolute deviation (jitter) of the intervals are running
 // averages over the last ~8 intervals; the cadence is *locked* when at least 8
 // intervals were seen and the jitter is below 1/8 of the period. An interval
@@ -22,8 +24,7 @@
 // scheduled in time) is an outlier: it leaves the period alone and moves the
 // jitter by at most 1/32 period, so one does not lose the lock; four in a row
 // mean the rhythm changed, and it is learnt afresh. `lose()` says an
-// arrival's time is unknown (it was already waiting when the consumer looked),
-// so the next interval is not measured.
+// arrival's time is unknown, so the next interval is not measured.
 //
 // The next arrival is expected on the producer's grid, not one period after
 // the last arrival: a producer's timed sleep never ends early and sometimes
@@ -53,6 +54,7 @@ class Cadence {
   static constexpr std::int64_t kGuardFloorNs = 50'000;
 
   void observe(std::int64_t t_ns) noexcept {
+    if (t_ns <= last_ns_) return;  // no later than the last: the same arrival
     follow_grid(t_ns);
     if (last_ns_ != 0) {
       const double interval = static_cast<double>(t_ns - last_ns_);

@@ -17,7 +17,7 @@
 // (what sets a hand-off's tail latency), or a timeout.
 //
 // When the rings come in a steady rhythm (a camera), the doorbell learns it
-// (`Cadence`) and moves the spin to where the next ring is due: it sleeps until
+// (`Cadence`, from the time stamped on each ring) and moves the spin to where the next ring is due: it sleeps until
 // `guard` before (and earlier by how late its timed sleeps wake), spins until
 // `guard` after, and only then sleeps for good. A
 // ring that comes early still wakes the sleeper, so nothing is ever later than
@@ -60,17 +60,18 @@ class Doorbell {
   Doorbell(const Doorbell&) = delete;
   Doorbell& operator=(const Doorbell&) = delete;
 
-  void ring() noexcept { sema_.signal(); }
+  // Stamps the ring's time (what the consumer's cadence learns from: when the
+  // producer rang, not when the consumer got round to looking) and wakes.
+  void ring() noexcept {
+    rung_ns_.store(now_ns(), std::memory_order_relaxed);
+    sema_.signal();  // releases the stamp to the waiter's tryWait
+  }
 
   // Returns true when rung (every pending ring is consumed), false on timeout.
   bool wait_for(std::int64_t timeout_ns) noexcept {
     const std::int64_t start = now_ns();
     const std::int64_t deadline = start + timeout_ns;
-    if (sema_.availableApprox() > 0 && sema_.tryWait()) {
-      cadence_.lose();  // it rang while we were busy: when is unknown
-      add_single_writer(caught_spinning_, std::uint64_t{1});
-      return drain();
-    }
+    if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived(caught_spinning_);  // rang while we were busy
     std::int64_t spin_from = start;
     std::int64_t spin_to = start + std::min(spin_ns_, timeout_ns);
     if (cadence_.locked() && cadence_.window_close_ns() > start) {
@@ -114,7 +115,7 @@ class Doorbell {
     return sema_.wait(left_us);
   }
   bool arrived(std::atomic<std::uint64_t>& how) noexcept {
-    cadence_.observe(now_ns());
+    cadence_.observe(rung_ns_.load(std::memory_order_relaxed));
     add_single_writer(how, std::uint64_t{1});
     return drain();
   }
@@ -130,6 +131,7 @@ class Doorbell {
   }
 
   std::int64_t spin_ns_;
+  alignas(64) std::atomic<std::int64_t> rung_ns_{0};  // written by producers, read by the waiter
   moodycamel::LightweightSemaphore sema_;
   Cadence cadence_;
   std::atomic<std::uint64_t> caught_spinning_{0}, woken_{0}, timed_out_{0};

@@ -1,6 +1,7 @@
 // The hand-off latency and chain throughput measurements (see handoff.hpp).
 #include "runtime/bench/handoff.hpp"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -68,6 +69,12 @@ class MutexQueue {
   Doorbell* doorbell_ = nullptr;
 };
 
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 LatencyStats summarize(std::vector<std::int64_t>& lat_ns) {
   LatencyStats s;
   s.samples = lat_ns.size();
@@ -127,26 +134,39 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   Mailbox<Sample> mailbox;
   MutexQueue mutex_queue;
   std::vector<std::int64_t> lat;
-  lat.reserve(static_cast<std::size_t>(o.samples));
+  // Touch every page of the sample buffer now: a first touch during the run is
+  // a page fault in the consumer's hand-off path, 30-60 µs on these virtual
+  // machines, and would be counted as hand-off latency (every 512th sample).
+  lat.resize(static_cast<std::size_t>(o.samples));
+  lat.clear();
   std::atomic<std::uint64_t> received{0};
   std::atomic<bool> stop_condvar{false};
 
   std::mt19937_64 rng(42);
   std::uniform_int_distribution<std::int64_t> gap(o.gap_min_ns, o.gap_max_ns);
   std::uint64_t sent = 0;
-  std::int64_t grid_start_ns = 0;
+  std::int64_t grid_start_ns = 0, grid_points = 0;
   std::unique_ptr<BoundedFifo<Sample>::Producer> token;
 
   // The first kWarmupHandoffs of a run are not counted: first touches, and
   // the Doorbell learning a periodic producer's cadence (8 intervals).
   const std::uint64_t total = static_cast<std::uint64_t>(o.samples) + kWarmupHandoffs;
   std::uint64_t woken_in_warmup = 0;
+  std::int64_t counted_from_ns = 0, counted_to_ns = 0, cpu_from_ns = 0, cpu_to_ns = 0;
   Doorbell* consumer_bell = nullptr;
   auto record = [&](const Sample& s) {
     if (s.seq <= kWarmupHandoffs) {
-      if (s.seq == kWarmupHandoffs && consumer_bell != nullptr) woken_in_warmup = consumer_bell->waits().woken;
+      if (s.seq == kWarmupHandoffs) {
+        if (consumer_bell != nullptr) woken_in_warmup = consumer_bell->waits().woken;
+        counted_from_ns = now_ns();
+        cpu_from_ns = thread_cpu_ns();
+      }
     } else {
       lat.push_back(now_ns() - s.sent_ns);
+      if (s.seq == total) {
+        counted_to_ns = now_ns();
+        cpu_to_ns = thread_cpu_ns();
+      }
     }
     received.store(received.load(std::memory_order_relaxed) + 1, std::memory_order_release);
   };
@@ -181,16 +201,20 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
 
   Stage producer({"bench-producer"}, [&](StageContext& ctx) {
     if (ctx.stopping() || sent >= total) return false;
-    // One hand-off at a time: wait until the previous one arrived, then idle.
-    while (received.load(std::memory_order_acquire) < sent) {
-      if (ctx.stopping()) return false;
-      std::this_thread::yield();
-    }
     if (o.period_ns > 0) {
+      // A camera keeps its clock: one hand-off at a time, so an item due while
+      // the last is still on its way is skipped (a dropped frame), never sent
+      // late; a late send would also move the rhythm the consumer learns.
       if (grid_start_ns == 0) grid_start_ns = now_ns();
-      if (!ctx.sleep_until(grid_start_ns + static_cast<std::int64_t>(sent + 1) * o.period_ns)) return false;
-    } else if (!ctx.sleep_until(now_ns() + gap(rng))) {
-      return false;
+      if (!ctx.sleep_until(grid_start_ns + ++grid_points * o.period_ns)) return false;
+      if (received.load(std::memory_order_acquire) < sent) return true;
+    } else {
+      // One hand-off at a time: wait until the previous one arrived, then idle.
+      while (received.load(std::memory_order_acquire) < sent) {
+        if (ctx.stopping()) return false;
+        std::this_thread::yield();
+      }
+      if (!ctx.sleep_until(now_ns() + gap(rng))) return false;
     }
     const Sample s{now_ns(), ++sent};
     switch (kind) {
@@ -210,7 +234,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   p.add(consumer);
   p.start();
   while (received.load(std::memory_order_acquire) < total) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // a third thread: wake it seldom
   }
   // Every sample's wake came before its record; read before stop() rings once more.
   const DoorbellWaits waits = consumer.doorbell().waits();
@@ -219,6 +243,9 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   mutex_queue.wake_all();
   consumer.stop();
   LatencyStats stats = summarize(lat);
+  if (counted_to_ns > counted_from_ns) {
+    stats.consumer_cpu_pct = 100.0 * static_cast<double>(cpu_to_ns - cpu_from_ns) / static_cast<double>(counted_to_ns - counted_from_ns);
+  }
   if (kind != Handoff::kMutexCondvar) {
     stats.woken_pct = 100.0 * static_cast<double>(waits.woken - woken_in_warmup) / static_cast<double>(o.samples);
   }

@@ -26,6 +26,9 @@ struct LatencyStats {
   // Share of hand-offs whose ring had to wake the consumer from the kernel (the
   // Doorbell's count; these make the tail); -1 for the condition variable.
   double woken_pct = -1;
+  // The consumer thread's CPU time over the counted hand-offs, in % of one
+  // core: what its waiting (spinning, waking) costs.
+  double consumer_cpu_pct = 0;
 };
 
 // Hand-offs at the start of every latency run that are made but not counted.

@@ -151,6 +151,32 @@ TEST(Doorbell, CountsHowWaitsEnded) {
   EXPECT_EQ(w.woken, 1u);
 }
 
+// The cadence learns when the producer rang, not when the consumer got round
+// to looking: rings on a 2 ms grid, each taken 0-1 ms later (a consumer
+// that was busy, or slow to wake), still give the producer's period and grid.
+TEST(Doorbell, LearnsWhenTheProducerRangNotWhenTheConsumerLooked) {
+  constexpr std::int64_t kPeriod = 2 * kMs;
+  Doorbell bell;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::int64_t> looks_late(0, kPeriod / 2);
+  auto spin_until = [](std::int64_t t) {
+    while (now_ns() < t) {
+    }
+  };
+  const std::int64_t t0 = now_ns();
+  constexpr int kRings = Cadence::kLockIntervals + 4;
+  for (int k = 1; k <= kRings; ++k) {
+    spin_until(t0 + k * kPeriod);
+    bell.ring();
+    spin_until(now_ns() + looks_late(rng));
+    ASSERT_TRUE(bell.wait_for(0)) << "ring " << k;
+  }
+  const Cadence& c = bell.cadence();
+  EXPECT_TRUE(c.locked());
+  EXPECT_NEAR(c.period_ns(), static_cast<double>(kPeriod), kPeriod / 20.0);
+  EXPECT_NEAR(static_cast<double>(c.expected_ns()), static_cast<double>(t0 + (kRings + 1) * kPeriod), kPeriod / 10.0);
+}
+
 // A cadence locked onto a grid of `period_ns` whose last arrival is now.
 Cadence locked_cadence(std::int64_t period_ns) {
   Cadence c;
@@ -162,7 +188,9 @@ Cadence locked_cadence(std::int64_t period_ns) {
 // Every ring on a 10 ms grid wakes the consumer by itself: none is swallowed
 // or held back by the cadence's sleeps. The doorbell starts locked onto the
 // grid (so the window path runs from the first ring) and goes on learning from
-// what it sees.
+// what it sees. The producer rings again only once the consumer has seen the
+// last ring (a ring due meanwhile waits for it), so on a loaded machine two
+// rings never merge into one wake and the count is exact.
 TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
 #if defined(ARFLUID_TSAN) || defined(ARFLUID_ASAN)
   constexpr int kRings = 60;
@@ -171,7 +199,8 @@ TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
 #endif
   constexpr std::int64_t kPeriod = 10 * kMs;
   Doorbell bell;
-  std::atomic<int> rung{0};
+  std::atomic<int> rung{0}, seen_by_consumer{0};
+  std::atomic<bool> lost{false};
   bell.cadence() = locked_cadence(kPeriod);
   ASSERT_TRUE(bell.cadence().locked());
   std::thread producer([&] {
@@ -183,18 +212,28 @@ TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
       }
       rung.fetch_add(1);
       bell.ring();
+      const std::int64_t give_up = now_ns() + 2000 * kMs;
+      while (seen_by_consumer.load() < k) {
+        if (now_ns() > give_up) {
+          lost = true;  // the ring never reached the consumer
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
     }
   });
   int seen = 0, wakes = 0;
-  while (seen < kRings) {
-    if (bell.wait_for(500 * kMs)) {
+  while (seen < kRings && !lost) {
+    if (bell.wait_for(100 * kMs)) {
       ++wakes;
       seen = rung.load();
+      seen_by_consumer = seen;
     }
   }
   producer.join();
+  EXPECT_FALSE(lost) << "ring " << seen + 1 << " did not wake the consumer within 2 s";
   EXPECT_EQ(seen, kRings);
-  EXPECT_GE(wakes, kRings * 9 / 10);
+  EXPECT_EQ(wakes, kRings);
 }
 
 // Locked onto a 20 ms grid whose next arrival is 20 ms away: a ring 2 ms from
