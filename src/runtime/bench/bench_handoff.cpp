@@ -1,6 +1,7 @@
 // Hand-off latency between two stage threads: BoundedFifo, Mailbox and a
 // std::mutex + std::deque queue (woken by the same Doorbell, and by a
-// condition variable), in the same run. Counters p50_us / p99_us / max_us are
+// condition variable), and the floor under a sleeping consumer (a futex word,
+// no queue), in the same run. Counters p50_us / p99_us / max_us are
 // per hand-off, woken_pct the share that had to wake a sleeping consumer; one iteration is a batch of isolated hand-offs, the producer
 // idling between them by one of the rhythms of handoff.hpp (paced, burst,
 // periodic).
@@ -37,7 +38,7 @@ void BM_Handoff(benchmark::State& state) {
 
 void Transports(benchmark::internal::Benchmark* b) {
   for (Pacing p : {Pacing::kPaced, Pacing::kBurst, Pacing::kPeriodic}) {
-    for (int kind : {0, 1, 2, 3}) b->Args({kind, static_cast<int>(p), arfluid::Doorbell::kDefaultSpinNs / 1000});
+    for (int kind : {0, 1, 2, 3, 4}) b->Args({kind, static_cast<int>(p), arfluid::Doorbell::kDefaultSpinNs / 1000});
   }
   // The same without the spin phase: every hand-off goes through the kernel.
   for (int kind : {0, 1, 2}) b->Args({kind, static_cast<int>(Pacing::kBurst), 0});

@@ -1,6 +1,8 @@
 // The hand-off latency and chain throughput measurements (see handoff.hpp).
 #include "runtime/bench/handoff.hpp"
 
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -69,6 +71,41 @@ class MutexQueue {
   Doorbell* doorbell_ = nullptr;
 };
 
+// The floor under every sleeping consumer: no queue, one slot and a futex
+// word. The consumer sleeps in the kernel until the word changes (no spin);
+// what is left is the kernel's and the host's wake-up. Valid only for one
+// hand-off at a time, as these are (the slot is not a queue).
+class FutexWord {
+ public:
+  void push(const Sample& s) {
+    slot_ = s;
+    seq_.fetch_add(1, std::memory_order_release);
+    futex(FUTEX_WAKE_PRIVATE, 1, nullptr);
+  }
+  bool wait_pop(Sample& out, const std::atomic<bool>& stop) {
+    for (;;) {
+      const std::uint32_t seq = seq_.load(std::memory_order_acquire);
+      if (seq != taken_) {
+        taken_ = seq;
+        out = slot_;
+        return true;
+      }
+      if (stop.load(std::memory_order_acquire)) return false;
+      const timespec timeout{0, 50'000'000};  // so a stop is seen without a wake
+      futex(FUTEX_WAIT_PRIVATE, seq, &timeout);  // returns at once if seq_ moved on
+    }
+  }
+
+ private:
+  long futex(int op, std::uint32_t value, const timespec* timeout) {
+    return syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&seq_), op, value, timeout, nullptr, 0);
+  }
+  static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
+  Sample slot_;
+  std::atomic<std::uint32_t> seq_{0};
+  std::uint32_t taken_ = 0;  // consumer only
+};
+
 std::int64_t thread_cpu_ns() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -98,6 +135,7 @@ const char* to_string(Handoff h) {
     case Handoff::kMailbox: return "mailbox";
     case Handoff::kMutexDeque: return "mutex_deque";
     case Handoff::kMutexCondvar: return "mutex_deque_condvar";
+    case Handoff::kFutexWord: return "futex_word";
   }
   return "unknown";
 }
@@ -133,6 +171,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   BoundedFifo<Sample> fifo(64, OnFull::kDropNewest);
   Mailbox<Sample> mailbox;
   MutexQueue mutex_queue;
+  FutexWord futex_word;
   std::vector<std::int64_t> lat;
   // Touch every page of the sample buffer now: a first touch during the run is
   // a page fault in the consumer's hand-off path, 30-60 µs on these virtual
@@ -189,6 +228,9 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
       case Handoff::kMutexCondvar:
         if (!mutex_queue.wait_pop(s, stop_condvar)) return false;
         break;
+      case Handoff::kFutexWord:
+        if (!futex_word.wait_pop(s, stop_condvar)) return false;
+        break;
     }
     (void)ctx;
     record(s);
@@ -225,6 +267,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
       case Handoff::kMailbox: mailbox.publish(s); break;
       case Handoff::kMutexDeque:
       case Handoff::kMutexCondvar: mutex_queue.push(s); break;
+      case Handoff::kFutexWord: futex_word.push(s); break;
     }
     return true;
   });
@@ -246,7 +289,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
   if (counted_to_ns > counted_from_ns) {
     stats.consumer_cpu_pct = 100.0 * static_cast<double>(cpu_to_ns - cpu_from_ns) / static_cast<double>(counted_to_ns - counted_from_ns);
   }
-  if (kind != Handoff::kMutexCondvar) {
+  if (kind != Handoff::kMutexCondvar && kind != Handoff::kFutexWord) {
     stats.woken_pct = 100.0 * static_cast<double>(waits.woken - woken_in_warmup) / static_cast<double>(o.samples);
   }
   return stats;

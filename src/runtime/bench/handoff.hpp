@@ -17,14 +17,17 @@
 
 namespace arfluid::bench {
 
-enum class Handoff { kFifo, kMailbox, kMutexDeque, kMutexCondvar };
+// kFutexWord is no transport but the floor under a sleeping consumer: one
+// slot and a futex word, no queue and no spin (see handoff.cpp).
+enum class Handoff { kFifo, kMailbox, kMutexDeque, kMutexCondvar, kFutexWord };
 const char* to_string(Handoff h);
 
 struct LatencyStats {
   std::size_t samples = 0;
   double p50_us = 0, p99_us = 0, max_us = 0, mean_us = 0;
   // Share of hand-offs whose ring had to wake the consumer from the kernel (the
-  // Doorbell's count; these make the tail); -1 for the condition variable.
+  // Doorbell's count; these make the tail); -1 for the condition variable
+  // and the futex word, which wait without it.
   double woken_pct = -1;
   // The consumer thread's CPU time over the counted hand-offs, in % of one
   // core: what its waiting (spinning, waking) costs.
