@@ -152,29 +152,39 @@ TEST(Doorbell, CountsHowWaitsEnded) {
 }
 
 // The cadence learns when the producer rang, not when the consumer got round
-// to looking: rings on a 2 ms grid, each taken 0-1 ms later (a consumer
-// that was busy, or slow to wake), still give the producer's period and grid.
+// to looking: rings on a 2 ms grid, each taken 0-1 ms later (a consumer that
+// was busy, or slow to wake), teach the doorbell's cadence what a cadence
+// shown the ring times themselves learns. (Compared with that reference, not
+// with the grid, so a loaded machine that holds this thread up changes both
+// alike.) Learning from when the consumer looked gives another period, or none.
 TEST(Doorbell, LearnsWhenTheProducerRangNotWhenTheConsumerLooked) {
   constexpr std::int64_t kPeriod = 2 * kMs;
   Doorbell bell;
+  Cadence reference;
   std::mt19937 rng(7);
   std::uniform_int_distribution<std::int64_t> looks_late(0, kPeriod / 2);
   auto spin_until = [](std::int64_t t) {
     while (now_ns() < t) {
     }
   };
+  // One ring first, not learnt from: the first run of this code faults its
+  // pages in (tens of µs here), which would fall between the two stamps.
+  bell.ring();
+  ASSERT_TRUE(bell.wait_for(0));
+  bell.cadence() = Cadence{};
   const std::int64_t t0 = now_ns();
-  constexpr int kRings = Cadence::kLockIntervals + 4;
-  for (int k = 1; k <= kRings; ++k) {
+  for (int k = 1; k <= Cadence::kLockIntervals + 4; ++k) {
     spin_until(t0 + k * kPeriod);
+    reference.observe(now_ns());
     bell.ring();
     spin_until(now_ns() + looks_late(rng));
     ASSERT_TRUE(bell.wait_for(0)) << "ring " << k;
   }
   const Cadence& c = bell.cadence();
-  EXPECT_TRUE(c.locked());
-  EXPECT_NEAR(c.period_ns(), static_cast<double>(kPeriod), kPeriod / 20.0);
-  EXPECT_NEAR(static_cast<double>(c.expected_ns()), static_cast<double>(t0 + (kRings + 1) * kPeriod), kPeriod / 10.0);
+  ASSERT_GT(reference.period_ns(), 0.0);
+  EXPECT_NEAR(c.period_ns(), reference.period_ns(), 0.01 * reference.period_ns());
+  EXPECT_NEAR(c.jitter_ns(), reference.jitter_ns(), 0.01 * reference.period_ns());
+  EXPECT_NEAR(static_cast<double>(c.expected_ns()), static_cast<double>(reference.expected_ns()), 0.01 * reference.period_ns());
 }
 
 // A cadence locked onto a grid of `period_ns` whose last arrival is now.
