@@ -16,6 +16,7 @@
 // time, and the machine it ran on.
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "app/commands.hpp"
@@ -44,16 +45,29 @@ int run_bench(const BenchArgs& a) {
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
   std::printf("  %-22s %-8s %9s %9s %9s %8s %6s\n", "transport", "mode", "p50", "p99", "max", "woken %", "cpu %");
-  constexpr bench::Handoff kTransports[] = {bench::Handoff::kFifo, bench::Handoff::kMailbox, bench::Handoff::kMutexDeque,
-                                            bench::Handoff::kMutexCondvar, bench::Handoff::kFutexWord};
-  constexpr int kCount = 5;
+  // The rows of every rhythm; in periodic, the two lock-free hand-offs also
+  // with the consumer following the producer's cadence (off by default).
+  struct Row {
+    bench::Handoff handoff;
+    bool follow_cadence;
+  };
+  const std::vector<Row> common = {{bench::Handoff::kFifo, false},       {bench::Handoff::kMailbox, false},
+                                   {bench::Handoff::kMutexDeque, false}, {bench::Handoff::kMutexCondvar, false},
+                                   {bench::Handoff::kFutexWord, false}};
   for (const bench::Pacing pacing : {bench::Pacing::kPaced, bench::Pacing::kBurst, bench::Pacing::kPeriodic}) {
-    const bench::HandoffOptions o = bench::options_for(pacing, a.samples);
-    std::vector<double> p50[kCount], p99[kCount], mx[kCount], woken[kCount], cpu[kCount];
+    std::vector<Row> rows = common;
+    if (pacing == bench::Pacing::kPeriodic) {
+      rows.push_back({bench::Handoff::kFifo, true});
+      rows.push_back({bench::Handoff::kMailbox, true});
+    }
+    const int count = static_cast<int>(rows.size());
+    std::vector<std::vector<double>> p50(count), p99(count), mx(count), woken(count), cpu(count);
     for (int r = 0; r < a.repetitions; ++r) {
-      for (int k = 0; k < kCount; ++k) {
-        const int t = (r + k) % kCount;
-        const bench::LatencyStats s = bench::measure_handoff(kTransports[t], o);
+      for (int k = 0; k < count; ++k) {
+        const int t = (r + k) % count;
+        bench::HandoffOptions o = bench::options_for(pacing, a.samples);
+        o.follow_cadence = rows[t].follow_cadence;
+        const bench::LatencyStats s = bench::measure_handoff(rows[t].handoff, o);
         p50[t].push_back(s.p50_us);
         p99[t].push_back(s.p99_us);
         mx[t].push_back(s.max_us);
@@ -61,11 +75,12 @@ int run_bench(const BenchArgs& a) {
         cpu[t].push_back(s.consumer_cpu_pct);
       }
     }
-    for (int t = 0; t < kCount; ++t) {
+    for (int t = 0; t < count; ++t) {
       char woken_text[16] = "-";
       if (median(woken[t]) >= 0) std::snprintf(woken_text, sizeof woken_text, "%.2f", median(woken[t]));
-      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s %6.1f\n", bench::to_string(kTransports[t]), bench::to_string(pacing),
-                  median(p50[t]), median(p99[t]), median(mx[t]), woken_text, median(cpu[t]));
+      const std::string name = std::string(bench::to_string(rows[t].handoff)) + (rows[t].follow_cadence ? " +cadence" : "");
+      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s %6.1f\n", name.c_str(), bench::to_string(pacing), median(p50[t]),
+                  median(p99[t]), median(mx[t]), woken_text, median(cpu[t]));
     }
     // The target: both lock-free hand-offs under 20 µs at p99, and below the
     // classic blocking queue's (mutex + deque + condition variable).

@@ -16,12 +16,17 @@
 // ring caught spinning (the cheap case), a ring that had to wake the sleeper
 // (what sets a hand-off's tail latency), or a timeout.
 //
-// When the rings come in a steady rhythm (a camera), the doorbell learns it
-// (`Cadence`, from the time stamped on each ring) and moves the spin to where the next ring is due: it sleeps until
-// `guard` before (and earlier by how late its timed sleeps wake), spins until
-// `guard` after, and only then sleeps for good. A
-// ring that comes early still wakes the sleeper, so nothing is ever later than
-// without the cadence; one that comes on time finds the consumer awake.
+// The doorbell always learns its producers' rhythm (`Cadence`, from the time
+// stamped on each ring; a few arithmetic operations per wake). When asked to
+// follow it (`follow_cadence(true)`) and the rhythm is steady (a camera), it
+// moves the spin to where the next ring is due: it sleeps until `guard` before
+// (and earlier by how late its timed sleeps wake), spins until `guard` after,
+// and only then sleeps for good. A ring that comes early still wakes the
+// sleeper, so nothing is ever later than without the cadence; one that comes
+// on time finds the consumer awake. Following is off by default: on the 2-core
+// virtual machines we measure on it lowers a periodic hand-off's p50 by
+// 0.5–1.5 µs but not its p99 (which stayed at or above a plain futex wake's),
+// for 2–4× the spinning (profiling/runtime.md, session 4).
 #pragma once
 
 #include <sched.h>
@@ -57,6 +62,10 @@ class Doorbell {
   static constexpr std::int64_t kDefaultSpinNs = 100'000;
 
   explicit Doorbell(std::int64_t spin_ns = kDefaultSpinNs) : spin_ns_(spin_ns), sema_(0, 0) {}
+  // Spin across the moment the learnt cadence says the next ring is due (see
+  // above). For the waiting thread, or before it starts.
+  void follow_cadence(bool on) noexcept { follow_cadence_ = on; }
+  bool follows_cadence() const noexcept { return follow_cadence_; }
   Doorbell(const Doorbell&) = delete;
   Doorbell& operator=(const Doorbell&) = delete;
 
@@ -74,7 +83,7 @@ class Doorbell {
     if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived(caught_spinning_);  // rang while we were busy
     std::int64_t spin_from = start;
     std::int64_t spin_to = start + std::min(spin_ns_, timeout_ns);
-    if (cadence_.locked() && cadence_.window_close_ns() > start) {
+    if (follow_cadence_ && cadence_.locked() && cadence_.window_close_ns() > start) {
       spin_from = std::max(start, cadence_.window_open_ns());
       spin_to = std::max(spin_to, cadence_.window_close_ns());
     }
@@ -131,6 +140,7 @@ class Doorbell {
   }
 
   std::int64_t spin_ns_;
+  bool follow_cadence_ = false;
   alignas(64) std::atomic<std::int64_t> rung_ns_{0};  // written by producers, read by the waiter
   moodycamel::LightweightSemaphore sema_;
   Cadence cadence_;

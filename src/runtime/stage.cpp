@@ -20,7 +20,7 @@ bool StageContext::sleep_until(std::int64_t t_ns) noexcept {
 }
 
 Stage::Stage(Options options, Body body, Discard discard)
-    : options_(std::move(options)), body_(std::move(body)), discard_(std::move(discard)), ctx_(options_.name, options_.doorbell_spin_ns),
+    : options_(std::move(options)), body_(std::move(body)), discard_(std::move(discard)), ctx_(options_.name, options_.doorbell_spin_ns, options_.follow_cadence),
       stop_policy_(options_.on_stop) {}
 
 Stage::~Stage() { stop(); }

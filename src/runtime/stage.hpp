@@ -70,7 +70,10 @@ class StageContext {
 
  private:
   friend class Stage;
-  StageContext(std::string name, std::int64_t doorbell_spin_ns) : name_(std::move(name)), doorbell_(doorbell_spin_ns) {}
+  StageContext(std::string name, std::int64_t doorbell_spin_ns, bool follow_cadence)
+      : name_(std::move(name)), doorbell_(doorbell_spin_ns) {
+    doorbell_.follow_cadence(follow_cadence);
+  }
 
   // Written by the stage thread on every item: one line, apart from the flags.
   struct alignas(kCacheLineBytes) Hot {
@@ -101,6 +104,7 @@ class Stage {
     std::int64_t drain_timeout_ns = 1'000'000'000;
     std::int64_t idle_timeout_ns = 50'000'000;  // a body with unrung inputs is polled this often
     std::int64_t doorbell_spin_ns = Doorbell::kDefaultSpinNs;  // busy-wait before sleeping when idle
+    bool follow_cadence = false;  // spin where a periodic producer's next ring is due (Doorbell)
   };
 
   Stage(Options options, Body body, Discard discard = {});

@@ -23,12 +23,14 @@ void BM_Handoff(benchmark::State& state) {
   arfluid::bench::HandoffOptions o =
       arfluid::bench::options_for(pacing, pacing == Pacing::kBurst ? 10000 : 2000);
   o.spin_ns = state.range(2) * 1000;
+  o.follow_cadence = state.range(3) != 0;
   arfluid::bench::LatencyStats s;
   for (auto _ : state) {
     s = arfluid::bench::measure_handoff(kind, o);
     benchmark::DoNotOptimize(s);
   }
-  state.SetLabel(std::string(arfluid::bench::to_string(kind)) + " " + arfluid::bench::to_string(pacing));
+  state.SetLabel(std::string(arfluid::bench::to_string(kind)) + " " + arfluid::bench::to_string(pacing) +
+                 (o.follow_cadence ? " +cadence" : ""));
   state.counters["p50_us"] = s.p50_us;
   state.counters["p99_us"] = s.p99_us;
   state.counters["max_us"] = s.max_us;
@@ -38,14 +40,16 @@ void BM_Handoff(benchmark::State& state) {
 
 void Transports(benchmark::internal::Benchmark* b) {
   for (Pacing p : {Pacing::kPaced, Pacing::kBurst, Pacing::kPeriodic}) {
-    for (int kind : {0, 1, 2, 3, 4}) b->Args({kind, static_cast<int>(p), arfluid::Doorbell::kDefaultSpinNs / 1000});
+    for (int kind : {0, 1, 2, 3, 4}) b->Args({kind, static_cast<int>(p), arfluid::Doorbell::kDefaultSpinNs / 1000, 0});
   }
+  // Periodic with the consumer following the producer's cadence.
+  for (int kind : {0, 1}) b->Args({kind, static_cast<int>(Pacing::kPeriodic), arfluid::Doorbell::kDefaultSpinNs / 1000, 1});
   // The same without the spin phase: every hand-off goes through the kernel.
-  for (int kind : {0, 1, 2}) b->Args({kind, static_cast<int>(Pacing::kBurst), 0});
+  for (int kind : {0, 1, 2}) b->Args({kind, static_cast<int>(Pacing::kBurst), 0, 0});
 }
 
 BENCHMARK(BM_Handoff)
-    ->ArgNames({"transport", "pacing", "spin_us"})
+    ->ArgNames({"transport", "pacing", "spin_us", "cadence"})
     ->Apply(Transports)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)

@@ -212,6 +212,7 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& o) {
 
   Stage::Options consumer_options{"bench-consumer", StopPolicy::kDiscard};
   consumer_options.doorbell_spin_ns = spin_ns;
+  consumer_options.follow_cadence = o.follow_cadence;
   Stage consumer(consumer_options, [&](StageContext& ctx) {
     Sample s;
     switch (kind) {

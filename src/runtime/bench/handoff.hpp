@@ -43,6 +43,7 @@ struct HandoffOptions {
   std::int64_t gap_max_ns = 200'000;
   std::int64_t period_ns = 0;         // > 0: send on a fixed grid t0 + k·period instead (a camera)
   std::int64_t spin_ns = -1;          // Doorbell spin before sleeping; -1: the default
+  bool follow_cadence = false;        // the consumer's Doorbell follows the producer's learnt rhythm
 };
 LatencyStats measure_handoff(Handoff kind, const HandoffOptions& options);
 
@@ -52,8 +53,9 @@ LatencyStats measure_handoff(Handoff kind, const HandoffOptions& options);
 //   burst     random gaps of 2–40 µs, inside the spin window (sim steps catching
 //             up, a stage finishing just before its successor looks again);
 //   periodic  one item every 1 ms on a fixed grid, as a camera sends frames
-//             (30–120 Hz behave the same per frame; only the spin's share of a
-//             core, 2·guard/period, is smaller): the Doorbell learns the cadence.
+//             (30–120 Hz behave the same per frame; only the share of a core
+//             that spinning costs is smaller); with `follow_cadence` the
+//             consumer spins across the moment the next item is due.
 enum class Pacing { kPaced, kBurst, kPeriodic };
 const char* to_string(Pacing p);
 HandoffOptions options_for(Pacing p, int samples);

@@ -195,6 +195,27 @@ Cadence locked_cadence(std::int64_t period_ns) {
   return c;
 }
 
+// Unless asked, a doorbell does not follow the cadence it has learnt: locked
+// onto a 200 ms grid, a wait spins its 100 µs and sleeps, so the ring due on
+// the grid has to wake it (with the cadence followed it would find the waiter
+// spinning).
+TEST(DoorbellCadence, NotFollowedUnlessAsked) {
+  Doorbell bell;
+  EXPECT_FALSE(bell.follows_cadence());
+  constexpr std::int64_t kPeriod = 200 * kMs;
+  bell.cadence() = locked_cadence(kPeriod);
+  ASSERT_TRUE(bell.cadence().locked());
+  const std::int64_t due = bell.cadence().expected_ns();
+  std::thread producer([&] {
+    while (now_ns() < due) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    bell.ring();
+  });
+  EXPECT_TRUE(bell.wait_for(2000 * kMs));
+  producer.join();
+  EXPECT_EQ(bell.waits().woken, 1u);
+  EXPECT_EQ(bell.waits().caught_spinning, 0u);
+}
+
 // Every ring on a 10 ms grid wakes the consumer by itself: none is swallowed
 // or held back by the cadence's sleeps. The doorbell starts locked onto the
 // grid (so the window path runs from the first ring) and goes on learning from
@@ -209,6 +230,7 @@ TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
 #endif
   constexpr std::int64_t kPeriod = 10 * kMs;
   Doorbell bell;
+  bell.follow_cadence(true);
   std::atomic<int> rung{0}, seen_by_consumer{0};
   std::atomic<bool> lost{false};
   bell.cadence() = locked_cadence(kPeriod);
@@ -251,6 +273,7 @@ TEST(DoorbellCadence, PeriodicRingsEachWakeTheConsumer) {
 // ends at its 1 ms timeout although the window lies beyond it.
 TEST(DoorbellCadence, EarlyRingsWakeAndTimeoutsHold) {
   Doorbell bell;
+  bell.follow_cadence(true);
   bell.cadence() = locked_cadence(20 * kMs);
   const std::int64_t early_at = now_ns() + 2 * kMs;
   std::thread early([&] {
