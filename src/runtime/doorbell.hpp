@@ -16,10 +16,10 @@
 // ring caught spinning (the cheap case), a ring that had to wake the sleeper
 // (what sets a hand-off's tail latency), or a timeout.
 //
-// The doorbell always learns its producers' rhythm (`Cadence`, from the time
-// stamped on each ring; a few arithmetic operations per wake). When asked to
-// follow it (`follow_cadence(true)`) and the rhythm is steady (a camera), it
-// moves the spin to where the next ring is due: it sleeps until `guard` before
+// Asked to (`follow_cadence(true)`), the doorbell learns its producers' rhythm
+// (`Cadence`, from the time stamped on each ring; only then does a ring read
+// the clock) and, when the rhythm is steady (a camera), moves the spin to
+// where the next ring is due: it sleeps until `guard` before
 // (and earlier by how late its timed sleeps wake), spins until `guard` after,
 // and only then sleeps for good. A ring that comes early still wakes the
 // sleeper, so nothing is ever later than without the cadence; one that comes
@@ -62,17 +62,19 @@ class Doorbell {
   static constexpr std::int64_t kDefaultSpinNs = 100'000;
 
   explicit Doorbell(std::int64_t spin_ns = kDefaultSpinNs) : spin_ns_(spin_ns), sema_(0, 0) {}
-  // Spin across the moment the learnt cadence says the next ring is due (see
-  // above). For the waiting thread, or before it starts.
-  void follow_cadence(bool on) noexcept { follow_cadence_ = on; }
-  bool follows_cadence() const noexcept { return follow_cadence_; }
   Doorbell(const Doorbell&) = delete;
   Doorbell& operator=(const Doorbell&) = delete;
 
-  // Stamps the ring's time (what the consumer's cadence learns from: when the
-  // producer rang, not when the consumer got round to looking) and wakes.
+  // Learn the producers' cadence and spin across the moment it says the next
+  // ring is due (see above).
+  void follow_cadence(bool on) noexcept { follow_cadence_.store(on, std::memory_order_relaxed); }
+  bool follows_cadence() const noexcept { return follow_cadence_.load(std::memory_order_relaxed); }
+
+  // Wakes the waiter. When it follows the cadence, stamps the ring's time
+  // first (what the cadence learns from: when the producer rang, not when the
+  // consumer got round to looking).
   void ring() noexcept {
-    rung_ns_.store(now_ns(), std::memory_order_relaxed);
+    if (follows_cadence()) rung_ns_.store(now_ns(), std::memory_order_relaxed);
     sema_.signal();  // releases the stamp to the waiter's tryWait
   }
 
@@ -83,7 +85,7 @@ class Doorbell {
     if (sema_.availableApprox() > 0 && sema_.tryWait()) return arrived(caught_spinning_);  // rang while we were busy
     std::int64_t spin_from = start;
     std::int64_t spin_to = start + std::min(spin_ns_, timeout_ns);
-    if (follow_cadence_ && cadence_.locked() && cadence_.window_close_ns() > start) {
+    if (follows_cadence() && cadence_.locked() && cadence_.window_close_ns() > start) {
       spin_from = std::max(start, cadence_.window_open_ns());
       spin_to = std::max(spin_to, cadence_.window_close_ns());
     }
@@ -124,7 +126,7 @@ class Doorbell {
     return sema_.wait(left_us);
   }
   bool arrived(std::atomic<std::uint64_t>& how) noexcept {
-    cadence_.observe(rung_ns_.load(std::memory_order_relaxed));
+    if (follows_cadence()) cadence_.observe(rung_ns_.load(std::memory_order_relaxed));
     add_single_writer(how, std::uint64_t{1});
     return drain();
   }
@@ -140,8 +142,9 @@ class Doorbell {
   }
 
   std::int64_t spin_ns_;
-  bool follow_cadence_ = false;
-  alignas(64) std::atomic<std::int64_t> rung_ns_{0};  // written by producers, read by the waiter
+  // Read by producers on every ring; the stamp written by them, read by the waiter.
+  alignas(64) std::atomic<bool> follow_cadence_{false};
+  std::atomic<std::int64_t> rung_ns_{0};
   moodycamel::LightweightSemaphore sema_;
   Cadence cadence_;
   std::atomic<std::uint64_t> caught_spinning_{0}, woken_{0}, timed_out_{0};

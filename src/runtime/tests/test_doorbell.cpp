@@ -160,6 +160,7 @@ TEST(Doorbell, CountsHowWaitsEnded) {
 TEST(Doorbell, LearnsWhenTheProducerRangNotWhenTheConsumerLooked) {
   constexpr std::int64_t kPeriod = 2 * kMs;
   Doorbell bell;
+  bell.follow_cadence(true);
   Cadence reference;
   std::mt19937 rng(7);
   std::uniform_int_distribution<std::int64_t> looks_late(0, kPeriod / 2);
