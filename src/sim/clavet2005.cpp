@@ -159,7 +159,7 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
     dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
     count = std::min(count, kMaxNeighbours);
     s.neighbour_count[i] = static_cast<uint16_t>(count);
-    for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = static_cast<uint32_t>(n);  // the sentinel
+    for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = s.sentinel();
   }
   // After the loop's barrier: nobody reads `overflow` before the region ends.
 #pragma omp atomic
@@ -272,11 +272,11 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const float h = p.h, inv_h = 1.0f / p.h;
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
+  const uint32_t sentinel = s.sentinel();
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
-    const uint32_t sentinel = static_cast<uint32_t>(s.size());
     const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
     uint32_t* close = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];

@@ -77,6 +77,8 @@ struct FluidState {
   std::vector<uint8_t> spring_count;
 
   size_t size() const { return x.size(); }
+  // The index of the sentinel record that pads neighbour and close lists.
+  uint32_t sentinel() const { return static_cast<uint32_t>(size()); }
 
   const uint32_t* list(ListKind k, size_t i) const {
     return &(k == ListKind::verlet ? neighbours : close)[i * kNeighbourSlots];
