@@ -3,7 +3,8 @@
 # The paper's scene (Fujisawa & Kato 2009): a small tank on the world board with
 # about 800 particles, and a ball on the hand-held tool that stirs them.
 # World frame: origin at the board centre, z up out of the board.
-# Live runs: the ball rides on the tool, 3 cm in front of the marker.
+# Live runs: the ball rides on the tool, 6 cm behind the marker (on a stick
+# below the card), so that a hand holding the card above the tank stirs it.
 # Headless runs (arfluid sim): the path below sweeps it through the tank.
 particle_spacing: 0.01
 rate: 120
@@ -14,7 +15,7 @@ solids:
   - type: sphere
     radius: 0.02
     attach: tool
-    position: [0.0, 0.0, 0.03]
+    position: [0.0, 0.0, -0.06]
     path:
       - { t: 0.0, position: [-0.07, 0.0, 0.10] }
       - { t: 0.3, position: [-0.07, 0.0, 0.03] }

@@ -3,6 +3,7 @@ add_executable(arfluid
   main.cpp
   version.cpp
   cmd_demo.cpp
+  cmd_run.cpp
   cmd_track.cpp
   cmd_calibrate.cpp
   cmd_markers.cpp
@@ -22,7 +23,7 @@ target_compile_definitions(arfluid PRIVATE
   ARFLUID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(arfluid PRIVATE CLI11::CLI11 arfluid_runtime)
 # Each stage library, where this build has it.
-foreach(lib arfluid_sim arfluid_scene arfluid_mesh arfluid_cuda arfluid_capture arfluid_tracking arfluid_render)
+foreach(lib arfluid_sim arfluid_scene arfluid_mesh arfluid_cuda arfluid_capture arfluid_tracking arfluid_render arfluid_live)
   if(TARGET ${lib})
     target_link_libraries(arfluid PRIVATE ${lib})
   endif()

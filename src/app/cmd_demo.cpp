@@ -165,6 +165,4 @@ void register_demo(CLI::App& app, CommandFn& run) {
   cmd->callback([args, &run] { run = [args] { return run_demo(*args); }; });
 }
 
-int run_default_demo() { return run_demo(DemoArgs{}); }
-
 }  // namespace arfluid::app

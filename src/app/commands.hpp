@@ -21,14 +21,16 @@ void register_markers(CLI::App& app, CommandFn& run);    // cmd_markers.cpp
 void register_sim(CLI::App& app, CommandFn& run);        // cmd_sim.cpp
 void register_mesh(CLI::App& app, CommandFn& run);       // cmd_mesh.cpp
 void register_render(CLI::App& app, CommandFn& run);     // cmd_render.cpp
+void register_run(CLI::App& app, CommandFn& run);        // cmd_run.cpp (also the default: no subcommand)
 
 // `arfluid bench <what>`: each adds a subcommand of `bench`.
 void register_bench_runtime(CLI::App& bench, CommandFn& run);  // cmd_bench_runtime.cpp
 void register_bench_sim(CLI::App& bench, CommandFn& run);      // cmd_bench_sim.cpp
 void register_bench_mesh(CLI::App& bench, CommandFn& run);     // cmd_bench_mesh.cpp
 void register_bench_render(CLI::App& bench, CommandFn& run);   // cmd_bench_render.cpp
+void register_bench_live(CLI::App& bench, CommandFn& run);     // cmd_bench_live.cpp
 
-// The demo that `arfluid` runs with no subcommand.
-int run_default_demo();
+// The demo that `arfluid` runs with no subcommand: the live app on the synthetic camera.
+int run_default_demo();  // cmd_run.cpp
 
 }  // namespace arfluid::app

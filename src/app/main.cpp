@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   register_sim(app, run);
   register_mesh(app, run);
   register_render(app, run);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|sim|mesh|render> [options]");
+  register_run(app, run);
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|sim|mesh|render|live> [options]");
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);

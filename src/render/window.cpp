@@ -30,6 +30,10 @@ Window::Window(int width, int height, const std::string& title) {
     glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
     window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
     if (!window_) throw WindowUnavailable("could not create a window (" + g_last_error + ")");
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetCharCallback(window_, [](GLFWwindow* w, unsigned int codepoint) {
+      static_cast<Window*>(glfwGetWindowUserPointer(w))->typed_.push_back(codepoint);
+    });
   } catch (...) {
     if (--g_windows == 0) glfwTerminate();
     throw;
@@ -56,6 +60,12 @@ VkSurfaceKHR Window::create_surface(VkInstance instance) const {
 bool Window::should_close() const noexcept { return glfwWindowShouldClose(window_); }
 void Window::request_close() noexcept { glfwSetWindowShouldClose(window_, GLFW_TRUE); }
 void Window::poll_events() noexcept { glfwPollEvents(); }
+
+std::vector<unsigned int> Window::take_typed() {
+  std::vector<unsigned int> out;
+  out.swap(typed_);
+  return out;
+}
 
 void Window::set_size(int width, int height) noexcept { glfwSetWindowSize(window_, width, height); }
 

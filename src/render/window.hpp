@@ -30,11 +30,14 @@ class Window {
   bool should_close() const noexcept;
   void request_close() noexcept;
   void poll_events() noexcept;
+  // Characters typed since the last call (Unicode code points), in order; filled by poll_events().
+  std::vector<unsigned int> take_typed();
   VkExtent2D framebuffer_extent() const noexcept;  // {0, 0} while minimised
   void set_size(int width, int height) noexcept;
 
  private:
   GLFWwindow* window_ = nullptr;
+  std::vector<unsigned int> typed_;
 };
 
 }  // namespace arfluid::render

@@ -23,6 +23,9 @@ constexpr double kMaxParticles = 5e7;
 // density pass, a wider margin lengthens the other pair passes.
 constexpr float kSkinOverH = 0.2f;
 constexpr float kCloseMarginOverH = 0.05f;
+// A solid moves at most this fraction of h per substep, so a fast tool cannot
+// jump over a particle between two contact passes.
+constexpr float kSolidTravelOverH = 0.5f;
 
 Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
   Solid s;
@@ -52,6 +55,7 @@ Simulation::Simulation(const SceneDesc& scene, const std::string& source) : scen
     pose_start_.push_back(T);
     pose_end_.push_back(T);
   }
+  given_velocity_.resize(solids_.size());
   fill_blocks(source);
   // The grid covers the container and a margin of cells around it.
   grid_lo_ = scene_.container.min - Vector3f::Constant(params_.h);
@@ -193,7 +197,25 @@ Eigen::Isometry3f Simulation::tool_offset(size_t i) const {
   return T;
 }
 
-void Simulation::set_solid_pose(size_t i, const Eigen::Isometry3f& T_world_solid) { pose_end_.at(i) = T_world_solid; }
+void Simulation::set_solid_pose(size_t i, const Eigen::Isometry3f& T_world_solid) {
+  pose_end_.at(i) = T_world_solid;
+  given_velocity_[i].reset();
+}
+
+void Simulation::set_solid_motion(size_t i, const Eigen::Isometry3f& T_world_solid, const Vector3f& linear_velocity,
+                                  const Vector3f& angular_velocity) {
+  pose_end_.at(i) = T_world_solid;
+  given_velocity_[i] = std::make_pair(linear_velocity, angular_velocity);
+}
+
+void Simulation::place_solid(size_t i, const Eigen::Isometry3f& T_world_solid) {
+  pose_start_.at(i) = pose_end_.at(i) = T_world_solid;
+  given_velocity_[i].reset();
+  solids_[i].R_world_solid = T_world_solid.linear();
+  solids_[i].t_world_solid = T_world_solid.translation();
+  solids_[i].linear_velocity.setZero();
+  solids_[i].angular_velocity.setZero();
+}
 
 void Simulation::drive_solids_by_path() {
   const double t_end = static_cast<double>(step_index_ + 1) / params_.rate;
@@ -266,7 +288,14 @@ bool Simulation::step() {
   if (nan_) return false;
   const float dt_scene = static_cast<float>(1.0 / params_.rate);
   const float dt_cfl = params_.cfl * params_.h / (params_.sound_speed + max_speed_);
-  const int wanted = std::max(1, static_cast<int>(std::ceil(dt_scene / dt_cfl - 1e-4f)));
+  float travel = 0;  // farthest any solid's surface moves over the step
+  for (size_t i = 0; i < solids_.size(); ++i) {
+    const Eigen::AngleAxisf turn(Eigen::Matrix3f(pose_end_[i].linear() * pose_start_[i].linear().transpose()));
+    travel = std::max(travel, (pose_end_[i].translation() - pose_start_[i].translation()).norm() +
+                                  std::abs(turn.angle()) * solids_[i].bounding_radius());
+  }
+  const int wanted = std::max({1, static_cast<int>(std::ceil(dt_scene / dt_cfl - 1e-4f)),
+                               static_cast<int>(std::ceil(travel / (kSolidTravelOverH * params_.h)))});
   const int substeps = std::min(wanted, params_.max_substeps);
   const float dt = dt_scene / static_cast<float>(substeps);
   substep_totals_ = {};
@@ -275,6 +304,11 @@ bool Simulation::step() {
   // The solids' motion over this step: velocities of the rigid motion start -> end.
   std::vector<Vector3f> linear(solids_.size()), angular(solids_.size());
   for (size_t i = 0; i < solids_.size(); ++i) {
+    if (given_velocity_[i]) {
+      linear[i] = given_velocity_[i]->first;
+      angular[i] = given_velocity_[i]->second;
+      continue;
+    }
     linear[i] = (pose_end_[i].translation() - pose_start_[i].translation()) / dt_scene;
     const Eigen::AngleAxisf turn(Eigen::Matrix3f(pose_end_[i].linear() * pose_start_[i].linear().transpose()));
     angular[i] = turn.axis() * (turn.angle() / dt_scene);
@@ -295,6 +329,7 @@ bool Simulation::step() {
     }
   }
   pose_start_ = pose_end_;
+  for (auto& g : given_velocity_) g.reset();
   ++step_index_;
   last_.substeps = substeps;
   last_.cfl_limited = wanted > substeps;

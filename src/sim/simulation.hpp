@@ -1,7 +1,8 @@
 // One liquid in one scene, stepped at the scene's fixed rate on the CPU.
 //
 // A scene step of 1/rate seconds is split into CFL substeps (Δt ≤ cfl·h/(c+|v|max),
-// at most max_substeps); each substep is Clavet 2005 Alg. 1 in gather form:
+// and enough that no solid moves more than kSolidTravelOverH·h in one; at most
+// max_substeps); each substep is Clavet 2005 Alg. 1 in gather form:
 // neighbour grid and lists, gravity + viscosity impulses, prediction, springs,
 // double density relaxation with Harada wall weights, velocity from
 // displacement (capped), contact projection, NaN check.
@@ -19,6 +20,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -80,8 +82,18 @@ class Simulation {
   const Solid& solid(size_t i) const { return solids_[i]; }
   // T_tool_solid of a solid attached to the tool (its position/rotation keys).
   Eigen::Isometry3f tool_offset(size_t i) const;
-  // Pose of solid i at the end of the next step().
+  // Pose of solid i at the end of the next step(); its velocity over the step
+  // is that of the motion from where it is now.
   void set_solid_pose(size_t i, const Eigen::Isometry3f& T_world_solid);
+  // The same, with the velocities the contacts give the liquid taken from the
+  // caller (the tracking filter's, world frame) instead of the pose difference.
+  void set_solid_motion(size_t i, const Eigen::Isometry3f& T_world_solid, const Eigen::Vector3f& linear_velocity,
+                        const Eigen::Vector3f& angular_velocity);
+  // Puts solid i at a pose now, without sweeping through the space between
+  // (a tool taken out of the scene or put back); it is at rest there.
+  void place_solid(size_t i, const Eigen::Isometry3f& T_world_solid);
+  // T_world_solid of solid i now (at the end of the last step).
+  Eigen::Isometry3f solid_pose(size_t i) const { return pose_start_.at(i); }
   // Headless runs: every solid to its path pose (or held pose) at the end of the next step.
   void drive_solids_by_path();
 
@@ -124,6 +136,8 @@ class Simulation {
   NeighbourGrid grid_;
   std::vector<Solid> solids_;
   std::vector<Eigen::Isometry3f> pose_start_, pose_end_;
+  // Per solid: the velocities given with pose_end_ (set_solid_motion), else empty.
+  std::vector<std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>>> given_velocity_;
   Eigen::Vector3f grid_lo_, grid_hi_;
   uint64_t step_index_ = 0;
   StepStats last_;

@@ -41,6 +41,9 @@ struct PoseSample {
 struct HistoryResult {
   HistoryAnswer answer = HistoryAnswer::None;
   Pose pose = Pose::Identity();
+  // The filter's velocities at t (interpolated between samples, the newest's when predicted).
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // m/s, world
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s, world
   std::int64_t newest_age_ns = 0;  // t minus the newest sample's time (Predicted: how far ahead)
 };
 
@@ -79,6 +82,8 @@ class PoseHistory {
     const PoseSample& newest = slot(size_ - 1);
     r.newest_age_ns = t_ns - newest.t_ns;
     if (t_ns >= newest.t_ns) {
+      r.velocity = newest.velocity;
+      r.angular_velocity = newest.angular_velocity;
       if (t_ns == newest.t_ns) {
         r.answer = HistoryAnswer::Exact;
         r.pose = newest.pose;
@@ -108,11 +113,15 @@ class PoseHistory {
     if (a.t_ns == t_ns) {
       r.answer = HistoryAnswer::Exact;
       r.pose = a.pose;
+      r.velocity = a.velocity;
+      r.angular_velocity = a.angular_velocity;
       return r;
     }
     const double s = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
     r.answer = HistoryAnswer::Interpolated;
     r.pose = interpolate(a.pose, b.pose, s);
+    r.velocity = (1.0 - s) * a.velocity + s * b.velocity;
+    r.angular_velocity = (1.0 - s) * a.angular_velocity + s * b.angular_velocity;
     return r;
   }
 

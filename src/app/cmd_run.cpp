@@ -1,0 +1,288 @@
+// `arfluid run` (and `arfluid` with no arguments): the live AR application.
+//
+//   arfluid run [--input SRC] [--calib F] [--markers F] [--scene F]
+//               [--headless --out DIR] [--overlay] [--realtime] [--duration S]
+//               [--trace F.json] [--backend cpu|cuda|auto]
+//               [--width W --height H --fps F] [--sim-threads N]
+//
+// Everything is read and checked before a thread starts (one line naming the
+// option or file and the fault, exit 2). The pipeline itself is
+// src/live/live_pipeline.hpp; this file parses, opens, starts, prints a status
+// line each second and a summary at the end. Ctrl-C (SIGINT/SIGTERM) stops
+// cleanly: frames in flight are drained, every file written is complete.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <unistd.h>
+
+#include "app/commands.hpp"
+#include "capture/synthetic_camera.hpp"
+#include "live/headless_output.hpp"
+#include "live/live_pipeline.hpp"
+#include "render/window.hpp"
+#include "runtime/errors.hpp"
+#include "sim/scene_file.hpp"
+
+namespace arfluid::app {
+
+namespace {
+
+struct RunOptions {
+  std::string input = "synthetic", calib, markers, scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
+  std::string out, trace, backend = "auto";
+  bool headless = false, overlay = false, realtime = false;
+  double duration_s = 0, fps = 0;
+  int width = 0, height = 0, sim_threads = 1;
+  long long synthetic_frames = 300;  // synthetic source without --duration (< 0: endless)
+  bool window_realtime = false;      // the demo in a window runs in real time
+};
+
+struct RunControls {
+  bool paused, wireframe, axes, overlay;
+};
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_run_interrupt(int) { g_interrupted.store(true); }
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void check_positive(const std::string& option, double v, double max, bool zero_ok = false) {
+  if (!std::isfinite(v) || v < 0 || (!zero_ok && v == 0) || v > max) {
+    throw InputError(option, "must be " + std::string(zero_ok ? "0 or more" : "above 0") + " and at most " +
+                                 number(max) + ", got " + number(v));
+  }
+}
+
+void check_writable_file(const std::string& option, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path, option + " names a directory, not a file");
+  const fs::path dir = fs::absolute(path).parent_path();
+  if (!fs::is_directory(dir, ec)) throw InputError(path, option + ": the folder " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path, option + ": the folder is not writable");
+}
+
+double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
+unsigned long long u(std::uint64_t v) { return static_cast<unsigned long long>(v); }
+
+void print_status(const live::LiveReport& r, const live::LiveReport& before, std::int64_t start_ns) {
+  const double dt = ns_to_s(r.t_ns - before.t_ns);
+  const auto lat = r.grab_to_render - before.grab_to_render;
+  const auto age = r.pose_age - before.pose_age;
+  std::printf(
+      "t=%5.1fs  captured %llu  tracked %llu  rendered %llu (%.1f/s)  dropped: camera %llu capture->pose %llu "
+      "pose->render %llu | sim %llu steps (%.1f/s) late %llu skipped %llu | capture->render p50 %.1f ms p99 %.1f ms"
+      " | pose age p50 %.1f ms | board %s, tool %s\n",
+      ns_to_s(r.t_ns - start_ns), u(r.captured), u(r.tracked), u(r.rendered),
+      dt > 0 ? static_cast<double>(r.rendered - before.rendered) / dt : 0.0, u(r.camera_dropped),
+      u(r.dropped_capture_pose), u(r.dropped_pose_render), u(r.sim_steps),
+      dt > 0 ? static_cast<double>(r.sim_steps - before.sim_steps) / dt : 0.0, u(r.sim_late), u(r.sim_skipped),
+      ms(lat.quantile(0.5)), ms(lat.quantile(0.99)), ms(age.quantile(0.5)),
+      r.camera_held ? "LOST (last pose held)" : "ok", live::to_string(r.tool_phase));
+  std::fflush(stdout);
+}
+
+void print_summary(const live::LiveReport& r, double wall_s, bool realtime) {
+  std::printf(
+      "summary: %.2f s (%s); frames captured %llu, tracked %llu (board in %llu, tool in %llu), rendered %llu; "
+      "dropped: camera %llu, capture->pose %llu, pose->render %llu, unaccounted %llu\n"
+      "  sim: %llu steps, late %llu, skipped %llu, on time %.2f%%; surfaces %llu (%llu never drawn); "
+      "max particles inside a solid or outside the tank %llu%s\n"
+      "  capture->render latency: p50 %.2f ms, p99 %.2f ms, max %.2f ms over %llu frames; "
+      "pose age at render: p50 %.2f ms, p99 %.2f ms\n",
+      wall_s, realtime ? "real time" : "lock-step on media time", u(r.captured), u(r.tracked), u(r.world_found),
+      u(r.tool_found), u(r.rendered), u(r.camera_dropped), u(r.dropped_capture_pose), u(r.dropped_pose_render),
+      u(r.unaccounted()), u(r.sim_steps), u(r.sim_late), u(r.sim_skipped),
+      r.sim_steps > 0 ? 100.0 * (1.0 - static_cast<double>(r.sim_late + r.sim_skipped) /
+                                           static_cast<double>(r.sim_steps + r.sim_skipped))
+                      : 100.0,
+      u(r.meshes), u(r.meshes_unseen), u(r.max_penetrations), r.nan ? "; STOPPED ON A NaN" : "",
+      ms(r.grab_to_render.quantile(0.5)), ms(r.grab_to_render.quantile(0.99)), ms(r.grab_to_render.quantile(1.0)),
+      u(r.grab_to_render.total), ms(r.pose_age.quantile(0.5)), ms(r.pose_age.quantile(0.99)));
+}
+
+// Keys of the window: p pause, r reset, w wireframe, a axes, s status text, q quit.
+void handle_keys(render::Window& window, live::LivePipeline& pipeline, RunControls& c) {
+  for (const unsigned int key : window.take_typed()) {
+    switch (key) {
+      case 'p': pipeline.set_paused(c.paused = !c.paused); break;
+      case 'r': pipeline.request_reset(); break;
+      case 'w': pipeline.set_wireframe(c.wireframe = !c.wireframe); break;
+      case 'a': pipeline.set_axes(c.axes = !c.axes); break;
+      case 's': pipeline.set_overlay(c.overlay = !c.overlay); break;
+      case 'q': window.request_close(); break;
+      default: break;
+    }
+  }
+}
+
+int run_live(const RunOptions& o) {
+  check_positive("--duration", o.duration_s, 1e7, true);
+  if (o.fps != 0) check_positive("--fps", o.fps, 1000);
+  check_positive("--sim-threads", o.sim_threads, 64);
+  if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
+  if (!o.trace.empty()) check_writable_file("--trace", o.trace);
+  if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA simulation backend in this build (use cpu)");
+
+  const bool synthetic = o.input.rfind("synthetic", 0) == 0;
+  live::LiveOptions lo;
+  lo.markers = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
+  lo.scene = sim::load_scene(o.scene);
+  lo.scene_name = o.scene;
+  capture::SourceOptions so;
+  so.spec = o.input;
+  so.fps = o.fps;
+  so.width = o.width;
+  so.height = o.height;
+  so.markers = lo.markers;
+  const double source_fps = o.fps > 0 ? o.fps : 30.0;
+  if (synthetic) so.frames = o.duration_s > 0 ? std::llround(o.duration_s * source_fps) : o.synthetic_frames;
+  if (o.calib.empty() && !synthetic)
+    throw InputError("--calib", "a calibration file is needed for " + o.input + " (see calib/ or `arfluid calibrate`)");
+  auto source = capture::open_source(so);
+  lo.calib = o.calib.empty() ? capture::synthetic_calibration(source->frame_size().width, source->frame_size().height)
+                             : capture::load_calibration(o.calib);
+  capture::check_image_size(lo.calib, source->frame_size().width, source->frame_size().height,
+                            (o.calib.empty() ? std::string("synthetic calibration") : o.calib) + " (for " +
+                                source->name() + ")");
+  // A window is watched by a person: real time, as a camera would be.
+  lo.realtime = o.realtime || source->live() || o.window_realtime;
+  if (!lo.realtime && !synthetic && o.duration_s > 0) lo.max_frames = std::llround(o.duration_s * source->fps());
+  lo.sim_threads = o.sim_threads;
+  lo.overlay = o.overlay;
+
+  std::unique_ptr<render::Window> window;
+  if (!o.headless) {
+    try {
+      window = std::make_unique<render::Window>(lo.calib.image_width, lo.calib.image_height, "arfluid");
+    } catch (const render::WindowUnavailable& e) {
+      if (o.out.empty()) throw InputError("arfluid run", std::string(e.what()) + "; use --headless --out DIR");
+      std::printf("arfluid run: %s; running headless into %s\n", e.what(), o.out.c_str());
+    }
+  }
+  lo.window = window.get();
+  std::unique_ptr<live::HeadlessOutput> output;
+  if (!window) {
+    output = std::make_unique<live::HeadlessOutput>(o.out, cv::Size(lo.calib.image_width, lo.calib.image_height),
+                                                    lo.realtime ? 0.0 : source->fps());
+  }
+  Tracer tracer;
+  lo.tracer = o.trace.empty() ? nullptr : &tracer;
+  const std::string source_name = source->name();
+  const double fps = source->fps();
+  const bool realtime = lo.realtime;
+  const double rate = lo.scene.rate;
+  live::LivePipeline pipeline(std::move(source), std::move(lo), output.get());
+
+  std::printf("arfluid run: %s at %.1f fps (%dx%d) -> pose -> sim (%s, %.0f Hz, cpu) -> %s; %s%s\n",
+              source_name.c_str(), fps, pipeline.source().frame_size().width, pipeline.source().frame_size().height,
+              o.scene.c_str(), rate, window ? "window" : ("frames in " + o.out).c_str(),
+              realtime ? "real time" : "lock-step on media time (every frame rendered)",
+              o.duration_s > 0 ? (", " + number(o.duration_s) + " s").c_str() : "");
+  std::fflush(stdout);
+  g_interrupted = false;
+  auto old_int = std::signal(SIGINT, on_run_interrupt);
+  auto old_term = std::signal(SIGTERM, on_run_interrupt);
+
+  RunControls controls{false, false, false, o.overlay};
+  const std::int64_t start_ns = now_ns();
+  const std::int64_t end_ns = realtime && o.duration_s > 0 ? start_ns + s_to_ns(o.duration_s) : INT64_MAX;
+  pipeline.start();
+  live::LiveReport last = pipeline.report();
+  std::int64_t next_print = start_ns + 1'000'000'000;
+  std::string stop_reason;
+  while (true) {
+    if (g_interrupted) stop_reason = "stopped by Ctrl-C";
+    else if (pipeline.failed()) stop_reason = "a stage failed";
+    else if (pipeline.finished()) stop_reason = pipeline.report().end_reason;
+    else if (now_ns() >= end_ns) stop_reason = "duration reached";
+    else if (window && window->should_close()) stop_reason = "window closed";
+    if (!stop_reason.empty()) break;
+    if (window) {
+      window->poll_events();
+      handle_keys(*window, pipeline, controls);
+    }
+    if (now_ns() >= next_print) {
+      const live::LiveReport r = pipeline.report();
+      print_status(r, last, start_ns);
+      last = r;
+      next_print += 1'000'000'000;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(window ? 5 : 10));
+  }
+  pipeline.stop();
+  const double wall_s = ns_to_s(now_ns() - start_ns);
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  if (output) output->close();
+  if (!o.trace.empty()) {
+    tracer.write_chrome_json(o.trace);
+    std::printf("trace: %s\n", o.trace.c_str());
+  }
+  const live::LiveReport r = pipeline.report();
+  print_summary(r, wall_s, realtime);
+  pipeline.rethrow_if_failed();
+  if (output) {
+    std::printf("frames: %ld PNGs in %s%s%s (%s)\n", output->frames(), o.out.c_str(),
+                output->video_path().empty() ? "" : ", video ", output->video_path().c_str(), stop_reason.c_str());
+  } else {
+    std::printf("stopped: %s\n", stop_reason.c_str());
+  }
+  return r.nan ? 1 : 0;
+}
+
+}  // namespace
+
+void register_run(CLI::App& app, CommandFn& run) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "The live AR application: camera -> tracking -> simulation -> rendering");
+  cmd->add_option("--input", o->input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
+                                       "or synthetic[:default|still|fast|hidden]")
+      ->capture_default_str();
+  cmd->add_option("--calib", o->calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one");
+  cmd->add_option("--markers", o->markers, "Markers file (default: the layout of calib/markers.yaml)");
+  cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str();
+  cmd->add_flag("--headless", o->headless, "No window: render offscreen into --out DIR");
+  cmd->add_option("--out", o->out, "Headless output folder: frame_NNNNNN.png, frames.csv, run.mp4 (offline runs)");
+  cmd->add_flag("--overlay", o->overlay, "Draw the status text into the frames");
+  cmd->add_flag("--realtime", o->realtime, "Pace files and the synthetic camera to their fps, dropping frames as a camera would");
+  cmd->add_option("--duration", o->duration_s, "Seconds to run (media seconds for offline runs); 0: until the source ends or Ctrl-C")
+      ->capture_default_str();
+  cmd->add_option("--frames", o->synthetic_frames, "Synthetic source: frames to show without --duration (< 0: endless)")
+      ->capture_default_str();
+  cmd->add_option("--trace", o->trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)");
+  cmd->add_option("--backend", o->backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+  cmd->add_option("--width", o->width, "Camera / synthetic width request (synthetic default 1280)");
+  cmd->add_option("--height", o->height, "Camera / synthetic height request (synthetic default 720)");
+  cmd->add_option("--fps", o->fps, "Camera request, image-sequence rate, synthetic rate (default 30)");
+  cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str();
+  cmd->callback([o, &run] { run = [o] { return run_live(*o); }; });
+}
+
+int run_default_demo() {
+  // With a display: a window, in real time, until it is closed; without one:
+  // 10 s headless into ./arfluid-out/ (PNGs and an MP4).
+  RunOptions o;
+  o.out = "arfluid-out";
+  o.overlay = true;
+  const bool display = std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
+  o.synthetic_frames = display ? -1 : 300;
+  o.window_realtime = display;
+  return run_live(o);
+}
+
+}  // namespace arfluid::app

@@ -1,0 +1,47 @@
+// What `arfluid run --headless --out DIR` leaves behind, written as frames come:
+//   DIR/frame_NNNNNN.png  every rendered frame (N = the input frame id), each
+//                         written to a temporary name and renamed;
+//   DIR/frames.csv        one row per rendered frame (header below), flushed per row;
+//   DIR/run.mp4           offline runs only: the same frames as a video
+//                         (OpenCV's VideoWriter, mp4v), closed at the end.
+// A run stopped at any point leaves complete files: every PNG whole, every CSV
+// row whole, and the video playable up to the last frame written.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "live/live_pipeline.hpp"
+#include "render/frame_writer.hpp"
+
+namespace arfluid::live {
+
+inline constexpr const char* kFramesCsvHeader =
+    "frame,t,latency_ms,world_found,camera_held,tool_found,cam_tx,cam_ty,cam_tz,cam_qw,cam_qx,cam_qy,cam_qz,"
+    "sim_frame,sim_t,sim_step,triangles,penetrations";
+
+class HeadlessOutput final : public FrameSink {
+ public:
+  // Creates DIR; `video_fps` > 0 also writes DIR/run.mp4 at that rate.
+  // Throws InputError naming the path when it cannot write there.
+  HeadlessOutput(const std::string& directory, cv::Size size, double video_fps, bool write_pngs = true);
+  ~HeadlessOutput() override;
+
+  void on_frame(const FrameRecord& record, const cv::Mat& camera_bgr, const cv::Mat* rendered) override;
+  // Closes the video and the CSV; what is written is complete.
+  void close();
+
+  const std::string& directory() const { return directory_; }
+  std::string video_path() const { return video_ ? directory_ + "/run.mp4" : std::string(); }
+  long frames() const { return frames_; }
+
+ private:
+  std::string directory_;
+  std::unique_ptr<render::PngSequenceWriter> pngs_;
+  std::unique_ptr<render::VideoFileWriter> video_;
+  std::FILE* csv_ = nullptr;
+  long frames_ = 0;
+};
+
+}  // namespace arfluid::live

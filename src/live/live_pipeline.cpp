@@ -1,0 +1,579 @@
+// The live pipeline's wiring and its four stage bodies (see live_pipeline.hpp).
+#include "live/live_pipeline.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "live/messages.hpp"
+#include "mesh/surface_mesher.hpp"
+#include "render/scene.hpp"
+#include "runtime/bounded_fifo.hpp"
+#include "runtime/buffer_pool.hpp"
+#include "runtime/errors.hpp"
+#include "runtime/fixed_rate_loop.hpp"
+#include "runtime/mailbox.hpp"
+#include "runtime/pipeline.hpp"
+#include "sim/simulation.hpp"
+#include "tracking/tracker.hpp"
+
+namespace arfluid::live {
+
+namespace {
+
+constexpr std::size_t kSampleQueue = 64;
+constexpr std::int64_t kDrainPollNs = 200'000;  // while draining, a stage waiting on its peer polls this often
+
+// The instant of scene step k on media time (no accumulated rounding).
+std::int64_t step_time_ns(std::int64_t k, double rate) { return std::llround(static_cast<double>(k) * 1e9 / rate); }
+
+// Where tool solids wait while the tool is not in the scene: far below the tank.
+Eigen::Isometry3f parked_pose(const sim::SceneDesc& scene, std::size_t i) {
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  T.translation() = scene.container.min - Eigen::Vector3f(0.0f, 0.0f, 1.0f + 0.5f * static_cast<float>(i));
+  return T;
+}
+
+// The scene as the live simulation starts it: tool solids out of the tank
+// (their `path` is for headless runs only), so the blocks fill completely.
+sim::SceneDesc live_scene(sim::SceneDesc scene) {
+  for (std::size_t i = 0; i < scene.solids.size(); ++i) {
+    sim::SolidDesc& d = scene.solids[i];
+    if (d.attach != sim::Attach::tool) continue;
+    const Eigen::Isometry3f T = parked_pose(scene, i);
+    d.path.clear();
+    d.position = T.translation();
+    d.rotation = Eigen::Quaternionf::Identity();
+  }
+  return scene;
+}
+
+render::Solid to_render_solid(const sim::Solid& s) {
+  render::Solid r;
+  switch (s.type) {
+    case sim::SolidType::sphere: r.shape = render::SolidShape::kSphere; break;
+    case sim::SolidType::box: r.shape = render::SolidShape::kBox; break;
+    case sim::SolidType::capsule: r.shape = render::SolidShape::kCapsule; break;
+  }
+  r.radius = s.radius;
+  r.half_extents = s.type == sim::SolidType::capsule ? Eigen::Vector3f(0, 0, s.half_length) : s.half_extents;
+  r.T_world_solid.linear() = s.R_world_solid.cast<double>();
+  r.T_world_solid.translation() = s.t_world_solid.cast<double>();
+  return r;
+}
+
+template <class T>
+struct Endpoints {
+  explicit Endpoints(BoundedFifo<T>& f) : fifo(f) {}
+  // Tokens are made on first use, on the stage's own thread.
+  typename BoundedFifo<T>::Producer& producer() {
+    if (!prod) prod = std::make_unique<typename BoundedFifo<T>::Producer>(fifo);
+    return *prod;
+  }
+  typename BoundedFifo<T>::Consumer& consumer() {
+    if (!cons) cons = std::make_unique<typename BoundedFifo<T>::Consumer>(fifo);
+    return *cons;
+  }
+  BoundedFifo<T>& fifo;
+  std::unique_ptr<typename BoundedFifo<T>::Producer> prod;
+  std::unique_ptr<typename BoundedFifo<T>::Consumer> cons;
+};
+
+}  // namespace
+
+struct LivePipeline::Impl {
+  Impl(std::unique_ptr<capture::FrameSource> src, LiveOptions o, FrameSink* s)
+      : source(std::move(src)),
+        options(std::move(o)),
+        sink(s),
+        realtime(options.realtime || source->live()),
+        pool(2 * options.frame_queue + 4,
+             [this](cv::Mat& m) { m.create(options.calib.image_height, options.calib.image_width, CV_8UC3); }),
+        frames(options.frame_queue, realtime ? OnFull::kDropOldest : OnFull::kDropNewest),
+        to_render(options.frame_queue, realtime ? OnFull::kDropOldest : OnFull::kDropNewest),
+        to_sim(kSampleQueue, realtime ? OnFull::kDropOldest : OnFull::kDropNewest),
+        frames_ends(frames),
+        render_ends(to_render),
+        sim_ends(to_sim),
+        tracker(options.calib, options.markers),
+        simulation(std::make_unique<sim::Simulation>(live_scene(options.scene), options.scene_name)),
+        mesher(mesh::SurfaceParams{options.scene.particle_spacing}),
+        sim_loop({step_time_ns(1, options.scene.rate), Overrun::kCatchUp, 4}),
+        capture({"capture", StopPolicy::kDrain}, [this](StageContext& c) { return capture_body(c); }),
+        pose({"pose", StopPolicy::kDrain}, [this](StageContext& c) { return pose_body(c); },
+             [this] { return frames.clear(); }),
+        sim({"sim", StopPolicy::kDrain}, [this](StageContext& c) { return sim_body(c); },
+            [this] { return to_sim.clear(); }),
+        render({"render", StopPolicy::kDrain}, [this](StageContext& c) { return render_body(c); },
+               [this] { return discard_render(); }) {
+    capture::check_image_size(options.calib, source->frame_size().width, source->frame_size().height,
+                              "the calibration (for " + source->name() + ")");
+    options.renderer.read_back = sink != nullptr && sink->wants_image();
+    renderer = std::make_unique<render::Renderer>(options.calib, options.renderer, options.window);
+    tool_offsets.resize(simulation->solid_count(), Pose::Identity());
+    for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
+      const sim::SolidDesc& d = options.scene.solids[i];
+      if (d.attach != sim::Attach::tool) continue;
+      tool_solids.push_back(i);
+      tool_offsets[i] = make_pose(d.position.cast<double>(), d.rotation.cast<double>());  // T_tool_solid
+    }
+    parked.assign(simulation->solid_count(), true);
+    frames.connect(&pose.doorbell());
+    to_render.connect(&render.doorbell());
+    to_sim.connect(&sim.doorbell());
+    surfaces.connect(&render.doorbell());
+    if (options.tracer != nullptr) {
+      for (Stage* st : {&capture, &pose, &sim, &render}) st->set_trace(options.tracer->add_thread(st->name()));
+    }
+    pipeline.add(capture);
+    pipeline.add(pose);
+    pipeline.add(sim);
+    pipeline.add(render);
+  }
+
+  // ---- capture: any source, into the pool, stamped on both clocks ----
+  bool capture_body(StageContext& ctx) {
+    if (ctx.stopping() || source_ended.load(std::memory_order_relaxed)) return false;
+    // Lock-step: wait (on the doorbell the pose stage rings) until there is room.
+    if (!realtime && frames.size() >= frames.capacity()) return false;
+    const bool limit = options.max_frames >= 0 && frames_grabbed >= options.max_frames;
+    auto grabbed = limit ? std::nullopt : source->grab();
+    if (!grabbed) {
+      end_reason = limit ? "frame limit reached" : source->end_reason();
+      source_ended.store(true, std::memory_order_release);
+      return false;
+    }
+    ++frames_grabbed;
+    capture::Frame& f = grabbed->value;
+    capture::check_image_size(options.calib, f.bgr.cols, f.bgr.rows,
+                              source->name() + " frame " + std::to_string(grabbed->frame_id));
+    if (options.hooks.capture) options.hooks.capture(grabbed->frame_id);
+    // A recorded source in real time shows each frame at its media time.
+    if (realtime && !source->live() && !ctx.sleep_until(media_origin_ns + f.media_ns)) return false;
+    CameraFrame out;
+    out.frame_id = grabbed->frame_id;
+    out.grab_ns = realtime && !source->live() ? now_ns() : grabbed->t_ns;
+    out.media_ns = source->live() ? out.grab_ns - media_origin_ns : f.media_ns;
+    out.truth = f.truth;
+    TraceScope scope(ctx.trace(), "capture", out.frame_id);
+    out.image = pool.try_acquire();
+    if (!out.image) {  // every buffer in flight: dropped as a camera drops a frame
+      camera_dropped.fetch_add(1, std::memory_order_relaxed);
+      return true;
+    }
+    f.bgr.copyTo(*out.image);
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kGrab, out.frame_id, out.grab_ns);
+    ctx.count_out();
+    if (!frames.try_push(frames_ends.producer(), std::move(out))) ctx.count_dropped();
+    return true;
+  }
+
+  // ---- pose: markers, flips, filters ----
+  bool pose_body(StageContext& ctx) {
+    if (!realtime && (to_render.size() >= to_render.capacity() || to_sim.size() >= to_sim.capacity())) return false;
+    CameraFrame f;
+    if (!frames.try_pop(frames_ends.consumer(), f)) return false;
+    if (!realtime) capture.doorbell().ring();
+    ctx.count_in();
+    if (options.hooks.pose) options.hooks.pose(f.frame_id);
+    TraceScope scope(ctx.trace(), "pose", f.frame_id);
+    const tracking::TrackedFrame t = tracker.process(f.frame_id, f.media_ns, *f.image);
+
+    TrackedCameraFrame out;
+    out.world_found = t.world_found;
+    if (t.world_found && t.camera.has_pose()) {
+      last_camera = t.camera.pose;
+      have_camera = true;
+    }
+    out.camera_held = !t.world_found;
+    out.T_world_camera = last_camera;
+    out.tool_found = t.tool_found;
+    out.tool_state = t.tool.state;
+    out.T_world_tool = t.tool.pose;
+    out.detect_done_ns = now_ns();
+    world_found.fetch_add(t.world_found ? 1 : 0, std::memory_order_relaxed);
+    tool_found.fetch_add(t.tool_found ? 1 : 0, std::memory_order_relaxed);
+    camera_held.store(out.camera_held && have_camera, std::memory_order_relaxed);
+
+    ToolSample sample;
+    sample.frame_id = f.frame_id;
+    sample.grab_ns = f.grab_ns;
+    sample.media_ns = f.media_ns;
+    sample.measured = t.tool_found && t.tool.state == tracking::TrackState::Tracking &&
+                      t.tool_update != tracking::UpdateResult::Rejected;
+    sample.T_world_tool = t.tool.pose;
+    sample.velocity = t.tool.velocity;
+    sample.angular_velocity = t.tool.angular_velocity;
+    if (!to_sim.try_push(sim_ends.producer(), std::move(sample))) ctx.count_dropped();
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kDetectDone, f.frame_id, out.detect_done_ns);
+    out.frame = std::move(f);
+    if (to_render.try_push(render_ends.producer(), std::move(out))) ctx.count_out();
+    else ctx.count_dropped();
+    return true;
+  }
+
+  // ---- sim + mesh ----
+  bool sim_body(StageContext& ctx) {
+    if (!sim_started) {
+#ifdef _OPENMP
+      omp_set_num_threads(std::max(1, options.sim_threads));
+#endif
+      sim_started = true;
+    }
+    if (reset_requested.exchange(false, std::memory_order_acq_rel)) reset_simulation();
+    const bool worked = realtime ? sim_realtime(ctx) : sim_lockstep(ctx);
+    if (!worked && ctx.stopping()) sim_done.store(true, std::memory_order_release);  // its drain ends here
+    return worked;
+  }
+
+  // Lock-step: one tool sample per frame; step exactly to its media time, mesh, publish.
+  bool sim_lockstep(StageContext& ctx) {
+    // The renderer must have taken the last surface first, so frame n is drawn with frame n's state.
+    if (published_frame != kNoFrame && render_taken.load(std::memory_order_acquire) < published_frame) {
+      if (!ctx.stopping()) return false;
+      ctx.sleep_until(now_ns() + kDrainPollNs);  // the renderer still runs while the sim drains
+      return true;
+    }
+    ToolSample s;
+    if (!to_sim.try_pop(sim_ends.consumer(), s)) return false;
+    pose.doorbell().ring();
+    ctx.count_in();
+    take_sample(s);
+    while (!nan && step_time_ns(steps_done + 1, options.scene.rate) <= s.media_ns) {
+      step_to(ctx, step_time_ns(steps_done + 1, options.scene.rate), s.frame_id);
+    }
+    publish_surface(ctx, s.frame_id, s.grab_ns, s.media_ns);
+    return true;
+  }
+
+  // Real time: steps on the steady clock; a surface whenever a new camera frame came.
+  bool sim_realtime(StageContext& ctx) {
+    const FixedRateLoop::Tick tick = sim_loop.next(now_ns());
+    sim_late.store(sim_loop.late(), std::memory_order_relaxed);
+    sim_skipped.store(sim_loop.skipped(), std::memory_order_relaxed);
+    if (!ctx.sleep_until(tick.t_ns)) return false;
+    ToolSample batch[16];
+    for (std::size_t n; (n = to_sim.try_pop_bulk(sim_ends.consumer(), batch, 16)) > 0;) {
+      ctx.count_in(n);
+      for (std::size_t i = 0; i < n; ++i) take_sample(batch[i]);
+    }
+    const std::int64_t t_media = tick.t_ns - media_origin_ns;
+    if (!nan) step_to(ctx, t_media, newest_frame);
+    if (newest_frame != published_frame) publish_surface(ctx, newest_frame, newest_grab_ns, t_media);
+    return true;
+  }
+
+  void take_sample(const ToolSample& s) {
+    if (s.frame_id > newest_frame) {
+      newest_frame = s.frame_id;
+      newest_grab_ns = s.grab_ns;
+    }
+    if (s.measured) motion.push({s.media_ns, s.T_world_tool, s.velocity, s.angular_velocity});
+  }
+
+  // One scene step ending at media time t, with the tool where the history puts it then.
+  void step_to(StageContext& ctx, std::int64_t t_media_ns, FrameId frame) {
+    if (options.hooks.sim) options.hooks.sim(steps_done);
+    TraceScope scope(ctx.trace(), "sim_step", frame);
+    const ToolAt a = motion.at(t_media_ns);
+    tool_phase.store(static_cast<int>(a.phase), std::memory_order_relaxed);
+    for (const std::size_t i : tool_solids) place_tool_solid(i, a);
+    if (!paused.load(std::memory_order_relaxed)) {
+      if (!simulation->step()) {
+        nan = true;
+        nan_seen.store(true, std::memory_order_relaxed);
+      }
+    }
+    ++steps_done;
+    sim_steps.store(static_cast<std::uint64_t>(steps_done), std::memory_order_relaxed);
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kSimStep, frame, now_ns());
+  }
+
+  void place_tool_solid(std::size_t i, const ToolAt& a) {
+    const Pose T_world_solid = a.T_world_tool * tool_offsets[i];
+    const Eigen::Isometry3f T = T_world_solid.cast<float>();
+    switch (a.phase) {
+      case ToolPhase::kNone: return;
+      case ToolPhase::kFollowing: {
+        // The solid's origin moves with the tool's rigid motion (the filter's velocities).
+        const Eigen::Vector3d v = a.velocity + a.angular_velocity.cross(T_world_solid.translation() -
+                                                                        a.T_world_tool.translation());
+        simulation->set_solid_motion(i, T, v.cast<float>(), a.angular_velocity.cast<float>());
+        break;
+      }
+      case ToolPhase::kReturning: simulation->place_solid(i, T); break;
+      case ToolPhase::kHeld: simulation->set_solid_motion(i, T, Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()); break;
+      case ToolPhase::kParked:
+        if (!parked[i]) simulation->place_solid(i, parked_pose(options.scene, i));
+        parked[i] = true;
+        return;
+    }
+    parked[i] = false;
+  }
+
+  void publish_surface(StageContext& ctx, FrameId frame, std::int64_t grab_ns, std::int64_t media_ns) {
+    TraceScope scope(ctx.trace(), "mesh", frame);
+    Surface& out = surfaces.back();
+    mesher.build(simulation->positions(), frame, media_ns, out.liquid);
+    out.solids.clear();
+    for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
+      if (!parked[i]) out.solids.push_back(simulation->solid(i));
+    }
+    out.step = steps_done;
+    out.media_ns = media_ns;
+    out.grab_ns = grab_ns;
+    out.penetrations = simulation->penetrations();
+    out.nan = nan;
+    max_penetrations.store(std::max(max_penetrations.load(std::memory_order_relaxed), out.penetrations),
+                           std::memory_order_relaxed);
+    published_frame = frame;
+    surfaces.publish();
+    ctx.count_out();
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kMeshDone, frame, now_ns());
+  }
+
+  void reset_simulation() {
+    simulation = std::make_unique<sim::Simulation>(live_scene(options.scene), options.scene_name);
+    parked.assign(simulation->solid_count(), true);
+    motion = ToolMotion();
+    nan = false;
+  }
+
+  // ---- render ----
+  bool render_body(StageContext& ctx) {
+    if (!pending) {
+      TrackedCameraFrame f;
+      if (!to_render.try_pop(render_ends.consumer(), f)) return false;
+      if (!realtime) pose.doorbell().ring();
+      ctx.count_in();
+      pending = std::move(f);
+    }
+    surfaces.update();
+    const FrameId frame = pending->frame.frame_id;
+    if (!realtime && (surfaces.front_seq() == 0 || surfaces.front().liquid.frame_id < frame)) {
+      // Lock-step: frame n waits for the simulation to reach it.
+      if (!ctx.stopping()) return false;
+      if (!sim_done.load(std::memory_order_acquire)) {
+        ctx.sleep_until(now_ns() + kDrainPollNs);
+        return true;
+      }
+    }
+    if (options.hooks.render) options.hooks.render(frame);
+    const Surface& surface = surfaces.front();
+    if (!realtime) {
+      render_taken.store(surface.liquid.frame_id, std::memory_order_release);
+      sim.doorbell().ring();
+    }
+    draw(ctx, *pending, surface);
+    pending.reset();  // the image goes back to the pool
+    ctx.count_out();
+    return true;
+  }
+
+  void draw(StageContext& ctx, const TrackedCameraFrame& f, const Surface& surface) {
+    TraceScope scope(ctx.trace(), "render", f.frame.frame_id);
+    render_solids.clear();
+    for (const sim::Solid& s : surface.solids) render_solids.push_back(to_render_solid(s));
+    axes.clear();
+    axes.push_back(Pose::Identity());
+    if (f.tool_state == tracking::TrackState::Tracking || f.tool_state == tracking::TrackState::Coasting)
+      axes.push_back(f.T_world_tool);
+
+    render::FrameInputs in;
+    in.background = &*f.frame.image;
+    in.T_world_camera = f.T_world_camera;
+    in.liquid = {surface.liquid.positions, surface.liquid.normals, surface.liquid.indices};
+    in.solids = render_solids;
+    in.solid_style = wireframe.load(std::memory_order_relaxed) ? render::SolidStyle::kWireframe
+                                                                : render::SolidStyle::kFilled;
+    in.tank = render::Tank{options.scene.container.min, options.scene.container.max};
+    if (show_axes.load(std::memory_order_relaxed)) in.axes = axes;
+    if (overlay.load(std::memory_order_relaxed)) {
+      status_text(f, surface);
+      in.overlay = status;
+    }
+    renderer->render(in);
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kRenderSubmit, f.frame.frame_id, now_ns());
+    const bool want_image = options.renderer.read_back;
+    if (want_image) renderer->read_frame(rendered);
+    const std::int64_t done_ns = now_ns();
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kPresent, f.frame.frame_id, done_ns);
+    grab_to_render.record(done_ns - f.frame.grab_ns);
+    pose_age.record(std::abs(f.frame.media_ns - surface.media_ns));
+    if (sink == nullptr) return;
+    record.frame_id = f.frame.frame_id;
+    record.media_ns = f.frame.media_ns;
+    record.grab_ns = f.frame.grab_ns;
+    record.detect_done_ns = f.detect_done_ns;
+    record.render_done_ns = done_ns;
+    record.world_found = f.world_found;
+    record.camera_held = f.camera_held;
+    record.tool_found = f.tool_found;
+    record.T_world_camera = f.T_world_camera;
+    record.truth = f.frame.truth;
+    record.solids.assign(surface.solids.begin(), surface.solids.end());
+    record.surface_frame = surface.liquid.frame_id;
+    record.surface_media_ns = surface.media_ns;
+    record.surface_step = surface.step;
+    record.triangles = surface.liquid.triangle_count();
+    record.penetrations = surface.penetrations;
+    record.nan = surface.nan;
+    sink->on_frame(record, *f.frame.image, want_image ? &rendered : nullptr);
+  }
+
+  void status_text(const TrackedCameraFrame& f, const Surface& surface) {
+    char buf[256];
+    const auto lat = grab_to_render.snapshot();
+    std::snprintf(buf, sizeof buf,
+                  "arfluid  frame %lld  board %s  tool %s\nsim step %lld  %zu particles  %zu triangles\n"
+                  "latency p50 %.1f ms  p99 %.1f ms%s",
+                  static_cast<long long>(f.frame.frame_id), f.world_found ? "ok" : "LOST (last pose held)",
+                  to_string(static_cast<ToolPhase>(tool_phase.load(std::memory_order_relaxed))),
+                  static_cast<long long>(surface.step), simulation_particles, surface.liquid.triangle_count(),
+                  static_cast<double>(lat.quantile(0.5)) * 1e-6, static_cast<double>(lat.quantile(0.99)) * 1e-6,
+                  paused.load(std::memory_order_relaxed) ? "\nPAUSED" : "");
+    status = buf;
+  }
+
+  std::uint64_t discard_render() {
+    const std::uint64_t n = to_render.clear() + (pending ? 1 : 0);
+    pending.reset();
+    return n;
+  }
+
+  std::unique_ptr<capture::FrameSource> source;
+  LiveOptions options;
+  FrameSink* sink;
+  const bool realtime;
+  std::int64_t media_origin_ns = 0;
+
+  BufferPool<cv::Mat> pool;
+  BoundedFifo<CameraFrame> frames;
+  BoundedFifo<TrackedCameraFrame> to_render;
+  BoundedFifo<ToolSample> to_sim;
+  Mailbox<Surface> surfaces;
+  Endpoints<CameraFrame> frames_ends;
+  Endpoints<TrackedCameraFrame> render_ends;
+  Endpoints<ToolSample> sim_ends;
+
+  std::int64_t frames_grabbed = 0;  // capture stage only
+
+  // pose stage only
+  tracking::Tracker tracker;
+  Pose last_camera = Pose::Identity();
+  bool have_camera = false;
+
+  // sim stage only
+  std::unique_ptr<sim::Simulation> simulation;
+  mesh::SurfaceMesher mesher;
+  ToolMotion motion;
+  FixedRateLoop sim_loop;
+  std::vector<std::size_t> tool_solids;
+  std::vector<Pose> tool_offsets;  // T_tool_solid of each solid (identity for world solids)
+  std::vector<bool> parked;
+  std::int64_t steps_done = 0;
+  FrameId newest_frame = kNoFrame, published_frame = kNoFrame;
+  std::int64_t newest_grab_ns = 0;
+  bool nan = false;
+  bool sim_started = false;
+  std::size_t simulation_particles = 0;
+
+  // render stage only
+  std::unique_ptr<render::Renderer> renderer;
+  std::optional<TrackedCameraFrame> pending;
+  std::vector<render::Solid> render_solids;
+  std::vector<Pose> axes;
+  std::string status;
+  cv::Mat rendered;
+  FrameRecord record;
+
+  // shared, written by one stage each
+  std::atomic<bool> source_ended{false};
+  std::string end_reason;  // written before source_ended is set
+  std::atomic<std::uint64_t> camera_dropped{0}, world_found{0}, tool_found{0};
+  std::atomic<std::uint64_t> sim_steps{0}, sim_late{0}, sim_skipped{0}, max_penetrations{0};
+  std::atomic<FrameId> render_taken{kNoFrame};
+  std::atomic<bool> camera_held{false}, sim_done{false}, nan_seen{false};
+  std::atomic<int> tool_phase{0};
+  LatencyHistogram grab_to_render, pose_age;
+  // controls
+  std::atomic<bool> paused{false}, reset_requested{false}, wireframe{false}, show_axes{false}, overlay{false};
+
+  Stage capture, pose, sim, render;
+  Pipeline pipeline;
+};
+
+LivePipeline::LivePipeline(std::unique_ptr<capture::FrameSource> source, LiveOptions options, FrameSink* sink)
+    : impl_(std::make_unique<Impl>(std::move(source), std::move(options), sink)) {
+  impl_->overlay = impl_->options.overlay;
+  impl_->simulation_particles = impl_->simulation->particle_count();
+}
+
+LivePipeline::~LivePipeline() { stop(); }
+
+void LivePipeline::start() {
+  Impl& m = *impl_;
+  // Media time 0 a little ahead, so the threads are up before the first step is due.
+  m.media_origin_ns = now_ns() + 20'000'000;
+  // Tick k of the sim loop is the end of scene step k + 1.
+  m.sim_loop.start(m.media_origin_ns + step_time_ns(1, m.options.scene.rate));
+  m.pipeline.start();
+}
+
+void LivePipeline::stop() { impl_->pipeline.stop(); }
+bool LivePipeline::failed() const noexcept { return impl_->pipeline.failed(); }
+void LivePipeline::rethrow_if_failed() const { impl_->pipeline.rethrow_if_failed(); }
+bool LivePipeline::realtime() const noexcept { return impl_->realtime; }
+const capture::FrameSource& LivePipeline::source() const { return *impl_->source; }
+
+bool LivePipeline::finished() const {
+  if (!impl_->source_ended.load(std::memory_order_acquire)) return false;
+  return report().unaccounted() == 0;
+}
+
+LiveReport LivePipeline::report() const {
+  const Impl& m = *impl_;
+  LiveReport r;
+  r.t_ns = now_ns();
+  r.capture = m.capture.counters();
+  r.pose = m.pose.counters();
+  r.sim = m.sim.counters();
+  r.render = m.render.counters();
+  r.captured = r.capture.out;
+  r.camera_dropped = m.camera_dropped.load(std::memory_order_relaxed);
+  r.tracked = r.pose.in;
+  r.world_found = m.world_found.load(std::memory_order_relaxed);
+  r.tool_found = m.tool_found.load(std::memory_order_relaxed);
+  r.rendered = r.render.out;
+  r.dropped_capture_pose = m.frames.dropped() + r.capture.dropped + r.pose.dropped;
+  r.dropped_pose_render = m.to_render.dropped() + r.render.dropped;
+  r.samples_dropped = m.to_sim.dropped() + r.sim.dropped;
+  r.sim_steps = m.sim_steps.load(std::memory_order_relaxed);
+  r.sim_late = m.sim_late.load(std::memory_order_relaxed);
+  r.sim_skipped = m.sim_skipped.load(std::memory_order_relaxed);
+  r.meshes = m.surfaces.published();
+  r.meshes_unseen = m.surfaces.overwritten();
+  r.max_penetrations = m.max_penetrations.load(std::memory_order_relaxed);
+  r.nan = m.nan_seen.load(std::memory_order_relaxed);
+  r.source_ended = m.source_ended.load(std::memory_order_acquire);
+  if (r.source_ended) r.end_reason = m.end_reason;
+  r.camera_held = m.camera_held.load(std::memory_order_relaxed);
+  r.tool_phase = static_cast<ToolPhase>(m.tool_phase.load(std::memory_order_relaxed));
+  r.grab_to_render = m.grab_to_render.snapshot();
+  r.pose_age = m.pose_age.snapshot();
+  return r;
+}
+
+void LivePipeline::set_paused(bool p) { impl_->paused = p; }
+void LivePipeline::request_reset() { impl_->reset_requested = true; }
+void LivePipeline::set_wireframe(bool on) { impl_->wireframe = on; }
+void LivePipeline::set_axes(bool on) { impl_->show_axes = on; }
+void LivePipeline::set_overlay(bool on) { impl_->overlay = on; }
+
+}  // namespace arfluid::live
