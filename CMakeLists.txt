@@ -30,8 +30,6 @@ endif()
 option(ARFLUID_CORE_ONLY "Build only runtime, sim, mesh and cuda (no OpenCV, Vulkan, app)" OFF)
 set(ARFLUID_CUDA AUTO CACHE STRING "Build the CUDA backend: ON, OFF or AUTO (when nvcc is found)")
 set(ARFLUID_DEPS_DIR "" CACHE PATH "Core-only builds: folder holding eigen/, concurrentqueue/, googletest/ [, benchmark/]")
-set(ARFLUID_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "The project's shared folder (data/ holds the reference measurements some tests compare with)")
 set(ARFLUID_SANITIZE "" CACHE STRING "Sanitizer build: thread, or address (with undefined)")
 option(ARFLUID_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(ARFLUID_TESTS "Build the tests" ON)
@@ -160,7 +158,8 @@ if(ARFLUID_TESTS)
 endif()
 
 # arfluid_add_test(NAME name SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s])
-# One executable per test file group; ctest runs it as one test.
+# One executable per test file group; ctest runs it as one test. Tests find the
+# files they read (calib/, tests/data/) under $ARFLUID_SOURCE_DIR, the source tree.
 function(arfluid_add_test)
   if(NOT ARFLUID_TESTS)
     return()
@@ -173,7 +172,7 @@ function(arfluid_add_test)
     set(T_TIMEOUT 300)
   endif()
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}"
-    ENVIRONMENT "ARFLUID_SOURCE_DIR=${PROJECT_SOURCE_DIR};ARFLUID_SHARED_DIR=${ARFLUID_SHARED_DIR}")
+    ENVIRONMENT "ARFLUID_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
 # arfluid_add_benchmark(NAME name SOURCES ... LIBS ...)

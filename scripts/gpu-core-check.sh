@@ -10,7 +10,7 @@ LOG=${OUT:-.}/gpu-core-check.log
   echo "== $(date -u) $(uname -m) $(nproc) cores"
   nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader || true
   /usr/local/cuda/bin/nvcc --version | tail -2
-  cmake -S . -B build-core -DARFLUID_CORE_ONLY=ON -DARFLUID_DEPS_DIR="$PWD/.deps" -DARFLUID_SHARED_DIR="$PWD/.deps/shared" -DARFLUID_CUDA=ON \
+  cmake -S . -B build-core -DARFLUID_CORE_ONLY=ON -DARFLUID_DEPS_DIR="$PWD/.deps" -DARFLUID_CUDA=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo || exit 1
   cmake --build build-core -j "$(nproc)" || exit 1
   (cd build-core && ctest --output-on-failure -j 8 --timeout 600)

@@ -52,16 +52,20 @@ SceneDesc tank(float spacing) {
   return s;
 }
 
-}  // namespace
+// The Martin & Moyce 1952 front positions (T, Z) with T in [1.5, 4], from the
+// repository's tests/data (ARFLUID_SOURCE_DIR is set by CMake to the source tree).
+struct FrontSeries {
+  std::string path;
+  std::vector<double> T, Z;
+  size_t rows = 0;
+};
 
-// Column of width a and height 2a released at t = 0; front Z = x_front/a against
-// T = t sqrt(2g/a). Thin slab, four particles deep between walls.
-TEST(SimPhysics, DamBreakFrontMatchesMartinMoyce1952) {
-  const char* shared = std::getenv("ARFLUID_SHARED_DIR");
-  ASSERT_NE(shared, nullptr) << "ARFLUID_SHARED_DIR is not set";
-  std::ifstream csv(std::string(shared) + "/data/martin_moyce_1952.csv");
-  ASSERT_TRUE(csv) << "cannot read " << shared << "/data/martin_moyce_1952.csv";
-  std::vector<double> Te, Ze;
+FrontSeries read_martin_moyce_1952() {
+  const char* root = std::getenv("ARFLUID_SOURCE_DIR");
+  FrontSeries s;
+  s.path = std::string(root ? root : ".") + "/tests/data/martin_moyce_1952.csv";
+  std::ifstream csv(s.path);
+  if (!csv) return s;
   for (std::string line; std::getline(csv, line);) {
     if (line.empty() || line[0] == '#' || line.rfind("series", 0) == 0) continue;
     std::stringstream ss(line);
@@ -70,11 +74,31 @@ TEST(SimPhysics, DamBreakFrontMatchesMartinMoyce1952) {
     std::getline(ss, t, ',');
     std::getline(ss, z, ',');
     const double T = std::stod(t), Z = std::stod(z);
-    if (T >= 1.5 && T <= 4.0) Te.push_back(T), Ze.push_back(Z);
+    ++s.rows;
+    if (T >= 1.5 && T <= 4.0) s.T.push_back(T), s.Z.push_back(Z);
   }
-  ASSERT_GE(Te.size(), 4u);
-  const double experiment = slope(Te, Ze);
-  EXPECT_NEAR(experiment, 1.37, 0.01) << "the data file changed";
+  return s;
+}
+
+}  // namespace
+
+// The reference data ship with the repository: both series, 20 rows, and the
+// front slope over T in [1.5, 4] that the dam-break test compares with.
+TEST(SimPhysics, MartinMoyce1952DataIsInTheRepository) {
+  ASSERT_NE(std::getenv("ARFLUID_SOURCE_DIR"), nullptr) << "ARFLUID_SOURCE_DIR is not set";
+  const FrontSeries data = read_martin_moyce_1952();
+  ASSERT_GT(data.rows, 0u) << "cannot read " << data.path;
+  EXPECT_EQ(data.rows, 20u) << data.path;
+  ASSERT_GE(data.T.size(), 4u) << data.path;
+  EXPECT_NEAR(slope(data.T, data.Z), 1.37, 0.01) << "the data file changed: " << data.path;
+}
+
+// Column of width a and height 2a released at t = 0; front Z = x_front/a against
+// T = t sqrt(2g/a). Thin slab, four particles deep between walls.
+TEST(SimPhysics, DamBreakFrontMatchesMartinMoyce1952) {
+  const FrontSeries data = read_martin_moyce_1952();
+  ASSERT_GE(data.T.size(), 4u) << "cannot read " << data.path;
+  const double experiment = slope(data.T, data.Z);
 
   const float a = 0.1f, g = 9.81f;
   SceneDesc s;
