@@ -9,17 +9,9 @@
 #include <opencv2/aruco/charuco.hpp>
 
 #include "capture/calibration.hpp"
+#include "capture/charuco_board.hpp"
 
 namespace arfluid::capture {
-
-struct CharucoBoardSpec {
-  std::string dictionary = "DICT_4X4_50";
-  int squares_x = 7, squares_y = 5;
-  double square_length = 0.04, marker_length = 0.03;  // m
-};
-
-// Validates the spec (throws InputError naming the option at fault).
-cv::Ptr<cv::aruco::CharucoBoard> make_charuco_board(const CharucoBoardSpec& spec);
 
 class CharucoCalibrator {
  public:

@@ -19,6 +19,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "capture/charuco_board.hpp"
 #include "capture/markers.hpp"
 #include "runtime/pose.hpp"
 #include "runtime/stamped.hpp"
@@ -67,13 +68,14 @@ class FrameSource {
 };
 
 struct SourceOptions {
-  std::string spec = "synthetic";  // camera index, video file, image pattern, synthetic[:still|fast|hidden]
+  std::string spec = "synthetic";  // camera index, video file, image pattern, synthetic[:still|fast|hidden|charuco]
   double fps = 0;                  // image sequences (default 30), camera request, synthetic (default 30)
   int width = 0, height = 0;       // camera request / synthetic size (default 1280x720)
-  std::int64_t frames = -1;        // synthetic: number of frames (default 300 = 10 s at 30 fps)
+  std::int64_t frames = -1;        // synthetic: number of frames (default 300 = 10 s at 30 fps; charuco: 18 views)
   double noise_sigma = -1;         // synthetic: image noise in grey levels (default 1)
   double blur_sigma = 0;           // synthetic: Gaussian blur in pixels (default none)
   std::optional<MarkerLayout> markers;  // synthetic: what to draw (default_marker_layout())
+  CharucoBoardSpec charuco;        // synthetic:charuco: the board it films
 };
 
 // Opens the source a SRC string names; throws InputError naming it when it

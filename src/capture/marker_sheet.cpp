@@ -71,4 +71,18 @@ MarkerSheets marker_sheets(const MarkerLayout& layout, double dpi) {
   return out;
 }
 
+cv::Mat charuco_sheet(const CharucoBoardSpec& spec, double dpi) {
+  // Whole pixels per square, so that every square and marker lands on the same grid.
+  const int square = px(spec.square_length, dpi);
+  const cv::Mat board = draw_charuco_board(spec, square);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "ChArUco board %s: %dx%d squares of %.1f mm, markers %.1f mm (%.1f x %.1f mm)",
+                spec.dictionary.c_str(), spec.squares_x, spec.squares_y, spec.square_length * 1e3,
+                spec.marker_length * 1e3, spec.width() * 1e3, spec.height() * 1e3);
+  cv::Point at;
+  cv::Mat sheet = page(board.cols, board.rows, buf, dpi, &at);
+  board.copyTo(sheet(cv::Rect(at, board.size())));
+  return sheet;
+}
+
 }  // namespace arfluid::capture

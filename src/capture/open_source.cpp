@@ -1,5 +1,6 @@
-// Turns a SRC string (DESIGN.md) into a frame source: `synthetic[:preset]`, a
-// camera index, a printf image pattern, a folder of images, or a video file.
+// Turns a SRC string (docs/formats.md) into a frame source: `synthetic[:preset]`,
+// `synthetic:charuco`, a camera index, a printf image pattern, a folder of
+// images, or a video file.
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include "capture/frame_source.hpp"
 #include "capture/image_sequence_source.hpp"
 #include "capture/synthetic_camera.hpp"
+#include "capture/synthetic_charuco.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::capture {
@@ -23,6 +25,9 @@ std::unique_ptr<FrameSource> open_source(const SourceOptions& o) {
     if (o.noise_sigma >= 0) so.noise_sigma = o.noise_sigma;
     so.blur_sigma = o.blur_sigma;
     const int w = o.width > 0 ? o.width : 1280, h = o.height > 0 ? o.height : 720;
+    if (preset == "charuco")
+      return std::make_unique<SyntheticCharucoViews>(synthetic_calibration(w, h), o.charuco,
+                                                     o.frames >= 0 ? o.frames : kDefaultCharucoViews, so);
     return std::make_unique<SyntheticCamera>(synthetic_calibration(w, h),
                                              o.markers ? *o.markers : default_marker_layout(),
                                              SyntheticScript::preset(preset, spec), so);

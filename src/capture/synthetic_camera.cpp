@@ -107,7 +107,7 @@ SyntheticScript SyntheticScript::preset(const std::string& name, const std::stri
     s.tool_tilt_y_rad = 0.2, s.tool_tilt_y_hz = 0.6;
     return s;
   }
-  throw InputError(source, "unknown synthetic preset '" + name + "' (expected default, still, fast or hidden)");
+  throw InputError(source, "unknown synthetic preset '" + name + "' (expected default, still, fast, hidden or charuco)");
 }
 
 CameraCalibration synthetic_calibration(int width, int height) {
