@@ -1,7 +1,8 @@
-# `arfluid render` (sourced by cli_contract.sh): one frame renders to a PNG;
-# bad or missing inputs exit 2 naming the file or option; a failed run leaves
-# an existing output untouched; --window without a display falls back to
-# offscreen with a message.
+# `arfluid render` (sourced by cli_contract.sh): one frame renders to a PNG,
+# over an image or the synthetic camera's picture of the board; bad or missing
+# inputs exit 2 naming the file or option; a failed run leaves an existing
+# output untouched; --window without a display falls back to offscreen with a
+# message.
 render_dir=$(mktemp -d)
 cat >"$render_dir/calib.yaml" <<'YAML'
 %YAML:1.0
@@ -66,6 +67,43 @@ expect render_fail_keeps_output 2 "bg_small" -- "$ARFLUID" render --mesh "$rd/te
 expect render_output_untouched 0 "" -- cmp "$rd/out.png" "$rd/before.png"
 expect render_window_no_display 0 "no display.*offscreen" -- env -u DISPLAY -u WAYLAND_DISPLAY "$ARFLUID" render "${render_ok[@]}" --out "$rd/w.png" --window --frames 3
 expect render_window_no_display_png 0 "" -- test -s "$rd/w.png"
+
+# --background synthetic: the synthetic camera's picture of the world board seen
+# from --cam-pose (here its default script's first camera pose), so that render
+# runs with what ships; tracking that picture finds the board at that pose.
+render_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+synthetic_pose=0.02,-0.12,0.46,0.127217,-0.991652,-0.002675,0.020850
+# A tetrahedron on the table beside the board, clear of its markers.
+cat >"$rd/beside.ply" <<'PLY'
+ply
+format ascii 1.0
+element vertex 4
+property float x
+property float y
+property float z
+element face 4
+property list uchar int vertex_indices
+end_header
+0.15 -0.02 0
+0.19 -0.02 0
+0.17 0.02 0
+0.17 0 0.04
+3 0 2 1
+3 0 1 3
+3 1 2 3
+3 2 0 3
+PLY
+mkdir -p "$rd/synthetic"
+synthetic_render=(--mesh "$rd/beside.ply" --calib "$render_root/calib/synthetic_1280x720.yaml" --cam-pose $synthetic_pose --background synthetic)
+expect render_synthetic_background 0 "over synthetic -> .*1280x720" -- "$ARFLUID" render "${synthetic_render[@]}" --out "$rd/synthetic/0000.png"
+expect render_synthetic_background_tracked 0 "world board in 1" -- "$ARFLUID" track --input "$rd/synthetic/%04d.png" --calib "$render_root/calib/synthetic_1280x720.yaml" --out "$rd/synthetic.csv"
+# cam_tx, cam_ty, cam_tz of the first row within 5 mm of the pose drawn.
+expect render_synthetic_background_pose 0 "" -- awk -F, 'NR == 2 {
+    split("0.02 -0.12 0.46", want, " "); for (i = 1; i <= 3; ++i) { d = $(4 + i) - want[i]; if (d < 0) d = -d; if (d > 0.005) exit 1 }
+    ok = 1 } END { exit !ok }' "$rd/synthetic.csv"
+expect render_synthetic_markers 0 "over synthetic" -- "$ARFLUID" render "${synthetic_render[@]}" --markers "$render_root/calib/markers.yaml" --out "$rd/synthetic_markers.png"
+expect render_markers_without_synthetic 2 "--markers.*--background synthetic" -- "$ARFLUID" render "${render_ok[@]}" --markers "$render_root/calib/markers.yaml" --out "$rd/x.png"
+expect render_synthetic_wrong_calib 2 "nocalib\.yaml" -- "$ARFLUID" render --mesh "$rd/beside.ply" --calib "$rd/nocalib.yaml" --cam-pose $synthetic_pose --background synthetic --out "$rd/x.png"
 rm -rf "$render_dir"
 
 # `arfluid bench render`: a short run prints both modes and the device; bad --frames is named.

@@ -1,6 +1,7 @@
 # Tracking stage CLI checks (sourced by cli_contract.sh): arfluid track,
-# markers and calibrate — the contract's CSV, and bad input naming itself with
-# exit 2 while keeping what was written.
+# markers and calibrate — the contract's CSV, the ChArUco board printed and
+# filmed by the synthetic camera, and bad input naming itself with exit 2 while
+# keeping what was written.
 T=$(mktemp -d)
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -35,6 +36,38 @@ expect markers_bad_dictionary 2 "unknown dictionary 'DICT_4X4_51'" -- "$ARFLUID"
 mkdir -p "$T/empty"
 expect calibrate_no_images 2 "$T/empty: folder holds no images" -- "$ARFLUID" calibrate --input "$T/empty" --out "$T/cal.yaml"
 expect calibrate_bad_board 2 "--marker-length" -- "$ARFLUID" calibrate --input "$T/seq" --square-length 0.02 --marker-length 0.03 --out "$T/cal.yaml"
+
+# The ChArUco board that calibrate expects: `markers --charuco` prints it (F.png
+# alone), calibrate finds all its 24 corners in the print, and the synthetic
+# camera films it from 18 directions so that calibrate recovers the synthetic
+# calibration without a camera.
+charuco=(--dictionary DICT_5X5_100 --square-length 0.035 --marker-length 0.026)
+expect markers_charuco 0 "wrote $T/charuco.png .*ChArUco board DICT_5X5_100 of 7x5 squares.* --square-length 0.035 --marker-length 0.026$" -- "$ARFLUID" markers --charuco "${charuco[@]}" --dpi 100 --out "$T/charuco.png"
+expect markers_charuco_png 0 "89 50 4e 47" -- od -An -tx1 -N4 "$T/charuco.png"
+expect markers_charuco_no_tool_sheet 1 "" -- test -e "$T/charuco_tool.png"
+expect markers_board_option_needs_charuco 2 "--squares-x requires --charuco" -- "$ARFLUID" markers --squares-x 5 --out "$T/y.png"
+expect markers_charuco_bad_board 2 "--marker-length" -- "$ARFLUID" markers --charuco --square-length 0.02 --marker-length 0.03 --out "$T/y.png"
+mkdir -p "$T/printed" && cp "$T/charuco.png" "$T/printed/"
+expect calibrate_finds_printed_board 2 "view 0: 24 corners" -- "$ARFLUID" calibrate --input "$T/printed" "${charuco[@]}" --out "$T/printed.yaml"
+expect calibrate_synthetic_charuco 0 "18 views of 18 frames, reprojection error 0\.[0-9]+ px;.* wrote $T/synthetic.yaml" -- "$ARFLUID" calibrate --input synthetic:charuco "${charuco[@]}" --out "$T/synthetic.yaml"
+
+# fx and fy of a calibration file's camera_matrix (OpenCV may wrap its data over lines).
+calib_focal() {
+  awk '/^camera_matrix:/ {m = 1} m && /data:/ {d = 1} d {s = s " " $0} d && /\]/ {exit}
+       END {sub(/.*\[/, "", s); sub(/\].*/, "", s); gsub(/,/, " ", s); split(s, v, " "); print v[1], v[5]}' "$1"
+}
+focal_within() {  # focal_within CALIB TRUTH PERCENT: fx and fy of CALIB within PERCENT of TRUTH's
+  local got want
+  got=$(calib_focal "$1")
+  want=$(calib_focal "$2")
+  echo "fx fy: $got; truth: $want"
+  awk -v g="$got" -v w="$want" -v p="$3" 'BEGIN {
+    n = split(g, a, " "); split(w, b, " "); if (n != 2) exit 1
+    for (i = 1; i <= 2; ++i) { d = a[i] - b[i]; if (d < 0) d = -d; if (!(b[i] > 0) || d > p / 100 * b[i]) exit 1 } }'
+}
+expect calibrate_synthetic_focal_length 0 "" -- focal_within "$T/synthetic.yaml" "$ROOT/calib/synthetic_1280x720.yaml" 2
+expect calibrate_focal_check_can_fail 1 "" -- focal_within "$ROOT/calib/webcam_1280x720.yaml" "$ROOT/calib/synthetic_1280x720.yaml" 1
+expect calibrate_synthetic_other_script 2 "synthetic:charuco" -- "$ARFLUID" calibrate --input synthetic:still --out "$T/cal.yaml"
 mkdir -p "$T/clean" && cp "$T/sheet.png" "$T/clean/a.png" && cp "$T/sheet.png" "$T/clean/b.png"
 expect calibrate_too_few_views 2 "only [0-3] usable ChArUco views" -- "$ARFLUID" calibrate --input "$T/clean" --out "$T/cal.yaml"
 expect calibrate_nothing_written 1 "" -- test -e "$T/cal.yaml"

@@ -38,8 +38,8 @@ int run_bench_sim(const BenchSimOptions& o) {
 void register_bench_sim(CLI::App& bench, CommandFn& run) {
   auto opts = std::make_shared<BenchSimOptions>();
   CLI::App* cmd = bench.add_subcommand("sim", "CPU SPH solver: steps/s and ms/step at several particle counts");
-  cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',');
-  cmd->add_option("--seconds", opts->seconds, "Timing per count (s)");
+  cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',')->capture_default_str();
+  cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str();
   cmd->callback([opts, &run] { run = [opts] { return run_bench_sim(*opts); }; });
 }
 

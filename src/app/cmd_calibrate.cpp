@@ -1,6 +1,8 @@
 // `arfluid calibrate`: camera calibration from ChArUco board views — a folder
-// of images, an image pattern, a video, or a live camera (a view is taken every
-// half second while the board is seen, until --views are collected).
+// of images, an image pattern, a video, a live camera (a view is taken every
+// half second while the board is seen, until --views are collected), or
+// `synthetic:charuco`, the synthetic camera filming the board the options
+// describe (its true calibration is calib/synthetic_1280x720.yaml).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -23,10 +25,12 @@ struct CalibrateOptions {
 
 int run_calibrate(const CalibrateOptions& o) {
   capture::CharucoCalibrator calibrator(o.board, o.min_corners);
-  if (o.input.rfind("synthetic", 0) == 0)
-    throw InputError("--input", "the synthetic camera shows no ChArUco board; give a camera, video or image folder");
+  if (o.input.rfind("synthetic", 0) == 0 && o.input != "synthetic:charuco")
+    throw InputError("--input " + o.input,
+                     "this synthetic script shows no ChArUco board; use synthetic:charuco, a camera, video or images");
   capture::SourceOptions so;
   so.spec = o.input;
+  so.charuco = o.board;
   auto source = capture::open_source(so);
   std::int64_t last_view_ns = 0;
   int seen = 0;
@@ -54,7 +58,10 @@ int run_calibrate(const CalibrateOptions& o) {
 void register_calibrate(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand("calibrate", "Calibrate a camera from ChArUco board views");
-  cmd->add_option("--input", o->input, "SRC: camera index, video, image pattern or a folder of images")->required();
+  cmd->add_option("--input", o->input,
+                  "SRC: camera index, video, image pattern, a folder of images, or synthetic:charuco (the synthetic "
+                  "camera filming this board)")
+      ->required();
   cmd->add_option("--dictionary", o->board.dictionary, "ArUco dictionary of the board")->capture_default_str();
   cmd->add_option("--squares-x", o->board.squares_x, "chessboard squares across")->capture_default_str();
   cmd->add_option("--squares-y", o->board.squares_y, "chessboard squares down")->capture_default_str();

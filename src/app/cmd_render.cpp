@@ -2,12 +2,14 @@
 // looks without the live pipeline.
 //
 //   arfluid render --mesh M.ply --calib F --cam-pose tx,ty,tz,qw,qx,qy,qz
-//                  --background IMG --out OUT.png
+//                  --background IMG|synthetic --out OUT.png [--markers F]
 //                  [--tank x0,y0,z0,x1,y1,z1] [--axes] [--overlay TEXT]
 //                  [--window [--frames N] [--vsync on|off]] [--validate]
 //
-// `--cam-pose` is T_world_camera (DESIGN.md), the mesh is in world
-// coordinates, the background must have the calibration's size. With
+// `--cam-pose` is T_world_camera (docs/design.md), the mesh is in world
+// coordinates, the background must have the calibration's size;
+// `--background synthetic` draws it: the synthetic camera's picture of the
+// world board (--markers) seen from --cam-pose through --calib. With
 // `--window` the frame is also shown (N frames, or until the window is
 // closed); with no display that is said once and the frame is still written.
 // Bad input: one line naming the file or option and the fault, exit 2, and
@@ -24,6 +26,8 @@
 
 #include "app/commands.hpp"
 #include "capture/calibration.hpp"
+#include "capture/markers.hpp"
+#include "capture/synthetic_camera.hpp"
 #include "mesh/ply.hpp"
 #include "render/frame_writer.hpp"
 #include "render/renderer.hpp"
@@ -36,7 +40,7 @@ namespace arfluid::app {
 namespace {
 
 struct RenderOptions {
-  std::string mesh, calib, cam_pose, background, out, tank, overlay, vsync = "on";
+  std::string mesh, calib, cam_pose, background, out, markers, tank, overlay, vsync = "on";
   bool axes = false, window = false, validate = false;
   int frames = 0;
 };
@@ -73,9 +77,18 @@ int run_render(const RenderOptions& o) {
   // Everything is read and checked before anything is rendered or written.
   const capture::CameraCalibration calib = capture::load_calibration(o.calib);
   const Pose T_world_camera = parse_cam_pose(o.cam_pose);
-  const cv::Mat background = cv::imread(o.background, cv::IMREAD_COLOR);
-  if (background.empty()) throw InputError(o.background, "missing or not a readable image");
-  capture::check_image_size(calib, background.cols, background.rows, o.background);
+  cv::Mat background;
+  if (o.background == "synthetic") {
+    const capture::MarkerLayout layout =
+        o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
+    const capture::SyntheticCamera camera(calib, layout, capture::SyntheticScript{}, capture::SyntheticOptions{});
+    background = camera.render(T_world_camera, nullptr, 0);
+  } else {
+    if (!o.markers.empty()) throw InputError("--markers", "applies only to --background synthetic");
+    background = cv::imread(o.background, cv::IMREAD_COLOR);
+    if (background.empty()) throw InputError(o.background, "missing or not a readable image");
+    capture::check_image_size(calib, background.cols, background.rows, o.background);
+  }
   const mesh::Mesh liquid = mesh::read_ply(o.mesh);
   std::optional<render::Tank> tank;
   if (!o.tank.empty()) {
@@ -144,14 +157,21 @@ void register_render(CLI::App& app, CommandFn& run) {
   cmd->add_option("--calib", o->calib, "Camera calibration (OpenCV YAML/JSON)")->required();
   cmd->add_option("--cam-pose", o->cam_pose, "T_world_camera as tx,ty,tz,qw,qx,qy,qz (metres, unit quaternion)")
       ->required();
-  cmd->add_option("--background", o->background, "Camera image, the calibration's size")->required();
+  cmd->add_option("--background", o->background,
+                  "Camera image, the calibration's size; 'synthetic': the synthetic camera's view of the world board "
+                  "from --cam-pose")
+      ->required();
   cmd->add_option("--out", o->out, "Output image (PNG)")->required();
-  cmd->add_option("--tank", o->tank, "Tank box x0,y0,z0,x1,y1,z1 (world, metres)");
+  cmd->add_option("--markers", o->markers,
+                  "With --background synthetic: markers file of the board drawn (default: the layout of "
+                  "calib/markers.yaml)");
+  cmd->add_option("--tank", o->tank, "Tank box x0,y0,z0,x1,y1,z1 (world, metres; default: none drawn)");
   cmd->add_flag("--axes", o->axes, "Draw the world axes (x red, y green, z blue, 5 cm)");
-  cmd->add_option("--overlay", o->overlay, "Status text drawn in the top-left corner ('\\n' breaks lines)");
+  cmd->add_option("--overlay", o->overlay, "Status text drawn in the top-left corner ('\\n' breaks lines; default: none)");
   cmd->add_flag("--window", o->window, "Also show the frame in a window (falls back to offscreen without a display)");
-  cmd->add_option("--frames", o->frames, "With --window: frames to show (default: until the window is closed)");
-  cmd->add_option("--vsync", o->vsync, "With --window: on (default) or off");
+  cmd->add_option("--frames", o->frames, "With --window: frames to show (0: until the window is closed)")
+      ->capture_default_str();
+  cmd->add_option("--vsync", o->vsync, "With --window: on or off")->capture_default_str();
   cmd->add_flag("--validate", o->validate, "Require the Vulkan validation layer; fail on any message");
   cmd->callback([o, &run] { run = [o] { return run_render(*o); }; });
 }

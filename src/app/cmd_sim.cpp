@@ -143,9 +143,11 @@ void register_sim(CLI::App& app, CommandFn& run) {
   CLI::App* cmd = app.add_subcommand("sim", "Headless simulation: particles_NNNNNN.csv dumps of a scene");
   cmd->add_option("--scene", opts->scene, "Scene file (OpenCV FileStorage YAML)")->required();
   cmd->add_option("--steps", opts->steps, "Scene steps to simulate (step n is at t = n / rate)")->required();
-  cmd->add_option("--dump-every", opts->dump_every, "Dump every K-th step (step 0 and the last are always dumped)");
+  cmd->add_option("--dump-every", opts->dump_every, "Dump every K-th step (step 0 and the last are always dumped)")
+      ->capture_default_str();
   cmd->add_option("--out", opts->out, "Output directory (created if missing)")->required();
   cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cpu in this build)")
+      ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   cmd->add_flag("--mesh", opts->mesh, "Also write DIR/mesh_NNNNNN.ply, the liquid surface, beside every particle dump");
   cmd->callback([opts, &run] { run = [opts] { return run_sim(*opts); }; });

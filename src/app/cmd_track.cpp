@@ -93,20 +93,20 @@ void register_track(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<TrackOptions>();
   CLI::App* cmd = app.add_subcommand("track", "Track the world board and the tool; write the poses CSV");
   cmd->add_option("--input", o->input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
-                                       "or synthetic[:default|still|fast|hidden]")
+                                       "or synthetic[:default|still|fast|hidden|charuco]")
       ->capture_default_str();
   cmd->add_option("--calib", o->calib, "camera calibration (YAML/JSON); default for synthetic: its exact one");
   cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
   cmd->add_option("--out", o->out, "poses CSV to write")->required();
   cmd->add_option("--fps", o->fps, "frame rate of an image sequence (default 30), or requested of a camera")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--frames", o->frames, "stop after N frames (synthetic default: 300, i.e. 10 s at 30 fps)")
+  cmd->add_option("--frames", o->frames, "stop after N frames (default: all; synthetic: 300, i.e. 10 s at 30 fps)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--duration", o->duration_s, "stop after S seconds of input")->check(CLI::PositiveNumber);
-  cmd->add_option("--width", o->width, "camera / synthetic width request")->check(CLI::PositiveNumber);
-  cmd->add_option("--height", o->height, "camera / synthetic height request")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration_s, "stop after S seconds of input (default: at the source's end)")->check(CLI::PositiveNumber);
+  cmd->add_option("--width", o->width, "camera / synthetic width request (default: the camera's own; synthetic 1280)")->check(CLI::PositiveNumber);
+  cmd->add_option("--height", o->height, "camera / synthetic height request (default: the camera's own; synthetic 720)")->check(CLI::PositiveNumber);
   cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (default none)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (0: none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->callback([o, &run] { run = [o] { return run_track(*o); }; });
 }
 
