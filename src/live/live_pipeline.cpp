@@ -187,6 +187,11 @@ struct LivePipeline::Impl {
 
     TrackedCameraFrame out;
     out.world_found = t.world_found;
+    // The frame is drawn with the camera filter's pose at the frame's time,
+    // updated with this frame's board: the board's tilt measured from one frame
+    // wanders by 1-2 degrees when the tool hides part of it (4-12 px at the
+    // tank's top corners at 640x480), the filter's by a quarter of that. When
+    // the board is lost, the last good pose is kept.
     if (t.world_found && t.camera.has_pose()) {
       last_camera = t.camera.pose;
       have_camera = true;
