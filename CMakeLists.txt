@@ -2,7 +2,7 @@
 #
 # Two ways to build the same tree:
 #   full       (default): every stage, the app, tests and benchmarks; needs the
-#              Debian packages listed in DESIGN.md.
+#              Debian packages listed in docs/design.md.
 #   core-only  (-DARFLUID_CORE_ONLY=ON): runtime + sim + mesh + cuda, their tests
 #              and benchmarks, with only a compiler, CMake, optionally CUDA, and
 #              header/source folders under ARFLUID_DEPS_DIR (eigen/,

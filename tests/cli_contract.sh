@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end checks of arfluid's command-line contract (DESIGN.md): exit codes
+# End-to-end checks of arfluid's command-line contract (docs/formats.md): exit codes
 # and one-line messages for bad input. Usage: cli_contract.sh path/to/arfluid
 set -u
 ARFLUID=$1

@@ -1,6 +1,6 @@
 // `arfluid mesh`: the liquid surface of one particle dump, as a binary PLY.
 //
-// Reads a particles CSV (DESIGN.md; x, y, z needed), meshes it with the
+// Reads a particles CSV (docs/formats.md; x, y, z needed), meshes it with the
 // mesh stage's defaults (src/mesh/README.md), writes the PLY atomically and
 // prints one summary line. The particle spacing, which sets every default,
 // comes from --scene, else --spacing, else the particles themselves (median

@@ -1,5 +1,5 @@
 // `arfluid track`: tracking alone — every input frame through detection, flip
-// resolution and the filters, one row of the poses CSV per frame (DESIGN.md).
+// resolution and the filters, one row of the poses CSV per frame (docs/formats.md).
 //
 // The CSV is flushed per row, so a source that fails mid-run (a camera that
 // stops, a truncated video) leaves it complete up to the last good frame

@@ -1,7 +1,7 @@
 // The markers file: which ArUco dictionary, the world board's grid and the tool
-// marker, at their printed metric sizes (DESIGN.md, "Markers file").
+// marker, at their printed metric sizes (docs/formats.md, "Markers").
 //
-// Geometry is given here once, in the frames of DESIGN.md, so that the
+// Geometry is given here once, in the frames of docs/design.md, so that the
 // synthetic camera that draws the markers and the tracker that measures them
 // agree by construction. World frame: origin at the centre of the board's
 // marker area, x right, y up as the board is drawn (first id top-left, ids

@@ -1,4 +1,4 @@
-// Reads the particle dumps of `arfluid sim` (DESIGN.md): a header naming the
+// Reads the particle dumps of `arfluid sim` (docs/formats.md): a header naming the
 // columns, normally `id,x,y,z,vx,vy,vz`, then one particle per line. Only x, y
 // and z are needed, found by name in any column order; other columns are
 // ignored. Blank lines are skipped.

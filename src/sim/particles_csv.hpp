@@ -1,4 +1,4 @@
-// Particle dumps (DESIGN.md, `arfluid sim`): `id,x,y,z,vx,vy,vz` per particle,
+// Particle dumps (docs/formats.md, `arfluid sim`): `id,x,y,z,vx,vy,vz` per particle,
 // world coordinates, rows by id, floats printed with 9 significant digits so a
 // dump reads back bit-exactly.
 //

@@ -1,6 +1,6 @@
 // The scene a simulation starts from: a plain struct, no file format in it.
 //
-// `SceneDesc` mirrors the scene file of DESIGN.md (loaded by sim/scene_file.hpp
+// `SceneDesc` mirrors the scene file of docs/formats.md (loaded by sim/scene_file.hpp
 // where OpenCV exists, or filled in by code). Every physical parameter of the
 // liquid is optional here; `derive_parameters` (sim/parameters.hpp) fills the
 // gaps from `particle_spacing`. Lengths in metres, times in seconds, world frame

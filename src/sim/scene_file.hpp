@@ -1,4 +1,4 @@
-// Scene files (DESIGN.md "Scene file"): OpenCV FileStorage YAML into SceneDesc.
+// Scene files (docs/formats.md, "Scene"): OpenCV FileStorage YAML into SceneDesc.
 //
 // Part of the `arfluid_scene` library, built where OpenCV exists, so the core
 // (`arfluid_sim`) stays free of it. Unknown keys, wrong types, malformed YAML and

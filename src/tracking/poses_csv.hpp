@@ -1,4 +1,4 @@
-// The poses CSV of `arfluid track` (DESIGN.md, "Poses CSV"): a header, then one
+// The poses CSV of `arfluid track` (docs/formats.md, "Poses CSV"): a header, then one
 // row per input frame, each flushed as it is written, so that whatever stops
 // the run leaves a file complete up to the last frame processed.
 #pragma once

@@ -1,5 +1,5 @@
 // The markers file: the shipped default, geometry in the world frame of
-// DESIGN.md (checked against OpenCV's own drawing and detection), bad files.
+// docs/design.md (checked against OpenCV's own drawing and detection), bad files.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -70,7 +70,7 @@ TEST(Markers, WorldFrameIsCentredYUpAndMatchesOpenCVsBoard) {
       EXPECT_NEAR(w[k].y, 0.5 * b.height() - grid->objPoints[i][k].y, 1e-6);
     }
   }
-  // GridBoard::draw puts the first id at the top-left, as DESIGN.md says.
+  // GridBoard::draw puts the first id at the top-left, as docs/design.md says.
   cv::Mat drawn;
   grid->draw(cv::Size(800, 600), drawn, 40, 1);
   std::vector<int> ids;
