@@ -4,6 +4,7 @@ add_executable(arfluid
   version.cpp
   cmd_demo.cpp
   cmd_run.cpp
+  cmd_bench_live.cpp
   cmd_track.cpp
   cmd_calibrate.cpp
   cmd_markers.cpp

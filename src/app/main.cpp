@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
   register_bench_render(*bench, run);
+  register_bench_live(*bench, run);
 
   try {
     app.parse(argc, argv);

@@ -550,6 +550,7 @@ LiveReport LivePipeline::report() const {
   r.pose = m.pose.counters();
   r.sim = m.sim.counters();
   r.render = m.render.counters();
+  r.particles = m.simulation_particles;
   r.captured = r.capture.out;
   r.camera_dropped = m.camera_dropped.load(std::memory_order_relaxed);
   r.tracked = r.pose.in;

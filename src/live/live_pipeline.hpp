@@ -110,6 +110,7 @@ struct LiveOptions {
 // Cumulative figures since start (any thread may ask).
 struct LiveReport {
   std::int64_t t_ns = 0;
+  std::size_t particles = 0;           // in the simulation
   std::uint64_t captured = 0;          // frames taken from the source into the pipeline
   std::uint64_t camera_dropped = 0;    // frames the source delivered with no free buffer
   std::uint64_t tracked = 0;           // frames through the pose stage

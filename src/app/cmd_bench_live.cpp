@@ -1,0 +1,132 @@
+// `arfluid bench live`: the live application in real time on the synthetic
+// camera (CPU simulation, offscreen, every frame read back as a window would
+// show it), measured as a user would see it: frames rendered per second, the
+// share of simulation steps on time, capture-to-render latency and drops.
+//
+//   arfluid bench live [--duration S] [--width W --height H] [--fps F] [--scene F]...
+//
+// With no --scene it runs the three loads one after the other: the
+// paper's tank (~800 particles) at 640x480, the same at 1280x720, and ~10 000
+// particles at 640x480. Each prints one line; the machine and load come first.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/commands.hpp"
+#include "capture/synthetic_camera.hpp"
+#include "live/live_pipeline.hpp"
+#include "runtime/errors.hpp"
+#include "runtime/machine.hpp"
+#include "sim/scene_file.hpp"
+
+namespace arfluid::app {
+
+namespace {
+
+struct BenchLiveOptions {
+  double duration_s = 10;
+  double fps = 30;
+  int width = 0, height = 0, sim_threads = 1;
+  std::vector<std::string> scenes;
+};
+
+// Reads every frame back (as a window's present would wait for it), keeps nothing.
+class DiscardFrames final : public live::FrameSink {
+ public:
+  void on_frame(const live::FrameRecord&, const cv::Mat&, const cv::Mat*) override {}
+};
+
+struct Load {
+  std::string scene;
+  int width, height;
+};
+
+void run_load(const BenchLiveOptions& o, const Load& load) {
+  const capture::CameraCalibration calib = capture::synthetic_calibration(load.width, load.height);
+  live::LiveOptions lo;
+  lo.calib = calib;
+  lo.markers = capture::default_marker_layout();
+  lo.scene = sim::load_scene(load.scene);
+  lo.scene_name = load.scene;
+  lo.realtime = true;
+  lo.sim_threads = o.sim_threads;
+  capture::SyntheticOptions so;
+  so.fps = o.fps;
+  so.frames = std::llround((o.duration_s + 1.0) * o.fps);
+  auto source = std::make_unique<capture::SyntheticCamera>(calib, lo.markers,
+                                                           capture::SyntheticScript::preset("default", "bench"), so);
+  DiscardFrames sink;
+  live::LivePipeline pipeline(std::move(source), std::move(lo), &sink);
+  pipeline.start();
+  // One second of warm-up (first frames fault in buffers, the filters settle), then the measured window.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const live::LiveReport a = pipeline.report();
+  const std::int64_t cpu0 = process_cpu_ns();
+  std::this_thread::sleep_for(std::chrono::nanoseconds(s_to_ns(o.duration_s)));
+  const live::LiveReport b = pipeline.report();
+  const std::int64_t cpu1 = process_cpu_ns();
+  pipeline.stop();
+  pipeline.rethrow_if_failed();
+
+  const double dt = ns_to_s(b.t_ns - a.t_ns);
+  const auto lat = b.grab_to_render - a.grab_to_render;
+  const std::uint64_t steps = b.sim_steps - a.sim_steps, late = b.sim_late - a.sim_late,
+                      skipped = b.sim_skipped - a.sim_skipped;
+  const double on_time = steps + skipped > 0 ? 100.0 * static_cast<double>(steps - std::min(steps, late)) /
+                                                   static_cast<double>(steps + skipped)
+                                             : 0.0;
+  std::printf(
+      "%-28s %4dx%-4d %6zu particles | rendered %5.2f/s of %.0f | sim %6.1f steps/s, on time %6.2f%% (late %llu, "
+      "skipped %llu) | capture->render p50 %5.1f ms p99 %5.1f ms | dropped %llu | CPU %.2f cores\n",
+      load.scene.substr(load.scene.find_last_of('/') + 1).c_str(), load.width, load.height,
+      b.particles, static_cast<double>(b.rendered - a.rendered) / dt, o.fps,
+      static_cast<double>(steps) / dt, on_time, static_cast<unsigned long long>(late),
+      static_cast<unsigned long long>(skipped), static_cast<double>(lat.quantile(0.5)) * 1e-6,
+      static_cast<double>(lat.quantile(0.99)) * 1e-6,
+      static_cast<unsigned long long>(b.camera_dropped - a.camera_dropped + b.dropped_capture_pose -
+                                      a.dropped_capture_pose + b.dropped_pose_render - a.dropped_pose_render),
+      static_cast<double>(cpu1 - cpu0) / static_cast<double>(b.t_ns - a.t_ns));
+  std::fflush(stdout);
+}
+
+int run_bench_live(const BenchLiveOptions& o) {
+  if (!(o.duration_s > 0 && o.duration_s <= 3600)) throw InputError("--duration", "must be above 0 and at most 3600");
+  if (!(o.fps > 0 && o.fps <= 240)) throw InputError("--fps", "must be above 0 and at most 240");
+  std::vector<Load> loads;
+  const std::string scenes = ARFLUID_SOURCE_DIR "/calib/scenes/";
+  if (o.scenes.empty()) {
+    loads = {{scenes + "tank_ball.yaml", 640, 480}, {scenes + "tank_ball.yaml", 1280, 720},
+             {scenes + "tank_ball_10k.yaml", 640, 480}};
+  } else {
+    for (const std::string& s : o.scenes) loads.push_back({s, 640, 480});
+  }
+  for (Load& l : loads) {
+    if (o.width > 0) l.width = o.width;
+    if (o.height > 0) l.height = o.height;
+  }
+  std::printf("arfluid bench live: %s, load %.2f, %u hardware threads; synthetic camera %.0f fps, real time, "
+              "CPU simulation (%d thread%s), offscreen, %.0f s measured after 1 s\n",
+              cpu_model().c_str(), load_average(), std::thread::hardware_concurrency(), o.fps, o.sim_threads,
+              o.sim_threads == 1 ? "" : "s", o.duration_s);
+  for (const Load& l : loads) run_load(o, l);
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_live(CLI::App& bench, CommandFn& run) {
+  auto o = std::make_shared<BenchLiveOptions>();
+  CLI::App* cmd = bench.add_subcommand("live", "The live app in real time on the synthetic camera: fps, sim on time, latency");
+  cmd->add_option("--duration", o->duration_s, "Seconds measured per load (after 1 s of warm-up)")->capture_default_str();
+  cmd->add_option("--fps", o->fps, "Synthetic camera rate")->capture_default_str();
+  cmd->add_option("--width", o->width, "Frame width (default: each load's)");
+  cmd->add_option("--height", o->height, "Frame height (default: each load's)");
+  cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str();
+  cmd->add_option("--scene", o->scenes, "Scene file(s) to run instead of the three standard loads");
+  cmd->callback([o, &run] { run = [o] { return run_bench_live(*o); }; });
+}
+
+}  // namespace arfluid::app
