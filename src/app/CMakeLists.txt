@@ -2,9 +2,9 @@
 add_executable(arfluid
   main.cpp
   version.cpp
-  cmd_demo.cpp
   cmd_run.cpp
   cmd_bench_live.cpp
+  cmd_bench_pipeline.cpp
   cmd_track.cpp
   cmd_calibrate.cpp
   cmd_markers.cpp
@@ -22,7 +22,7 @@ target_compile_definitions(arfluid PRIVATE
   ARFLUID_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>
   ARFLUID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(arfluid PRIVATE CLI11::CLI11 arfluid_runtime)
+target_link_libraries(arfluid PRIVATE CLI11::CLI11 arfluid_runtime arfluid_runtime_bench)
 # Each stage library, where this build has it.
 foreach(lib arfluid_sim arfluid_scene arfluid_mesh arfluid_cuda arfluid_capture arfluid_tracking arfluid_render arfluid_live)
   if(TARGET ${lib})

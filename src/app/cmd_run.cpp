@@ -243,46 +243,59 @@ int run_live(const RunOptions& o) {
   return r.nan ? 1 : 0;
 }
 
-}  // namespace
-
-void register_run(CLI::App& app, CommandFn& run) {
-  auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "The live AR application: camera -> tracking -> simulation -> rendering");
-  cmd->add_option("--input", o->input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
+// The options of `run`, also taken by `demo` (which starts from other defaults).
+void add_run_options(CLI::App& cmd, RunOptions& o) {
+  cmd.add_option("--input", o.input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
                                        "or synthetic[:default|still|fast|hidden]")
       ->capture_default_str();
-  cmd->add_option("--calib", o->calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one");
-  cmd->add_option("--markers", o->markers, "Markers file (default: the layout of calib/markers.yaml)");
-  cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str();
-  cmd->add_flag("--headless", o->headless, "No window: render offscreen into --out DIR");
-  cmd->add_option("--out", o->out, "Headless output folder: frame_NNNNNN.png, frames.csv, run.mp4 (offline runs)");
-  cmd->add_flag("--overlay", o->overlay, "Draw the status text into the frames");
-  cmd->add_flag("--realtime", o->realtime, "Pace files and the synthetic camera to their fps, dropping frames as a camera would");
-  cmd->add_option("--duration", o->duration_s, "Seconds to run (media seconds for offline runs); 0: until the source ends or Ctrl-C")
+  cmd.add_option("--calib", o.calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one");
+  cmd.add_option("--markers", o.markers, "Markers file (default: the layout of calib/markers.yaml)");
+  cmd.add_option("--scene", o.scene, "Scene file")->capture_default_str();
+  cmd.add_flag("--headless", o.headless, "No window: render offscreen into --out DIR");
+  cmd.add_option("--out", o.out, "Headless output folder: frame_NNNNNN.png, frames.csv, run.mp4 (offline runs)");
+  cmd.add_flag("--overlay", o.overlay, "Draw the status text into the frames");
+  cmd.add_flag("--realtime", o.realtime, "Pace files and the synthetic camera to their fps, dropping frames as a camera would");
+  cmd.add_option("--duration", o.duration_s, "Seconds to run (media seconds for offline runs); 0: until the source ends or Ctrl-C")
       ->capture_default_str();
-  cmd->add_option("--frames", o->synthetic_frames, "Synthetic source: frames to show without --duration (< 0: endless)")
+  cmd.add_option("--frames", o.synthetic_frames, "Synthetic source: frames to show without --duration (< 0: endless)")
       ->capture_default_str();
-  cmd->add_option("--trace", o->trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)");
-  cmd->add_option("--backend", o->backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
+  cmd.add_option("--trace", o.trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)");
+  cmd.add_option("--backend", o.backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
-  cmd->add_option("--width", o->width, "Camera / synthetic width request (synthetic default 1280)");
-  cmd->add_option("--height", o->height, "Camera / synthetic height request (synthetic default 720)");
-  cmd->add_option("--fps", o->fps, "Camera request, image-sequence rate, synthetic rate (default 30)");
-  cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str();
-  cmd->callback([o, &run] { run = [o] { return run_live(*o); }; });
+  cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280)");
+  cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720)");
+  cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30)");
+  cmd.add_option("--sim-threads", o.sim_threads, "Threads of the simulation's team")->capture_default_str();
 }
 
-int run_default_demo() {
-  // With a display: a window, in real time, until it is closed; without one:
-  // 10 s headless into ./arfluid-out/ (PNGs and an MP4).
+// `demo` and `arfluid` alone: the synthetic camera with the overlay on; with a
+// display a window in real time until it is closed, without one 10 s
+// headless into ./arfluid-out/ (PNGs, frames.csv and an MP4).
+RunOptions demo_defaults() {
   RunOptions o;
   o.out = "arfluid-out";
   o.overlay = true;
   const bool display = std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
   o.synthetic_frames = display ? -1 : 300;
   o.window_realtime = display;
-  return run_live(o);
+  return o;
 }
+
+}  // namespace
+
+void register_run(CLI::App& app, CommandFn& run) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "The live AR application: camera -> tracking -> simulation -> rendering");
+  add_run_options(*cmd, *o);
+  cmd->callback([o, &run] { run = [o] { return run_live(*o); }; });
+
+  auto d = std::make_shared<RunOptions>(demo_defaults());
+  CLI::App* demo = app.add_subcommand("demo", "The live demo (what `arfluid` alone runs): `run` on the synthetic camera, overlay on");
+  add_run_options(*demo, *d);
+  demo->callback([d, &run] { run = [d] { return run_live(*d); }; });
+}
+
+int run_default_demo() { return run_live(demo_defaults()); }
 
 }  // namespace arfluid::app

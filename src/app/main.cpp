@@ -29,7 +29,6 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
 
   CommandFn run;
-  register_demo(app, run);
   register_track(app, run);
   register_calibrate(app, run);
   register_markers(app, run);
@@ -37,13 +36,14 @@ int main(int argc, char** argv) {
   register_mesh(app, run);
   register_render(app, run);
   register_run(app, run);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|sim|mesh|render|live> [options]");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh|render|live> [options]");
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
   register_bench_render(*bench, run);
   register_bench_live(*bench, run);
+  register_bench_pipeline(*bench, run);
 
   try {
     app.parse(argc, argv);

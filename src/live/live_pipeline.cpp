@@ -435,13 +435,17 @@ struct LivePipeline::Impl {
   void status_text(const TrackedCameraFrame& f, const Surface& surface) {
     char buf[256];
     const auto lat = grab_to_render.snapshot();
-    std::snprintf(buf, sizeof buf,
-                  "arfluid  frame %lld  board %s  tool %s\nsim step %lld  %zu particles  %zu triangles\n"
-                  "latency p50 %.1f ms  p99 %.1f ms%s",
+    char timing[96];
+    if (realtime) {
+      std::snprintf(timing, sizeof timing, "latency p50 %.1f ms  p99 %.1f ms", static_cast<double>(lat.quantile(0.5)) * 1e-6,
+                    static_cast<double>(lat.quantile(0.99)) * 1e-6);
+    } else {  // queueing, not latency: frames wait their turn by design
+      std::snprintf(timing, sizeof timing, "offline  t %.2f s", ns_to_s(f.frame.media_ns));
+    }
+    std::snprintf(buf, sizeof buf, "arfluid  frame %lld  board %s  tool %s\nsim step %lld  %zu particles  %zu triangles\n%s%s",
                   static_cast<long long>(f.frame.frame_id), f.world_found ? "ok" : "LOST (last pose held)",
                   to_string(static_cast<ToolPhase>(tool_phase.load(std::memory_order_relaxed))),
-                  static_cast<long long>(surface.step), simulation_particles, surface.liquid.triangle_count(),
-                  static_cast<double>(lat.quantile(0.5)) * 1e-6, static_cast<double>(lat.quantile(0.99)) * 1e-6,
+                  static_cast<long long>(surface.step), simulation_particles, surface.liquid.triangle_count(), timing,
                   paused.load(std::memory_order_relaxed) ? "\nPAUSED" : "");
     status = buf;
   }

@@ -1,5 +1,5 @@
 // The runtime demo's four stages and their wiring (see synthetic_pipeline.hpp).
-#include "runtime/demo/synthetic_pipeline.hpp"
+#include "runtime/bench/synthetic_pipeline.hpp"
 
 #include <algorithm>
 #include <atomic>

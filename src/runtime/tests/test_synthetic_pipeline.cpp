@@ -5,7 +5,7 @@
 #include <chrono>
 #include <thread>
 
-#include "runtime/demo/synthetic_pipeline.hpp"
+#include "runtime/bench/synthetic_pipeline.hpp"
 
 namespace arfluid::demo {
 namespace {

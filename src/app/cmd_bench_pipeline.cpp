@@ -3,7 +3,7 @@
 //   arfluid demo [--duration S] [--fps F] [--sim-rate HZ] [--trace F.json]
 //
 // Runs the synthetic camera through the four real stage threads (capture ->
-// pose -> sim at a fixed rate -> render; runtime/demo/synthetic_pipeline.hpp),
+// pose -> sim at a fixed rate -> render; runtime/bench/synthetic_pipeline.hpp),
 // prints per-stage rates, grab-to-render latency (p50/p99) and drop counts once
 // a second and a summary at the end. --duration 0 runs until Ctrl-C; Ctrl-C
 // always stops cleanly (the summary and the trace are still written).
@@ -20,7 +20,7 @@
 #include <unistd.h>
 
 #include "app/commands.hpp"
-#include "runtime/demo/synthetic_pipeline.hpp"
+#include "runtime/bench/synthetic_pipeline.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::app {
@@ -113,7 +113,7 @@ int run_demo(const DemoArgs& a) {
   o.tracer = a.trace.empty() ? nullptr : &tracer;
   demo::SyntheticPipeline pipeline(o);
 
-  std::printf("arfluid demo: synthetic %dx%d camera at %.1f fps -> pose -> sim at %.1f Hz -> render, %s\n", o.width,
+  std::printf("arfluid bench pipeline: synthetic %dx%d camera at %.1f fps -> pose -> sim at %.1f Hz -> render, %s\n", o.width,
               o.height, o.fps, o.sim_rate_hz,
               a.duration_s > 0 ? (number(a.duration_s) + " s").c_str() : "until Ctrl-C");
   g_interrupted = false;
@@ -155,9 +155,9 @@ int run_demo(const DemoArgs& a) {
 
 }  // namespace
 
-void register_demo(CLI::App& app, CommandFn& run) {
+void register_bench_pipeline(CLI::App& bench, CommandFn& run) {
   auto args = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "Run the pipeline runtime's demo: a synthetic camera through four threads");
+  CLI::App* cmd = bench.add_subcommand("pipeline", "The runtime alone: stand-in work through four stage threads");
   cmd->add_option("--duration", args->duration_s, "Seconds to run; 0 runs until Ctrl-C")->capture_default_str();
   cmd->add_option("--fps", args->fps, "Synthetic camera frame rate")->capture_default_str();
   cmd->add_option("--sim-rate", args->sim_rate_hz, "Fixed simulation rate, steps per second")->capture_default_str();
