@@ -27,7 +27,9 @@
 #include "capture/synthetic_camera.hpp"
 #include "live/headless_output.hpp"
 #include "live/live_pipeline.hpp"
+#include "live/profile.hpp"
 #include "render/window.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 #include "sim/scene_file.hpp"
 
@@ -37,7 +39,7 @@ namespace {
 
 struct RunOptions {
   std::string input = "synthetic", calib, markers, scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
-  std::string out, trace, backend = "auto";
+  std::string out, trace, profile, backend = "auto";
   bool headless = false, overlay = false, realtime = false;
   double duration_s = 0, fps = 0;
   int width = 0, height = 0, sim_threads = 1;
@@ -134,6 +136,7 @@ int run_live(const RunOptions& o) {
   check_positive("--sim-threads", o.sim_threads, 64);
   if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
   if (!o.trace.empty()) check_writable_file("--trace", o.trace);
+  if (!o.profile.empty()) check_writable_file("--profile", o.profile);
   if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA simulation backend in this build (use cpu)");
 
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
@@ -233,6 +236,13 @@ int run_live(const RunOptions& o) {
   }
   const live::LiveReport r = pipeline.report();
   print_summary(r, wall_s, realtime);
+  if (!o.profile.empty()) {
+    const live::ProfileContext pc{source_name, o.scene, pipeline.source().frame_size().width,
+                                  pipeline.source().frame_size().height, fps, realtime, wall_s};
+    std::fputs(live::profile_table(r, pc).c_str(), stdout);
+    write_file_atomically(o.profile, live::profile_json(r, pc), "the profile");
+    std::printf("profile: %s\n", o.profile.c_str());
+  }
   pipeline.rethrow_if_failed();
   if (output) {
     std::printf("frames: %ld PNGs in %s%s%s (%s)\n", output->frames(), o.out.c_str(),
@@ -260,6 +270,7 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--frames", o.synthetic_frames, "Synthetic source: frames to show without --duration (< 0: endless)")
       ->capture_default_str();
   cmd.add_option("--trace", o.trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)");
+  cmd.add_option("--profile", o.profile, "Print the latency profile at the end and write it as JSON (profiling/report.py)");
   cmd.add_option("--backend", o.backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));

@@ -54,20 +54,6 @@ sim::SceneDesc live_scene(sim::SceneDesc scene) {
   return scene;
 }
 
-render::Solid to_render_solid(const sim::Solid& s) {
-  render::Solid r;
-  switch (s.type) {
-    case sim::SolidType::sphere: r.shape = render::SolidShape::kSphere; break;
-    case sim::SolidType::box: r.shape = render::SolidShape::kBox; break;
-    case sim::SolidType::capsule: r.shape = render::SolidShape::kCapsule; break;
-  }
-  r.radius = s.radius;
-  r.half_extents = s.type == sim::SolidType::capsule ? Eigen::Vector3f(0, 0, s.half_length) : s.half_extents;
-  r.T_world_solid.linear() = s.R_world_solid.cast<double>();
-  r.T_world_solid.translation() = s.t_world_solid.cast<double>();
-  return r;
-}
-
 template <class T>
 struct Endpoints {
   explicit Endpoints(BoundedFifo<T>& f) : fifo(f) {}
@@ -170,6 +156,8 @@ struct LivePipeline::Impl {
     f.bgr.copyTo(*out.image);
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kGrab, out.frame_id, out.grab_ns);
     ctx.count_out();
+    out.pushed_ns = now_ns();
+    t_capture.record(out.pushed_ns - out.grab_ns);
     if (!frames.try_push(frames_ends.producer(), std::move(out))) ctx.count_dropped();
     return true;
   }
@@ -181,6 +169,8 @@ struct LivePipeline::Impl {
     if (!frames.try_pop(frames_ends.consumer(), f)) return false;
     if (!realtime) capture.doorbell().ring();
     ctx.count_in();
+    const std::int64_t pose_start_ns = now_ns();
+    t_wait_pose.record(pose_start_ns - f.pushed_ns);
     if (options.hooks.pose) options.hooks.pose(f.frame_id);
     TraceScope scope(ctx.trace(), "pose", f.frame_id);
     const tracking::TrackedFrame t = tracker.process(f.frame_id, f.media_ns, *f.image);
@@ -201,7 +191,9 @@ struct LivePipeline::Impl {
     out.tool_found = t.tool_found;
     out.tool_state = t.tool.state;
     out.T_world_tool = t.tool.pose;
+    out.pose_start_ns = pose_start_ns;
     out.detect_done_ns = now_ns();
+    t_pose.record(out.detect_done_ns - pose_start_ns);
     world_found.fetch_add(t.world_found ? 1 : 0, std::memory_order_relaxed);
     tool_found.fetch_add(t.tool_found ? 1 : 0, std::memory_order_relaxed);
     camera_held.store(out.camera_held && have_camera, std::memory_order_relaxed);
@@ -289,12 +281,14 @@ struct LivePipeline::Impl {
     const ToolAt a = motion.at(t_media_ns);
     tool_phase.store(static_cast<int>(a.phase), std::memory_order_relaxed);
     for (const std::size_t i : tool_solids) place_tool_solid(i, a);
+    const std::int64_t step_start_ns = now_ns();
     if (!paused.load(std::memory_order_relaxed)) {
       if (!simulation->step()) {
         nan = true;
         nan_seen.store(true, std::memory_order_relaxed);
       }
     }
+    t_sim_step.record(now_ns() - step_start_ns);
     ++steps_done;
     sim_steps.store(static_cast<std::uint64_t>(steps_done), std::memory_order_relaxed);
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kSimStep, frame, now_ns());
@@ -324,11 +318,15 @@ struct LivePipeline::Impl {
 
   void publish_surface(StageContext& ctx, FrameId frame, std::int64_t grab_ns, std::int64_t media_ns) {
     TraceScope scope(ctx.trace(), "mesh", frame);
+    const std::int64_t mesh_start_ns = now_ns();
     Surface& out = surfaces.back();
     mesher.build(simulation->positions(), frame, media_ns, out.liquid);
     out.solids.clear();
+    out.solid_index.clear();
     for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
-      if (!parked[i]) out.solids.push_back(simulation->solid(i));
+      if (parked[i]) continue;
+      out.solids.push_back(simulation->solid(i));
+      out.solid_index.push_back(i);
     }
     out.step = steps_done;
     out.media_ns = media_ns;
@@ -338,6 +336,7 @@ struct LivePipeline::Impl {
     max_penetrations.store(std::max(max_penetrations.load(std::memory_order_relaxed), out.penetrations),
                            std::memory_order_relaxed);
     published_frame = frame;
+    t_mesh.record(now_ns() - mesh_start_ns);
     surfaces.publish();
     ctx.count_out();
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kMeshDone, frame, now_ns());
@@ -383,8 +382,9 @@ struct LivePipeline::Impl {
 
   void draw(StageContext& ctx, const TrackedCameraFrame& f, const Surface& surface) {
     TraceScope scope(ctx.trace(), "render", f.frame.frame_id);
-    render_solids.clear();
-    for (const sim::Solid& s : surface.solids) render_solids.push_back(to_render_solid(s));
+    const std::int64_t render_start_ns = now_ns();
+    t_wait_render.record(render_start_ns - f.detect_done_ns);
+    if (f.frame.truth) record_truth_errors(f, surface);
     axes.clear();
     axes.push_back(Pose::Identity());
     if (f.tool_state == tracking::TrackState::Tracking || f.tool_state == tracking::TrackState::Coasting)
@@ -394,7 +394,7 @@ struct LivePipeline::Impl {
     in.background = &*f.frame.image;
     in.T_world_camera = f.T_world_camera;
     in.liquid = {surface.liquid.positions, surface.liquid.normals, surface.liquid.indices};
-    in.solids = render_solids;
+    in.solids = surface.solids;
     in.solid_style = wireframe.load(std::memory_order_relaxed) ? render::SolidStyle::kWireframe
                                                                 : render::SolidStyle::kFilled;
     in.tank = render::Tank{options.scene.container.min, options.scene.container.max};
@@ -410,6 +410,7 @@ struct LivePipeline::Impl {
     const std::int64_t done_ns = now_ns();
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kPresent, f.frame.frame_id, done_ns);
     grab_to_render.record(done_ns - f.frame.grab_ns);
+    t_render.record(done_ns - render_start_ns);
     pose_age.record(std::abs(f.frame.media_ns - surface.media_ns));
     if (sink == nullptr) return;
     record.frame_id = f.frame.frame_id;
@@ -430,6 +431,20 @@ struct LivePipeline::Impl {
     record.penetrations = surface.penetrations;
     record.nan = surface.nan;
     sink->on_frame(record, *f.frame.image, want_image ? &rendered : nullptr);
+  }
+
+  // Against the synthetic camera's truth: the camera pose drawn, and each tool solid drawn.
+  void record_truth_errors(const TrackedCameraFrame& f, const Surface& surface) {
+    const capture::FrameTruth& truth = *f.frame.truth;
+    t_camera_um.record(std::llround((f.T_world_camera.translation() - truth.T_world_camera.translation()).norm() * 1e6));
+    t_camera_mdeg.record(std::llround(rotation_angle_between(f.T_world_camera, truth.T_world_camera) * 180e3 / M_PI));
+    if (!truth.tool_visible) return;
+    for (std::size_t k = 0; k < surface.solids.size(); ++k) {
+      const std::size_t i = surface.solid_index[k];
+      if (options.scene.solids[i].attach != sim::Attach::tool) continue;
+      const Eigen::Vector3d true_centre = (truth.T_world_tool * tool_offsets[i]).translation();
+      t_tool_um.record(std::llround((surface.solids[k].t_world_solid.cast<double>() - true_centre).norm() * 1e6));
+    }
   }
 
   void status_text(const TrackedCameraFrame& f, const Surface& surface) {
@@ -496,7 +511,6 @@ struct LivePipeline::Impl {
   // render stage only
   std::unique_ptr<render::Renderer> renderer;
   std::optional<TrackedCameraFrame> pending;
-  std::vector<render::Solid> render_solids;
   std::vector<Pose> axes;
   std::string status;
   cv::Mat rendered;
@@ -511,6 +525,8 @@ struct LivePipeline::Impl {
   std::atomic<bool> camera_held{false}, sim_done{false}, nan_seen{false};
   std::atomic<int> tool_phase{0};
   LatencyHistogram grab_to_render, pose_age;
+  LatencyHistogram t_capture, t_wait_pose, t_pose, t_wait_render, t_render, t_sim_step, t_mesh;
+  LatencyHistogram t_camera_um, t_camera_mdeg, t_tool_um;
   // controls
   std::atomic<bool> paused{false}, reset_requested{false}, wireframe{false}, show_axes{false}, overlay{false};
 
@@ -577,6 +593,10 @@ LiveReport LivePipeline::report() const {
   r.tool_phase = static_cast<ToolPhase>(m.tool_phase.load(std::memory_order_relaxed));
   r.grab_to_render = m.grab_to_render.snapshot();
   r.pose_age = m.pose_age.snapshot();
+  r.stages = {m.t_capture.snapshot(),   m.t_wait_pose.snapshot(), m.t_pose.snapshot(),
+              m.t_wait_render.snapshot(), m.t_render.snapshot(),  m.t_sim_step.snapshot(),
+              m.t_mesh.snapshot(),      m.t_camera_um.snapshot(), m.t_camera_mdeg.snapshot(),
+              m.t_tool_um.snapshot()};
   return r;
 }
 

@@ -107,6 +107,21 @@ struct LiveOptions {
   LiveHooks hooks;
 };
 
+// Where a frame's time goes, stage by stage (steady clock, ns), and the
+// registration error against the synthetic camera's truth (µm, millidegrees).
+struct StageTimes {
+  LatencyHistogram::Snapshot capture;       // grab -> handed to pose (copy into the pool)
+  LatencyHistogram::Snapshot wait_pose;     // queued capture -> pose
+  LatencyHistogram::Snapshot pose;          // detection, flip, filters
+  LatencyHistogram::Snapshot wait_render;   // queued pose -> render
+  LatencyHistogram::Snapshot render;        // draw, and read back or present
+  LatencyHistogram::Snapshot sim_step;      // one scene step, all substeps
+  LatencyHistogram::Snapshot mesh;          // one surface
+  LatencyHistogram::Snapshot camera_error_um;    // |t_world_camera drawn - true|
+  LatencyHistogram::Snapshot camera_error_mdeg;  // rotation between drawn and true
+  LatencyHistogram::Snapshot tool_error_um;      // drawn tool solid centre - true (tool in view)
+};
+
 // Cumulative figures since start (any thread may ask).
 struct LiveReport {
   std::int64_t t_ns = 0;
@@ -129,6 +144,7 @@ struct LiveReport {
   ToolPhase tool_phase = ToolPhase::kNone;
   LatencyHistogram::Snapshot grab_to_render;  // capture-to-render latency
   LatencyHistogram::Snapshot pose_age;        // |frame media time - drawn sim state's media time|
+  StageTimes stages;
   StageCounters capture, pose, sim, render;
 
   // Every captured frame is rendered or counted as dropped at a named queue.

@@ -37,6 +37,7 @@ struct CameraFrame {
   FrameId frame_id = kNoFrame;
   std::int64_t grab_ns = 0;
   std::int64_t media_ns = 0;
+  std::int64_t pushed_ns = 0;  // steady clock: handed to the pose stage
   ImageRef image;
   std::optional<capture::FrameTruth> truth;  // synthetic source only
 };
@@ -50,7 +51,8 @@ struct TrackedCameraFrame {
   bool tool_found = false;       // the tool marker was measured in this frame
   tracking::TrackState tool_state = tracking::TrackState::None;
   Pose T_world_tool = Pose::Identity();  // filtered, valid while the filter has a track
-  std::int64_t detect_done_ns = 0;       // steady clock
+  std::int64_t pose_start_ns = 0;        // steady clock: the pose stage took the frame
+  std::int64_t detect_done_ns = 0;       // steady clock: poses filtered, handed to the renderer
 };
 
 // The tool filter's output for one frame, on its way to the simulation's pose history.
@@ -67,7 +69,8 @@ struct ToolSample {
 // The newest liquid surface and the solids of the same simulation step.
 struct Surface {
   mesh::Mesh liquid;                 // liquid.frame_id: the newest frame whose pose the sim had used
-  std::vector<sim::Solid> solids;    // where the simulation had them at that step
+  std::vector<sim::Solid> solids;    // where the simulation had them at that step (tool solids taken out: not here)
+  std::vector<std::size_t> solid_index;  // the scene's index of each of `solids`
   std::int64_t step = 0;             // scene steps done
   std::int64_t media_ns = 0;         // the step's instant on media time
   std::int64_t grab_ns = 0;          // grab time of liquid.frame_id

@@ -55,14 +55,14 @@ TriangleMesh liquid_block(int n, float half, float depth) {
 
 BenchFrame::BenchFrame()
     : liquid(liquid_block(224, 0.12f, 0.04f)),
-      ball{SolidShape::kSphere, 0.03f, Eigen::Vector3f::Zero(), Pose::Identity()} {
+      ball(make_solid(sim::SolidType::sphere, 0.03f, Eigen::Vector3f::Zero(), 0.0f, Pose::Identity())) {
   calib.image_width = 1280;
   calib.image_height = 720;
   calib.camera_matrix = cv::Matx33d(1000, 0, 640, 0, 1000, 360, 0, 0, 1);
   calib.distortion = {0, 0, 0, 0, 0};
   camera.create(calib.image_height, calib.image_width, CV_8UC3);
   cv::randu(camera, cv::Scalar::all(0), cv::Scalar::all(256));
-  ball.T_world_solid.translation() = Eigen::Vector3d(0.03, 0.02, 0.05);
+  ball.t_world_solid = Eigen::Vector3f(0.03f, 0.02f, 0.05f);
 }
 
 FrameInputs BenchFrame::inputs() const {

@@ -71,11 +71,12 @@ StaticMesh upload(const VulkanContext& ctx, const LineMesh& m) {
 }
 
 struct SolidKey {
-  SolidShape shape;
+  sim::SolidType type;
   float radius;
   Eigen::Vector3f half_extents;
+  float half_length;
   bool operator==(const SolidKey& o) const {
-    return shape == o.shape && radius == o.radius && half_extents == o.half_extents;
+    return type == o.type && radius == o.radius && half_extents == o.half_extents && half_length == o.half_length;
   }
 };
 
@@ -341,7 +342,7 @@ void Renderer::Impl::update_geometry(const FrameInputs& in) {
   bool same = solid_geometry.size() == in.solids.size();
   for (std::size_t i = 0; same && i < in.solids.size(); ++i) {
     const Solid& s = in.solids[i];
-    same = solid_geometry[i].key == SolidKey{s.shape, s.radius, s.half_extents};
+    same = solid_geometry[i].key == SolidKey{s.type, s.radius, s.half_extents, s.half_length};
   }
   const bool same_tank = tank_key.has_value() == in.tank.has_value() &&
                          (!in.tank || (tank_key->min == in.tank->min && tank_key->max == in.tank->max));
@@ -353,21 +354,21 @@ void Renderer::Impl::update_geometry(const FrameInputs& in) {
   if (!same) {
     solid_geometry.clear();
     for (const Solid& s : in.solids) {
-      if (!(s.radius >= 0.0f) || !(s.half_extents.array() >= 0.0f).all())
-        throw InputError("solid", "radius and half extents must be >= 0");
-      SolidGeometry g{{s.shape, s.radius, s.half_extents}, {}, {}};
-      switch (s.shape) {
-        case SolidShape::kSphere:
+      if (!(s.radius >= 0.0f) || !(s.half_extents.array() >= 0.0f).all() || !(s.half_length >= 0.0f))
+        throw InputError("solid", "radius, half extents and half length must be >= 0");
+      SolidGeometry g{{s.type, s.radius, s.half_extents, s.half_length}, {}, {}};
+      switch (s.type) {
+        case sim::SolidType::sphere:
           g.filled = upload(*ctx, make_uv_sphere(s.radius, 24, 48));
           g.wire = upload(*ctx, make_wire_sphere(s.radius, 8, 48));
           break;
-        case SolidShape::kBox:
+        case sim::SolidType::box:
           g.filled = upload(*ctx, make_box(s.half_extents));
           g.wire = upload(*ctx, make_wire_box(s.half_extents));
           break;
-        case SolidShape::kCapsule:
-          g.filled = upload(*ctx, make_capsule(s.radius, s.half_extents.z(), 24, 48));
-          g.wire = upload(*ctx, make_wire_capsule(s.radius, s.half_extents.z(), 48));
+        case sim::SolidType::capsule:
+          g.filled = upload(*ctx, make_capsule(s.radius, s.half_length, 24, 48));
+          g.wire = upload(*ctx, make_wire_capsule(s.radius, s.half_length, 48));
           break;
       }
       solid_geometry.push_back(std::move(g));
@@ -548,7 +549,7 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   if (filled && !in.solids.empty()) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines->lit);
     for (std::size_t i = 0; i < in.solids.size(); ++i) {
-      push(cmd, in.solids[i].T_world_solid.matrix().cast<float>(), kSolidColor);
+      push(cmd, world_from_solid(in.solids[i]), kSolidColor);
       draw_mesh(cmd, solid_geometry[i].filled, true);
     }
   }
@@ -566,7 +567,7 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines->lines);
   if (wire) {
     for (std::size_t i = 0; i < in.solids.size(); ++i) {
-      push(cmd, in.solids[i].T_world_solid.matrix().cast<float>(), kWireColor);
+      push(cmd, world_from_solid(in.solids[i]), kWireColor);
       draw_mesh(cmd, solid_geometry[i].wire, false);
     }
   }

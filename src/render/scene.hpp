@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "runtime/pose.hpp"
+#include "sim/solid.hpp"
 
 namespace arfluid::render {
 
@@ -25,15 +26,31 @@ struct MeshView {
   std::span<const std::uint32_t> indices;    // three per triangle
 };
 
-enum class SolidShape { kSphere, kBox, kCapsule };
+// Solids are drawn from the simulation's own description (sim/solid.hpp:
+// shape, size, T_world_solid), so scene, simulation and picture share one
+// vocabulary. It is a header of plain Eigen types: no dependency on the sim library.
+using Solid = sim::Solid;
 
-// A signed-distance solid as the simulation sees it.
-struct Solid {
-  SolidShape shape = SolidShape::kSphere;
-  float radius = 0.0f;                                      // sphere, capsule
-  Eigen::Vector3f half_extents = Eigen::Vector3f::Zero();   // box; capsule: z = half the segment length
-  Pose T_world_solid = Pose::Identity();
-};
+// A solid of `type` at T_world_solid (half_length: capsules, half_extents: boxes).
+inline Solid make_solid(sim::SolidType type, float radius, const Eigen::Vector3f& half_extents, float half_length,
+                        const Pose& T_world_solid) {
+  Solid s;
+  s.type = type;
+  s.radius = radius;
+  s.half_extents = half_extents;
+  s.half_length = half_length;
+  s.R_world_solid = T_world_solid.linear().cast<float>();
+  s.t_world_solid = T_world_solid.translation().cast<float>();
+  return s;
+}
+
+// T_world_solid of a solid as a 4x4 matrix (the model matrix it is drawn with).
+inline Eigen::Matrix4f world_from_solid(const Solid& s) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.topLeftCorner<3, 3>() = s.R_world_solid;
+  m.topRightCorner<3, 1>() = s.t_world_solid;
+  return m;
+}
 
 enum class SolidStyle { kFilled, kWireframe, kFilledAndWireframe };
 

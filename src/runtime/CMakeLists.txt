@@ -1,6 +1,7 @@
 # runtime: what joins the stages — time, stamped values, poses, queues,
 # mailboxes, stage threads, the fixed-rate loop and per-frame tracing.
 add_library(arfluid_runtime STATIC
+  atomic_file.cpp
   stage.cpp
   trace.cpp
 )

@@ -1,4 +1,4 @@
-// Rigid poses with the frame conventions of DESIGN.md.
+// Rigid poses with the frame conventions of docs/design.md.
 //
 // A pose `T_a_b` maps points from frame b into frame a: p_a = T_a_b * p_b.
 // Rotations are Hamilton unit quaternions written (qw, qx, qy, qz). Frames:

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <map>
 
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid {
@@ -174,21 +175,7 @@ std::string Tracer::chrome_json() const {
 }
 
 void Tracer::write_chrome_json(const std::string& path) const {
-  const std::string json = chrome_json();
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw InputError(path, std::string("cannot write the trace: ") + std::strerror(errno));
-  const bool wrote = std::fwrite(json.data(), 1, json.size(), f) == json.size();
-  const int err = wrote ? 0 : errno;
-  if (std::fclose(f) != 0 || !wrote) {
-    std::remove(tmp.c_str());
-    throw InputError(path, std::string("cannot write the trace: ") + std::strerror(err != 0 ? err : errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw InputError(path, std::string("cannot write the trace: ") + std::strerror(e));
-  }
+  write_file_atomically(path, chrome_json(), "the trace");
 }
 
 }  // namespace arfluid

@@ -208,9 +208,13 @@ TEST(LivePipeline, ToolHiddenTwoSecondsIsTakenOutAndComesBack) {
   ASSERT_EQ(sink.records.size(), 120u);
   for (const FrameRecord& r : sink.records) {
     const double t = ns_to_s(r.media_ns);
-    if (t > 0.2 && t < 1.0) EXPECT_EQ(r.solids.size(), 1u) << "tool in view at " << t;
-    if (t > 1.0 + 0.5 + 0.05 && t < 3.0) EXPECT_TRUE(r.solids.empty()) << "lost past the timeout: taken out, at " << t;
-    if (t > 3.1) EXPECT_EQ(r.solids.size(), 1u) << "reacquired by " << t;
+    if (t > 0.2 && t < 1.0) {
+      EXPECT_EQ(r.solids.size(), 1u) << "tool in view at " << t;
+    } else if (t > 1.0 + 0.5 + 0.05 && t < 3.0) {
+      EXPECT_TRUE(r.solids.empty()) << "lost past the timeout: taken out, at " << t;
+    } else if (t > 3.1) {
+      EXPECT_EQ(r.solids.size(), 1u) << "reacquired by " << t;
+    }
     EXPECT_EQ(r.penetrations, 0u) << t;
   }
   EXPECT_EQ(rep.unaccounted(), 0u);

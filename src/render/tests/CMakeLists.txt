@@ -26,5 +26,5 @@ if(ARFLUID_TESTS)
   endif()
   add_test(NAME render_window_test COMMAND ${_window_cmd})
   set_tests_properties(render_window_test PROPERTIES TIMEOUT 120 LABELS render
-    ENVIRONMENT "ARFLUID_SOURCE_DIR=${PROJECT_SOURCE_DIR};ARFLUID_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+    ENVIRONMENT "ARFLUID_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()

@@ -51,8 +51,8 @@ struct Scene {
   cv::Mat camera = camera_image(calib);
   TriangleMesh liquid = testing::sphere_at({0.02f, 0.0f, 0.04f}, 0.05f, 32, 64);
   Solid solids[2] = {
-      {SolidShape::kBox, 0.0f, {0.02f, 0.03f, 0.02f}, make_pose(-0.07, 0.02, 0.03, 0.92, 0.0, 0.0, 0.38)},
-      {SolidShape::kCapsule, 0.015f, {0.0f, 0.0f, 0.03f}, make_pose(0.08, 0.05, 0.05, 0.92, 0.38, 0.0, 0.0)}};
+      make_solid(sim::SolidType::box, 0.0f, {0.02f, 0.03f, 0.02f}, 0.0f, make_pose(-0.07, 0.02, 0.03, 0.92, 0.0, 0.0, 0.38)),
+      make_solid(sim::SolidType::capsule, 0.015f, Eigen::Vector3f::Zero(), 0.03f, make_pose(0.08, 0.05, 0.05, 0.92, 0.38, 0.0, 0.0))};
   Pose marker = make_pose(-0.1, -0.08, 0.0, 1, 0, 0, 0);
 
   FrameInputs inputs(const Pose& T_world_camera, SolidStyle style, std::string_view overlay) const {

@@ -114,10 +114,8 @@ TEST(Renderer, SolidSphereRendersWhereTheCalibrationProjectsIt) {
   Renderer renderer(calib, offscreen_config());
   const Pose T_world_camera = oblique_camera();
   const Eigen::Vector3d centre(-0.06, 0.04, 0.02);
-  Solid ball;
-  ball.shape = SolidShape::kSphere;
-  ball.radius = 0.04f;
-  ball.T_world_solid = make_pose(centre, Eigen::Quaterniond(0.9, 0.1, 0.3, 0.2));
+  const Solid ball = make_solid(sim::SolidType::sphere, 0.04f, Eigen::Vector3f::Zero(), 0.0f,
+                                make_pose(centre, Eigen::Quaterniond(0.9, 0.1, 0.3, 0.2)));
   FrameInputs in;
   in.T_world_camera = T_world_camera;
   in.solids = {&ball, 1};
@@ -173,20 +171,18 @@ TEST(Renderer, SolidInFrontHidesTheLiquidBehindIt) {
   Renderer renderer(calib, offscreen_config());
   const Pose T_world_camera = make_pose(0, 0, -0.5, 1, 0, 0, 0);  // camera looks along world +z
   const TriangleMesh sphere = testing::sphere_at({0, 0, 0}, 0.05f, 32, 64);
-  Solid wall;
-  wall.shape = SolidShape::kBox;
-  wall.half_extents = {0.2f, 0.2f, 0.01f};
+  Solid wall = make_solid(sim::SolidType::box, 0.0f, {0.2f, 0.2f, 0.01f}, 0.0f, Pose::Identity());
   FrameInputs in;
   in.T_world_camera = T_world_camera;
   in.liquid = testing::view_of(sphere);
   const std::vector<cv::Point> centre_px{{163, 118}};
 
-  wall.T_world_solid = make_pose(0, 0, -0.2, 1, 0, 0, 0);  // between camera and liquid
+  wall.t_world_solid = {0.0f, 0.0f, -0.2f};  // between camera and liquid
   in.solids = {&wall, 1};
   renderer.render(in);
   cv::Mat front;
   renderer.read_frame(front);
-  wall.T_world_solid = make_pose(0, 0, 0.2, 1, 0, 0, 0);  // behind the liquid
+  wall.t_world_solid = {0.0f, 0.0f, 0.2f};  // behind the liquid
   renderer.render(in);
   cv::Mat behind;
   renderer.read_frame(behind);
@@ -202,9 +198,7 @@ TEST(Renderer, SolidsShowTheirOutsideOnly) {
   // Back faces are culled: from inside a box nothing is drawn, from outside it is.
   const auto calib = test_calibration();
   Renderer renderer(calib, offscreen_config());
-  Solid box;
-  box.shape = SolidShape::kBox;
-  box.half_extents = {0.3f, 0.3f, 0.3f};
+  const Solid box = make_solid(sim::SolidType::box, 0.0f, {0.3f, 0.3f, 0.3f}, 0.0f, Pose::Identity());
   FrameInputs in;
   in.solids = {&box, 1};
   in.T_world_camera = make_pose(0, 0, 0, 1, 0, 0, 0);  // inside

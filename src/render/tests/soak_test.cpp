@@ -61,7 +61,7 @@ TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
   for (int k = 0; k < 13; ++k) meshes.push_back(testing::sphere_at({0, 0, 0}, 0.04f + 0.004f * k, 16 + 4 * k, 32 + 8 * k));
   cv::Mat camera(calib.image_height, calib.image_width, CV_8UC3);
   cv::randu(camera, cv::Scalar::all(0), cv::Scalar::all(256));
-  Solid ball{SolidShape::kSphere, 0.03f, Eigen::Vector3f::Zero(), Pose::Identity()};
+  Solid ball = make_solid(sim::SolidType::sphere, 0.03f, Eigen::Vector3f::Zero(), 0.0f, Pose::Identity());
   const Tank tank{{-0.15f, -0.15f, -0.1f}, {0.15f, 0.15f, 0.1f}};
   const Pose marker = Pose::Identity();
   char overlay[64];
@@ -77,7 +77,7 @@ TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
     // Each frame also drops a different number of triangles, so no two frames match.
     const std::size_t triangles = m.indices.size() / 3 - static_cast<std::size_t>(i % 97);
     in.liquid = {m.positions, m.normals, std::span<const std::uint32_t>(m.indices.data(), 3 * triangles)};
-    ball.T_world_solid.translation() = Eigen::Vector3d(0.05 * std::sin(i * 0.05), 0.0, 0.02);  // moves, same shape
+    ball.t_world_solid = Eigen::Vector3f(0.05f * std::sin(i * 0.05f), 0.0f, 0.02f);  // moves, same shape
     std::snprintf(overlay, sizeof(overlay), "FRAME %d\nTRIANGLES %zu", i, triangles);
     in.overlay = overlay;
     renderer.render(in);
