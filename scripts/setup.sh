@@ -17,6 +17,7 @@ PACKAGES=(
   libglfw3-dev xvfb xauth
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  python3-matplotlib
 )
 
 missing=()
