@@ -54,3 +54,12 @@ expect run_fps_negative 2 "--fps" -- "$ARFLUID" run --fps -1 --headless --out "$
 expect run_trace_bad_dir 2 "no_such_dir" -- "$ARFLUID" run --trace "$run_tmp/no_such_dir/t.json" --headless --out "$run_tmp/x"
 expect run_nothing_written 0 "" -- test ! -e "$run_tmp/x"
 rm -rf "$run_tmp"
+
+# `arfluid stress`: the real pipeline under injected faults; the last line is the verdict.
+stress_tmp=$(mktemp -d)
+expect stress_short 0 "" -- bash -c "'$ARFLUID' stress --duration 8 --seed 3 >'$stress_tmp/log' 2>&1"
+expect stress_verdict_last 0 "^stress: PASS: every invariant held over [3-9] cycles" -- tail -1 "$stress_tmp/log"
+expect stress_accounts 0 "unaccounted 0; frame order broken 0 times; queue bound exceeded 0 times" -- cat "$stress_tmp/log"
+expect stress_faults_injected 0 "injected [1-9][0-9]* stage stalls, [0-9]+ source stops, [1-9][0-9]* slow renders" -- cat "$stress_tmp/log"
+expect stress_duration_bad 2 "--duration" -- "$ARFLUID" stress --duration -1
+rm -rf "$stress_tmp"

@@ -3,6 +3,7 @@ add_executable(arfluid
   main.cpp
   version.cpp
   cmd_run.cpp
+  cmd_stress.cpp
   cmd_bench_live.cpp
   cmd_bench_pipeline.cpp
   cmd_track.cpp

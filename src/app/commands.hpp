@@ -20,6 +20,7 @@ void register_markers(CLI::App& app, CommandFn& run);    // cmd_markers.cpp
 void register_sim(CLI::App& app, CommandFn& run);        // cmd_sim.cpp
 void register_mesh(CLI::App& app, CommandFn& run);       // cmd_mesh.cpp
 void register_render(CLI::App& app, CommandFn& run);     // cmd_render.cpp
+void register_stress(CLI::App& app, CommandFn& run);     // cmd_stress.cpp
 void register_run(CLI::App& app, CommandFn& run);        // cmd_run.cpp: `run`, and `demo` (also the default: no subcommand)
 
 // `arfluid bench <what>`: each adds a subcommand of `bench`.

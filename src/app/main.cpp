@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   register_mesh(app, run);
   register_render(app, run);
   register_run(app, run);
+  register_stress(app, run);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh|render|live> [options]");
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);

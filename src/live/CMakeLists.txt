@@ -5,6 +5,7 @@ add_library(arfluid_live
   live_pipeline.cpp
   headless_output.cpp
   profile.cpp
+  stress.cpp
 )
 target_include_directories(arfluid_live PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(arfluid_live PUBLIC arfluid_runtime arfluid_capture arfluid_tracking arfluid_sim arfluid_mesh

@@ -141,7 +141,10 @@ struct LivePipeline::Impl {
                               source->name() + " frame " + std::to_string(grabbed->frame_id));
     if (options.hooks.capture) options.hooks.capture(grabbed->frame_id);
     // A recorded source in real time shows each frame at its media time.
-    if (realtime && !source->live() && !ctx.sleep_until(media_origin_ns + f.media_ns)) return false;
+    if (realtime && !source->live() && !ctx.sleep_until(media_origin_ns + f.media_ns)) {
+      camera_dropped.fetch_add(1, std::memory_order_relaxed);  // stopped before the frame was due: never taken in
+      return false;
+    }
     CameraFrame out;
     out.frame_id = grabbed->frame_id;
     out.grab_ns = realtime && !source->live() ? now_ns() : grabbed->t_ns;
@@ -571,6 +574,12 @@ LiveReport LivePipeline::report() const {
   r.sim = m.sim.counters();
   r.render = m.render.counters();
   r.particles = m.simulation_particles;
+  r.depth_frames = m.frames.size();
+  r.depth_render = m.to_render.size();
+  r.depth_samples = m.to_sim.size();
+  r.bound_frames = m.frames.capacity();
+  r.bound_render = m.to_render.capacity();
+  r.bound_samples = m.to_sim.capacity();
   r.captured = r.capture.out;
   r.camera_dropped = m.camera_dropped.load(std::memory_order_relaxed);
   r.tracked = r.pose.in;

@@ -145,6 +145,9 @@ struct LiveReport {
   LatencyHistogram::Snapshot grab_to_render;  // capture-to-render latency
   LatencyHistogram::Snapshot pose_age;        // |frame media time - drawn sim state's media time|
   StageTimes stages;
+  // Items queued now, and each queue's bound: capture->pose, pose->render, pose->sim.
+  std::size_t depth_frames = 0, depth_render = 0, depth_samples = 0;
+  std::size_t bound_frames = 0, bound_render = 0, bound_samples = 0;
   StageCounters capture, pose, sim, render;
 
   // Every captured frame is rendered or counted as dropped at a named queue.

@@ -1,0 +1,68 @@
+// `arfluid stress`: the real pipeline under injected faults, its invariants
+// checked as it runs (src/live/stress.hpp says which). Prints a line per
+// start/stop cycle, the figures, and last a one-line verdict; exit 0 only when
+// every invariant held, 1 otherwise.
+//
+//   arfluid stress [--duration S] [--seed N] [--width W --height H] [--scene F]
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "app/commands.hpp"
+#include "live/stress.hpp"
+#include "runtime/errors.hpp"
+
+namespace arfluid::app {
+
+namespace {
+
+int run_stress_command(const live::StressOptions& o) {
+  if (!std::isfinite(o.duration_s) || o.duration_s <= 0 || o.duration_s > 86400)
+    throw InputError("--duration", "must be above 0 and at most 86400 seconds");
+  if (o.width < 64 || o.height < 64 || o.width > 4096 || o.height > 4096)
+    throw InputError("--width/--height", "must be 64 to 4096 pixels");
+  std::printf("arfluid stress: %.0f s of start/stop cycles, seed %llu, synthetic %dx%d in real time, CPU simulation, "
+              "offscreen; stalls in every stage, a source that stops and restarts, a slow renderer\n",
+              o.duration_s, static_cast<unsigned long long>(o.seed), o.width, o.height);
+  std::fflush(stdout);
+  const live::StressResult r = live::run_stress(o, [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  });
+  std::printf("figures: %d cycles; source %llu frames, rendered %llu, dropped %llu (all at named queues), unaccounted %llu;"
+              " frame order broken %llu times; queue bound exceeded %llu times; injected %llu stage stalls, %llu source "
+              "stops, %llu slow renders; sim %llu steps (late %llu, skipped %llu); RSS %ld KiB after warm-up (two cycles), %ld "
+              "KiB at the end\n",
+              r.cycles, static_cast<unsigned long long>(r.source_frames), static_cast<unsigned long long>(r.rendered),
+              static_cast<unsigned long long>(r.dropped), static_cast<unsigned long long>(r.unaccounted),
+              static_cast<unsigned long long>(r.order_violations), static_cast<unsigned long long>(r.depth_violations),
+              static_cast<unsigned long long>(r.stalls), static_cast<unsigned long long>(r.source_pauses),
+              static_cast<unsigned long long>(r.slow_renders), static_cast<unsigned long long>(r.sim_steps),
+              static_cast<unsigned long long>(r.sim_late), static_cast<unsigned long long>(r.sim_skipped),
+              r.rss_warm_kib, r.rss_end_kib);
+  for (const std::string& f : r.failures) std::printf("failed: %s\n", f.c_str());
+  if (r.passed()) {
+    std::printf("stress: PASS: every invariant held over %d cycles (%llu frames)\n", r.cycles,
+                static_cast<unsigned long long>(r.source_frames));
+    return 0;
+  }
+  std::printf("stress: FAIL: %s\n", r.failures.front().c_str());
+  return 1;
+}
+
+}  // namespace
+
+void register_stress(CLI::App& app, CommandFn& run) {
+  auto o = std::make_shared<live::StressOptions>();
+  o->scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
+  CLI::App* cmd = app.add_subcommand("stress", "The real pipeline under injected faults; exit 0 only when every invariant held");
+  cmd->add_option("--duration", o->duration_s, "Seconds of start/stop cycles")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the fault plan")->capture_default_str();
+  cmd->add_option("--width", o->width, "Synthetic frame width")->capture_default_str();
+  cmd->add_option("--height", o->height, "Synthetic frame height")->capture_default_str();
+  cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str();
+  cmd->callback([o, &run] { run = [o] { return run_stress_command(*o); }; });
+}
+
+}  // namespace arfluid::app
