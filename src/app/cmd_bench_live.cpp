@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
 #include "live/live_pipeline.hpp"
 #include "runtime/errors.hpp"
@@ -95,6 +96,7 @@ void run_load(const BenchLiveOptions& o, const Load& load) {
 int run_bench_live(const BenchLiveOptions& o) {
   if (!(o.duration_s > 0 && o.duration_s <= 3600)) throw InputError("--duration", "must be above 0 and at most 3600");
   if (!(o.fps > 0 && o.fps <= 240)) throw InputError("--fps", "must be above 0 and at most 240");
+  live::apply_thread_budget();
   std::vector<Load> loads;
   const std::string scenes = ARFLUID_SOURCE_DIR "/calib/scenes/";
   if (o.scenes.empty()) {

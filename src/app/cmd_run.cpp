@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "app/commands.hpp"
+#include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
 #include "live/headless_output.hpp"
 #include "live/live_pipeline.hpp"
@@ -139,6 +140,7 @@ int run_live(const RunOptions& o) {
   if (!o.profile.empty()) check_writable_file("--profile", o.profile);
   if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA simulation backend in this build (use cpu)");
 
+  live::apply_thread_budget();
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
   live::LiveOptions lo;
   lo.markers = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "live/thread_budget.hpp"
 #include "live/stress.hpp"
 #include "runtime/errors.hpp"
 
@@ -22,6 +23,7 @@ int run_stress_command(const live::StressOptions& o) {
     throw InputError("--duration", "must be above 0 and at most 86400 seconds");
   if (o.width < 64 || o.height < 64 || o.width > 4096 || o.height > 4096)
     throw InputError("--width/--height", "must be 64 to 4096 pixels");
+  live::apply_thread_budget();
   std::printf("arfluid stress: %.0f s of start/stop cycles, seed %llu, synthetic %dx%d in real time, CPU simulation, "
               "offscreen; stalls in every stage, a source that stops and restarts, a slow renderer\n",
               o.duration_s, static_cast<unsigned long long>(o.seed), o.width, o.height);
