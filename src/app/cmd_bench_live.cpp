@@ -21,6 +21,7 @@
 #include "live/live_pipeline.hpp"
 #include "runtime/errors.hpp"
 #include "runtime/machine.hpp"
+#include "runtime/trace.hpp"
 #include "sim/scene_file.hpp"
 
 namespace arfluid::app {
@@ -28,6 +29,9 @@ namespace arfluid::app {
 namespace {
 
 struct BenchLiveOptions {
+  bool compare_trace = false;
+  bool favour_sim = true;
+  int rounds = 3;
   double duration_s = 10;
   double fps = 30;
   int width = 0, height = 0, sim_threads = 1;
@@ -45,7 +49,12 @@ struct Load {
   int width, height;
 };
 
-void run_load(const BenchLiveOptions& o, const Load& load) {
+// Capture-to-render latency of one run (after warm-up), and what it printed.
+struct LoadResult {
+  LatencyHistogram::Snapshot latency;
+};
+
+LoadResult run_load(const BenchLiveOptions& o, const Load& load, bool trace = false) {
   const capture::CameraCalibration calib = capture::synthetic_calibration(load.width, load.height);
   live::LiveOptions lo;
   lo.calib = calib;
@@ -54,6 +63,8 @@ void run_load(const BenchLiveOptions& o, const Load& load) {
   lo.scene_name = load.scene;
   lo.realtime = true;
   lo.sim_threads = o.sim_threads;
+  Tracer tracer;
+  if (trace) lo.tracer = &tracer;
   capture::SyntheticOptions so;
   so.fps = o.fps;
   so.frames = std::llround((o.duration_s + 1.0) * o.fps);
@@ -62,6 +73,7 @@ void run_load(const BenchLiveOptions& o, const Load& load) {
   DiscardFrames sink;
   live::LivePipeline pipeline(std::move(source), std::move(lo), &sink);
   pipeline.start();
+  if (o.favour_sim) live::favour_simulation(pipeline.sim_thread_id());
   // One second of warm-up (first frames fault in buffers, the filters settle), then the measured window.
   std::this_thread::sleep_for(std::chrono::seconds(1));
   const live::LiveReport a = pipeline.report();
@@ -82,7 +94,7 @@ void run_load(const BenchLiveOptions& o, const Load& load) {
   std::printf(
       "%-28s %4dx%-4d %6zu particles | rendered %5.2f/s of %.0f | sim %6.1f steps/s, on time %6.2f%% (late %llu, "
       "skipped %llu) | capture->render p50 %5.1f ms p99 %5.1f ms | dropped %llu | CPU %.2f cores\n",
-      load.scene.substr(load.scene.find_last_of('/') + 1).c_str(), load.width, load.height,
+      (load.scene.substr(load.scene.find_last_of('/') + 1) + (trace ? " +trace" : "")).c_str(), load.width, load.height,
       b.particles, static_cast<double>(b.rendered - a.rendered) / dt, o.fps,
       static_cast<double>(steps) / dt, on_time, static_cast<unsigned long long>(late),
       static_cast<unsigned long long>(skipped), static_cast<double>(lat.quantile(0.5)) * 1e-6,
@@ -91,6 +103,25 @@ void run_load(const BenchLiveOptions& o, const Load& load) {
                                       a.dropped_capture_pose + b.dropped_pose_render - a.dropped_pose_render),
       static_cast<double>(cpu1 - cpu0) / static_cast<double>(b.t_ns - a.t_ns));
   std::fflush(stdout);
+  return {lat};
+}
+
+// Tracing's cost: the paper's tank at 640x480 with tracing off and on, in
+// alternating rounds (so a change of load on the machine hits both alike).
+void compare_trace(const BenchLiveOptions& o, const Load& load) {
+  std::vector<double> off, on;
+  for (int i = 0; i < o.rounds; ++i) {
+    off.push_back(static_cast<double>(run_load(o, load, false).latency.quantile(0.5)) * 1e-6);
+    on.push_back(static_cast<double>(run_load(o, load, true).latency.quantile(0.5)) * 1e-6);
+  }
+  double sum_off = 0, sum_on = 0;
+  for (int i = 0; i < o.rounds; ++i) {
+    sum_off += off[static_cast<std::size_t>(i)];
+    sum_on += on[static_cast<std::size_t>(i)];
+  }
+  std::printf("tracing: capture->render p50 over %d rounds: off %.2f ms, on %.2f ms (mean of the rounds' p50s): "
+              "%+.1f %% with tracing (target under +2 %%)\n",
+              o.rounds, sum_off / o.rounds, sum_on / o.rounds, 100.0 * (sum_on - sum_off) / sum_off);
 }
 
 int run_bench_live(const BenchLiveOptions& o) {
@@ -113,6 +144,10 @@ int run_bench_live(const BenchLiveOptions& o) {
               "CPU simulation (%d thread%s), offscreen, %.0f s measured after 1 s\n",
               cpu_model().c_str(), load_average(), std::thread::hardware_concurrency(), o.fps, o.sim_threads,
               o.sim_threads == 1 ? "" : "s", o.duration_s);
+  if (o.compare_trace) {
+    compare_trace(o, loads.front());
+    return 0;
+  }
   for (const Load& l : loads) run_load(o, l);
   return 0;
 }
@@ -128,6 +163,9 @@ void register_bench_live(CLI::App& bench, CommandFn& run) {
   cmd->add_option("--height", o->height, "Frame height (default: each load's)");
   cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str();
   cmd->add_option("--scene", o->scenes, "Scene file(s) to run instead of the three standard loads");
+  cmd->add_flag("!--no-favour-sim", o->favour_sim, "Leave every thread at the same priority (see src/live/thread_budget.hpp)");
+  cmd->add_flag("--compare-trace", o->compare_trace, "Tracing's cost: the first load with tracing off and on, alternating");
+  cmd->add_option("--rounds", o->rounds, "With --compare-trace: rounds of off/on")->capture_default_str();
   cmd->callback([o, &run] { run = [o] { return run_bench_live(*o); }; });
 }
 

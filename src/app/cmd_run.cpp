@@ -205,6 +205,7 @@ int run_live(const RunOptions& o) {
   const std::int64_t start_ns = now_ns();
   const std::int64_t end_ns = realtime && o.duration_s > 0 ? start_ns + s_to_ns(o.duration_s) : INT64_MAX;
   pipeline.start();
+  if (realtime) live::favour_simulation(pipeline.sim_thread_id());
   live::LiveReport last = pipeline.report();
   std::int64_t next_print = start_ns + 1'000'000'000;
   std::string stop_reason;

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <thread>
+
+#include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -224,6 +227,7 @@ struct LivePipeline::Impl {
 #ifdef _OPENMP
       omp_set_num_threads(std::max(1, options.sim_threads));
 #endif
+      sim_tid.store(static_cast<pid_t>(::gettid()), std::memory_order_release);
       sim_started = true;
     }
     if (reset_requested.exchange(false, std::memory_order_acq_rel)) reset_simulation();
@@ -526,6 +530,7 @@ struct LivePipeline::Impl {
   std::atomic<std::uint64_t> sim_steps{0}, sim_late{0}, sim_skipped{0}, max_penetrations{0};
   std::atomic<FrameId> render_taken{kNoFrame};
   std::atomic<bool> camera_held{false}, sim_done{false}, nan_seen{false};
+  std::atomic<pid_t> sim_tid{0};
   std::atomic<int> tool_phase{0};
   LatencyHistogram grab_to_render, pose_age;
   LatencyHistogram t_capture, t_wait_pose, t_pose, t_wait_render, t_render, t_sim_step, t_mesh;
@@ -555,6 +560,11 @@ void LivePipeline::start() {
 }
 
 void LivePipeline::stop() { impl_->pipeline.stop(); }
+
+pid_t LivePipeline::sim_thread_id() const {
+  while (impl_->sim_tid.load(std::memory_order_acquire) == 0 && impl_->sim.running()) std::this_thread::yield();
+  return impl_->sim_tid.load(std::memory_order_acquire);
+}
 bool LivePipeline::failed() const noexcept { return impl_->pipeline.failed(); }
 void LivePipeline::rethrow_if_failed() const { impl_->pipeline.rethrow_if_failed(); }
 bool LivePipeline::realtime() const noexcept { return impl_->realtime; }

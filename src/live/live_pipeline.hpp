@@ -33,6 +33,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <sys/types.h>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,8 @@ class LivePipeline {
   void rethrow_if_failed() const;
   LiveReport report() const;
   bool realtime() const noexcept;
+  // The simulation thread's kernel id, once it runs (after start()).
+  pid_t sim_thread_id() const;
   const capture::FrameSource& source() const;
 
   // Controls (any thread): pause the simulation, reset it to the scene's start,
