@@ -62,4 +62,8 @@ expect stress_verdict_last 0 "^stress: PASS: every invariant held over [3-9] cyc
 expect stress_accounts 0 "unaccounted 0; frame order broken 0 times; queue bound exceeded 0 times" -- cat "$stress_tmp/log"
 expect stress_faults_injected 0 "injected [1-9][0-9]* stage stalls, [0-9]+ source stops, [1-9][0-9]* slow renders" -- cat "$stress_tmp/log"
 expect stress_duration_bad 2 "--duration" -- "$ARFLUID" stress --duration -1
+# The watchdog: a stage made to hang is named, with every stage's counters, and the run fails.
+expect stress_watchdog_pose 1 "watchdog: stage 'pose' made no progress for 3 s.*\| pose in" -- \
+  timeout 60 "$ARFLUID" stress --duration 20 --hang-stage pose
+expect stress_watchdog_sim 1 "stress: FAIL: stage 'sim' stuck" -- timeout 60 "$ARFLUID" stress --duration 20 --hang-stage sim
 rm -rf "$stress_tmp"

@@ -64,6 +64,8 @@ void register_stress(CLI::App& app, CommandFn& run) {
   cmd->add_option("--width", o->width, "Synthetic frame width")->capture_default_str();
   cmd->add_option("--height", o->height, "Synthetic frame height")->capture_default_str();
   cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str();
+  cmd->add_option("--hang-stage", o->hang_stage, "Check the watchdog: make this stage hang after 1 s")
+      ->check(CLI::IsMember({"capture", "pose", "sim", "render"}));
   cmd->callback([o, &run] { run = [o] { return run_stress_command(*o); }; });
 }
 

@@ -1,5 +1,6 @@
 #include "live/stress.hpp"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -20,6 +21,7 @@ namespace arfluid::live {
 namespace {
 
 constexpr std::int64_t kWatchdogNs = 3'000'000'000;
+constexpr std::int64_t kStopGuardNs = 10'000'000'000;  // four stages, each drained for at most 1 s, then discarded
 
 long rss_kib() {
   std::ifstream f("/proc/self/status");
@@ -82,8 +84,21 @@ class OrderCheck final : public FrameSink {
   FrameId last_ = kNoFrame;
 };
 
-std::uint64_t progress(const LiveReport& r) {
-  return r.capture.out + r.pose.in + r.sim.out + r.sim_steps + r.render.in + r.render.out;
+// Each stage's own progress: what it has done so far. A stage is stuck when
+// its figure stops moving while its work keeps coming (the stress source never
+// ends; the sim's grid never stops; pose and render have input while the
+// stage before them moves).
+struct StageProgress {
+  const char* name;
+  std::uint64_t done;
+  std::uint64_t fed;  // what the stage before it handed on (0 for sources)
+};
+
+std::array<StageProgress, 4> stage_progress(const LiveReport& r) {
+  return {{{"capture", r.capture.out + r.capture.dropped + r.camera_dropped, 0},
+           {"pose", r.pose.in, r.capture.out},
+           {"sim", r.sim_steps, 0},
+           {"render", r.render.in, r.pose.out}}};
 }
 
 std::string counters_dump(const LiveReport& r) {
@@ -100,14 +115,6 @@ std::string counters_dump(const LiveReport& r) {
   return buf;
 }
 
-// The stage that stopped moving, judged by its own counters between two reports.
-std::string stuck_stage(const LiveReport& a, const LiveReport& b) {
-  if (b.capture.out == a.capture.out && b.capture.dropped == a.capture.dropped) return "capture";
-  if (b.pose.in == a.pose.in) return "pose";
-  if (b.sim_steps == a.sim_steps && b.sim.in == a.sim.in) return "sim";
-  return "render";
-}
-
 }  // namespace
 
 StressResult run_stress(const StressOptions& o, const std::function<void(const std::string&)>& log) {
@@ -121,7 +128,8 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
 
   while (now_ns() < end_ns && res.failures.empty()) {
     ++res.cycles;
-    const double cycle_s = std::uniform_real_distribution<double>(2.0, 4.0)(plan);
+    double cycle_s = std::uniform_real_distribution<double>(2.0, 4.0)(plan);
+    if (!o.hang_stage.empty()) cycle_s = 6.0;  // long enough for the watchdog to see the hang
     capture::SyntheticOptions so;
     so.frames = -1;
     so.seed = plan();
@@ -151,32 +159,62 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
     lo.hooks.capture = stalls<FrameId>(plan(), stalls_n);
     lo.hooks.pose = stalls<FrameId>(plan(), stalls_n);
     lo.hooks.sim = stalls<std::int64_t>(plan(), stalls_n);
+    // The watchdog's own check: one stage stops returning after a second.
+    const std::int64_t hang_at_ns = now_ns() + 1'000'000'000;  // before the 3 s watchdog can see it in a 6 s cycle
+    auto hang = [hang_at_ns] {
+      if (now_ns() > hang_at_ns) std::this_thread::sleep_for(std::chrono::hours(1));
+    };
+    if (o.hang_stage == "capture") lo.hooks.capture = [hang](FrameId) { hang(); };
+    if (o.hang_stage == "pose") lo.hooks.pose = [hang](FrameId) { hang(); };
+    if (o.hang_stage == "sim") lo.hooks.sim = [hang](std::int64_t) { hang(); };
+    if (o.hang_stage == "render") lo.hooks.render = [hang](FrameId) { hang(); };
 
     OrderCheck order;
     auto owned = std::make_unique<LivePipeline>(std::move(source), std::move(lo), &order);
     LivePipeline& pipeline = *owned;
     pipeline.start();
     const std::int64_t cycle_end = std::min(end_ns, now_ns() + s_to_ns(cycle_s));
-    LiveReport last = pipeline.report();
-    std::int64_t last_progress_ns = now_ns();
+    // Watchdog: when each stage last moved, and what it had been fed then.
+    std::array<StageProgress, 4> seen = stage_progress(pipeline.report());
+    std::array<std::int64_t, 4> moved_ns;
+    moved_ns.fill(now_ns());
     while (now_ns() < cycle_end && !pipeline.failed()) {
       sleep_ms(5);
       const LiveReport r = pipeline.report();
       if (r.depth_frames > r.bound_frames || r.depth_render > r.bound_render || r.depth_samples > r.bound_samples)
         ++res.depth_violations;
-      if (progress(r) != progress(last)) {
-        last = r;
-        last_progress_ns = r.t_ns;
-      } else if (r.t_ns - last_progress_ns > kWatchdogNs) {
-        const std::string stuck = stuck_stage(last, r);
-        res.failures.push_back("deadlock: no progress for 3 s, stuck in stage '" + stuck + "'; " + counters_dump(r));
-        log("stress: watchdog: stage '" + stuck + "' made no progress for 3 s; " + counters_dump(r));
-        // A stage that never returns cannot be joined: leave without waiting.
-        std::fflush(stdout);
-        std::_Exit(1);
+      const std::array<StageProgress, 4> now = stage_progress(r);
+      for (std::size_t i = 0; i < now.size(); ++i) {
+        const bool fed = now[i].fed != seen[i].fed || i == 0 || i == 2;  // sources and the sim always have work
+        if (now[i].done != seen[i].done || !fed) {
+          moved_ns[i] = r.t_ns;
+          seen[i] = now[i];
+        } else if (r.t_ns - moved_ns[i] > kWatchdogNs) {
+          const std::string stuck = now[i].name;
+          res.failures.push_back("deadlock: stage '" + stuck + "' made no progress for 3 s; " + counters_dump(r));
+          log("stress: watchdog: stage '" + stuck + "' made no progress for 3 s while work kept coming; " +
+              counters_dump(r));
+          log("stress: FAIL: stage '" + stuck + "' stuck");
+          // A stage that never returns cannot be joined: leave without waiting.
+          std::fflush(stdout);
+          std::_Exit(1);
+        }
       }
     }
+    // Stopping asks, wakes and joins every stage; a stage that never returns
+    // would block it forever, so a guard ends the run if it takes too long.
+    std::atomic<bool> stopped{false};
+    std::thread guard([&stopped, &log] {
+      const std::int64_t give_up = now_ns() + kStopGuardNs;
+      while (!stopped.load() && now_ns() < give_up) sleep_ms(10);
+      if (stopped.load()) return;
+      log("stress: FAIL: the pipeline did not stop within 10 s: a stage never returned");
+      std::fflush(stdout);
+      std::_Exit(1);
+    });
     pipeline.stop();
+    stopped = true;
+    guard.join();
     if (pipeline.failed()) {
       try {
         pipeline.rethrow_if_failed();

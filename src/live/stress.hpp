@@ -18,8 +18,9 @@
 //   - memory is flat: resident memory (with no pipeline alive and free heap
 //     returned to the system) grows less than 5 % from the end of the second
 //     cycle (warm-up) to the end;
-//   - no deadlock: a watchdog that sees no stage make progress for 3 s names
-//     the stuck stage, prints every stage's counters and fails the run.
+//   - no deadlock: a watchdog that sees a stage make no progress for 3 s
+//     while its work keeps coming names that stage, prints every stage's
+//     counters and ends the process with exit 1 (a stuck thread cannot be joined).
 #pragma once
 
 #include <cstdint>
@@ -34,6 +35,7 @@ struct StressOptions {
   std::uint64_t seed = 1;
   int width = 640, height = 480;
   std::string scene;  // scene file (the paper's tank)
+  std::string hang_stage;  // checks the watchdog: this stage (capture, pose, sim, render) hangs 1 s into a 6 s cycle
 };
 
 struct StressResult {
