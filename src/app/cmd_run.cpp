@@ -10,6 +10,7 @@
 // src/live/live_pipeline.hpp; this file parses, opens, starts, prints a status
 // line each second and a summary at the end. Ctrl-C (SIGINT/SIGTERM) stops
 // cleanly: frames in flight are drained, every file written is complete.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -50,6 +52,42 @@ struct RunOptions {
 
 struct RunControls {
   bool paused, wireframe, axes, overlay;
+};
+
+// In a window, `v` starts and stops recording what is shown into a new folder
+// RECORD_DIR/record_NNN (frames, frames.csv; no video: a live run's frames come
+// at the camera's pace, not a fixed rate). The render thread opens and closes
+// the output itself, so nothing is shared but the request.
+class RecordingSink final : public live::FrameSink {
+ public:
+  RecordingSink(std::string parent, cv::Size size) : parent_(std::move(parent)), size_(size) {}
+  void toggle() { wanted_.store(!wanted_.load()); }
+  bool recording() const { return wanted_.load(); }
+  void on_frame(const live::FrameRecord& r, const cv::Mat& camera, const cv::Mat* rendered) override {
+    const bool want = wanted_.load(std::memory_order_relaxed);
+    if (want && !out_) {
+      namespace fs = std::filesystem;
+      std::string dir;
+      do {
+        char name[32];
+        std::snprintf(name, sizeof name, "record_%03d", next_++);
+        dir = (fs::path(parent_) / name).string();
+      } while (fs::exists(dir));
+      out_ = std::make_unique<live::HeadlessOutput>(dir, size_, 0.0);
+      std::printf("recording into %s\n", dir.c_str());
+    } else if (!want && out_) {
+      std::printf("recorded %ld frames into %s\n", out_->frames(), out_->directory().c_str());
+      out_.reset();
+    }
+    if (out_) out_->on_frame(r, camera, rendered);
+  }
+
+ private:
+  std::string parent_;
+  cv::Size size_;
+  std::atomic<bool> wanted_{false};
+  std::unique_ptr<live::HeadlessOutput> out_;  // render thread only
+  int next_ = 0;
 };
 
 std::atomic<bool> g_interrupted{false};
@@ -116,12 +154,14 @@ void print_summary(const live::LiveReport& r, double wall_s, bool realtime) {
       u(r.grab_to_render.total), ms(r.pose_age.quantile(0.5)), ms(r.pose_age.quantile(0.99)));
 }
 
-// Keys of the window: p pause, r reset, w wireframe, a axes, s status text, q quit.
-void handle_keys(render::Window& window, live::LivePipeline& pipeline, RunControls& c) {
+// Keys of the window: p pause, r reset, n next scene, w wireframe, a axes, s status text, v record, q quit.
+void handle_keys(render::Window& window, live::LivePipeline& pipeline, RunControls& c, RecordingSink& recording) {
   for (const unsigned int key : window.take_typed()) {
     switch (key) {
       case 'p': pipeline.set_paused(c.paused = !c.paused); break;
       case 'r': pipeline.request_reset(); break;
+      case 'n': pipeline.request_next_scene(); break;
+      case 'v': recording.toggle(); break;
       case 'w': pipeline.set_wireframe(c.wireframe = !c.wireframe); break;
       case 'a': pipeline.set_axes(c.axes = !c.axes); break;
       case 's': pipeline.set_overlay(c.overlay = !c.overlay); break;
@@ -179,9 +219,21 @@ int run_live(const RunOptions& o) {
   }
   lo.window = window.get();
   std::unique_ptr<live::HeadlessOutput> output;
+  std::unique_ptr<RecordingSink> recording;
+  const cv::Size frame_size(lo.calib.image_width, lo.calib.image_height);
   if (!window) {
-    output = std::make_unique<live::HeadlessOutput>(o.out, cv::Size(lo.calib.image_width, lo.calib.image_height),
-                                                    lo.realtime ? 0.0 : source->fps());
+    output = std::make_unique<live::HeadlessOutput>(o.out, frame_size, lo.realtime ? 0.0 : source->fps());
+  } else {
+    recording = std::make_unique<RecordingSink>(o.out.empty() ? std::string("arfluid-out") : o.out, frame_size);
+    // `n` cycles through the other scenes beside the one given.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    std::vector<std::string> others;
+    for (const auto& e : fs::directory_iterator(fs::absolute(o.scene).parent_path(), ec)) {
+      if (e.path().extension() == ".yaml" && !fs::equivalent(e.path(), o.scene, ec)) others.push_back(e.path().string());
+    }
+    std::sort(others.begin(), others.end());
+    for (const std::string& f : others) lo.more_scenes.emplace_back(sim::load_scene(f), f);
   }
   Tracer tracer;
   lo.tracer = o.trace.empty() ? nullptr : &tracer;
@@ -189,7 +241,8 @@ int run_live(const RunOptions& o) {
   const double fps = source->fps();
   const bool realtime = lo.realtime;
   const double rate = lo.scene.rate;
-  live::LivePipeline pipeline(std::move(source), std::move(lo), output.get());
+  live::FrameSink* sink = output ? static_cast<live::FrameSink*>(output.get()) : recording.get();
+  live::LivePipeline pipeline(std::move(source), std::move(lo), sink);
 
   std::printf("arfluid run: %s at %.1f fps (%dx%d) -> pose -> sim (%s, %.0f Hz, cpu) -> %s; %s%s\n",
               source_name.c_str(), fps, pipeline.source().frame_size().width, pipeline.source().frame_size().height,
@@ -218,7 +271,7 @@ int run_live(const RunOptions& o) {
     if (!stop_reason.empty()) break;
     if (window) {
       window->poll_events();
-      handle_keys(*window, pipeline, controls);
+      handle_keys(*window, pipeline, controls, *recording);
     }
     if (now_ns() >= next_print) {
       const live::LiveReport r = pipeline.report();

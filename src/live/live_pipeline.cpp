@@ -91,8 +91,6 @@ struct LivePipeline::Impl {
         render_ends(to_render),
         sim_ends(to_sim),
         tracker(options.calib, options.markers),
-        simulation(std::make_unique<sim::Simulation>(live_scene(options.scene), options.scene_name)),
-        mesher(mesh::SurfaceParams{options.scene.particle_spacing}),
         sim_loop({step_time_ns(1, options.scene.rate), Overrun::kCatchUp, 4}),
         capture({"capture", StopPolicy::kDrain}, [this](StageContext& c) { return capture_body(c); }),
         pose({"pose", StopPolicy::kDrain}, [this](StageContext& c) { return pose_body(c); },
@@ -105,14 +103,10 @@ struct LivePipeline::Impl {
                               "the calibration (for " + source->name() + ")");
     options.renderer.read_back = sink != nullptr && sink->wants_image();
     renderer = std::make_unique<render::Renderer>(options.calib, options.renderer, options.window);
-    tool_offsets.resize(simulation->solid_count(), Pose::Identity());
-    for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
-      const sim::SolidDesc& d = options.scene.solids[i];
-      if (d.attach != sim::Attach::tool) continue;
-      tool_solids.push_back(i);
-      tool_offsets[i] = make_pose(d.position.cast<double>(), d.rotation.cast<double>());  // T_tool_solid
-    }
-    parked.assign(simulation->solid_count(), true);
+    scenes.emplace_back(options.scene, options.scene_name);
+    for (const auto& more : options.more_scenes) scenes.push_back(more);
+    for (const auto& [desc, name] : scenes) sim::Simulation(live_scene(desc), name);  // every scene checked before start
+    load_scene(0, 0);
     frames.connect(&pose.doorbell());
     to_render.connect(&render.doorbell());
     to_sim.connect(&sim.doorbell());
@@ -230,7 +224,9 @@ struct LivePipeline::Impl {
       sim_tid.store(static_cast<pid_t>(::gettid()), std::memory_order_release);
       sim_started = true;
     }
-    if (reset_requested.exchange(false, std::memory_order_acq_rel)) reset_simulation();
+    if (reset_requested.exchange(false, std::memory_order_acq_rel)) load_scene(scene_index, scene_now_ns());
+    if (next_scene_requested.exchange(false, std::memory_order_acq_rel))
+      load_scene((scene_index + 1) % scenes.size(), scene_now_ns());
     const bool worked = realtime ? sim_realtime(ctx) : sim_lockstep(ctx);
     if (!worked && ctx.stopping()) sim_done.store(true, std::memory_order_release);  // its drain ends here
     return worked;
@@ -249,9 +245,7 @@ struct LivePipeline::Impl {
     pose.doorbell().ring();
     ctx.count_in();
     take_sample(s);
-    while (!nan && step_time_ns(steps_done + 1, options.scene.rate) <= s.media_ns) {
-      step_to(ctx, step_time_ns(steps_done + 1, options.scene.rate), s.frame_id);
-    }
+    while (!nan && next_step_ns() <= s.media_ns) step_to(ctx, next_step_ns(), s.frame_id);
     publish_surface(ctx, s.frame_id, s.grab_ns, s.media_ns);
     return true;
   }
@@ -297,6 +291,7 @@ struct LivePipeline::Impl {
     }
     t_sim_step.record(now_ns() - step_start_ns);
     ++steps_done;
+    ++scene_steps;
     sim_steps.store(static_cast<std::uint64_t>(steps_done), std::memory_order_relaxed);
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kSimStep, frame, now_ns());
   }
@@ -316,7 +311,7 @@ struct LivePipeline::Impl {
       case ToolPhase::kReturning: simulation->place_solid(i, T); break;
       case ToolPhase::kHeld: simulation->set_solid_motion(i, T, Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero()); break;
       case ToolPhase::kParked:
-        if (!parked[i]) simulation->place_solid(i, parked_pose(options.scene, i));
+        if (!parked[i]) simulation->place_solid(i, parked_pose(scene, i));
         parked[i] = true;
         return;
     }
@@ -327,14 +322,16 @@ struct LivePipeline::Impl {
     TraceScope scope(ctx.trace(), "mesh", frame);
     const std::int64_t mesh_start_ns = now_ns();
     Surface& out = surfaces.back();
-    mesher.build(simulation->positions(), frame, media_ns, out.liquid);
+    mesher->build(simulation->positions(), frame, media_ns, out.liquid);
     out.solids.clear();
-    out.solid_index.clear();
+    out.T_tool_solid.clear();
     for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
       if (parked[i]) continue;
       out.solids.push_back(simulation->solid(i));
-      out.solid_index.push_back(i);
+      out.T_tool_solid.push_back(scene.solids[i].attach == sim::Attach::tool ? std::optional<Pose>(tool_offsets[i])
+                                                                              : std::nullopt);
     }
+    out.tank = scene.container;
     out.step = steps_done;
     out.media_ns = media_ns;
     out.grab_ns = grab_ns;
@@ -349,12 +346,38 @@ struct LivePipeline::Impl {
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kMeshDone, frame, now_ns());
   }
 
-  void reset_simulation() {
-    simulation = std::make_unique<sim::Simulation>(live_scene(options.scene), options.scene_name);
+  // The step after the last one run, on media time.
+  std::int64_t next_step_ns() const { return scene_start_ns + step_time_ns(scene_steps + 1, scene.rate); }
+
+  // Starts scene `index` of `scenes` at media time `start_ns` (its step 0);
+  // the tool's history goes on, the liquid starts afresh.
+  void load_scene(std::size_t index, std::int64_t start_ns) {
+    scene_index = index;
+    scene = scenes[index].first;
+    simulation = std::make_unique<sim::Simulation>(live_scene(scene), scenes[index].second);
+    mesher = std::make_unique<mesh::SurfaceMesher>(mesh::SurfaceParams{scene.particle_spacing});
+    tool_solids.clear();
+    tool_offsets.assign(simulation->solid_count(), Pose::Identity());
+    for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
+      const sim::SolidDesc& d = scene.solids[i];
+      if (d.attach != sim::Attach::tool) continue;
+      tool_solids.push_back(i);
+      tool_offsets[i] = make_pose(d.position.cast<double>(), d.rotation.cast<double>());  // T_tool_solid
+    }
     parked.assign(simulation->solid_count(), true);
-    motion = ToolMotion();
+    simulation_particles.store(simulation->particle_count(), std::memory_order_relaxed);
+    scene_start_ns = start_ns;
+    scene_steps = 0;
     nan = false;
+    if (realtime && sim_started) {
+      // The grid of the new rate, from the next period on.
+      sim_loop = FixedRateLoop({step_time_ns(1, scene.rate), Overrun::kCatchUp, 4});
+      sim_loop.start(now_ns() + step_time_ns(1, scene.rate));
+    }
   }
+
+  // Where the current scene stands now, on media time.
+  std::int64_t scene_now_ns() const { return scene_start_ns + step_time_ns(scene_steps, scene.rate); }
 
   // ---- render ----
   bool render_body(StageContext& ctx) {
@@ -404,7 +427,7 @@ struct LivePipeline::Impl {
     in.solids = surface.solids;
     in.solid_style = wireframe.load(std::memory_order_relaxed) ? render::SolidStyle::kWireframe
                                                                 : render::SolidStyle::kFilled;
-    in.tank = render::Tank{options.scene.container.min, options.scene.container.max};
+    if (surfaces.front_seq() != 0) in.tank = render::Tank{surface.tank.min, surface.tank.max};
     if (show_axes.load(std::memory_order_relaxed)) in.axes = axes;
     if (overlay.load(std::memory_order_relaxed)) {
       status_text(f, surface);
@@ -447,9 +470,8 @@ struct LivePipeline::Impl {
     t_camera_mdeg.record(std::llround(rotation_angle_between(f.T_world_camera, truth.T_world_camera) * 180e3 / M_PI));
     if (!truth.tool_visible) return;
     for (std::size_t k = 0; k < surface.solids.size(); ++k) {
-      const std::size_t i = surface.solid_index[k];
-      if (options.scene.solids[i].attach != sim::Attach::tool) continue;
-      const Eigen::Vector3d true_centre = (truth.T_world_tool * tool_offsets[i]).translation();
+      if (!surface.T_tool_solid[k]) continue;
+      const Eigen::Vector3d true_centre = (truth.T_world_tool * *surface.T_tool_solid[k]).translation();
       t_tool_um.record(std::llround((surface.solids[k].t_world_solid.cast<double>() - true_centre).norm() * 1e6));
     }
   }
@@ -467,7 +489,8 @@ struct LivePipeline::Impl {
     std::snprintf(buf, sizeof buf, "arfluid  frame %lld  board %s  tool %s\nsim step %lld  %zu particles  %zu triangles\n%s%s",
                   static_cast<long long>(f.frame.frame_id), f.world_found ? "ok" : "LOST (last pose held)",
                   to_string(static_cast<ToolPhase>(tool_phase.load(std::memory_order_relaxed))),
-                  static_cast<long long>(surface.step), simulation_particles, surface.liquid.triangle_count(), timing,
+                  static_cast<long long>(surface.step), simulation_particles.load(std::memory_order_relaxed),
+                  surface.liquid.triangle_count(), timing,
                   paused.load(std::memory_order_relaxed) ? "\nPAUSED" : "");
     status = buf;
   }
@@ -501,8 +524,13 @@ struct LivePipeline::Impl {
   bool have_camera = false;
 
   // sim stage only
+  std::vector<std::pair<sim::SceneDesc, std::string>> scenes;  // the scene, then LiveOptions::more_scenes
+  std::size_t scene_index = 0;
+  sim::SceneDesc scene;               // the one running
+  std::int64_t scene_start_ns = 0;    // media time of its step 0
+  std::int64_t scene_steps = 0;       // steps run in it
   std::unique_ptr<sim::Simulation> simulation;
-  mesh::SurfaceMesher mesher;
+  std::unique_ptr<mesh::SurfaceMesher> mesher;
   ToolMotion motion;
   FixedRateLoop sim_loop;
   std::vector<std::size_t> tool_solids;
@@ -513,7 +541,7 @@ struct LivePipeline::Impl {
   std::int64_t newest_grab_ns = 0;
   bool nan = false;
   bool sim_started = false;
-  std::size_t simulation_particles = 0;
+
 
   // render stage only
   std::unique_ptr<render::Renderer> renderer;
@@ -536,7 +564,9 @@ struct LivePipeline::Impl {
   LatencyHistogram t_capture, t_wait_pose, t_pose, t_wait_render, t_render, t_sim_step, t_mesh;
   LatencyHistogram t_camera_um, t_camera_mdeg, t_tool_um;
   // controls
-  std::atomic<bool> paused{false}, reset_requested{false}, wireframe{false}, show_axes{false}, overlay{false};
+  std::atomic<bool> paused{false}, reset_requested{false}, next_scene_requested{false}, wireframe{false},
+      show_axes{false}, overlay{false};
+  std::atomic<std::size_t> simulation_particles{0};
 
   Stage capture, pose, sim, render;
   Pipeline pipeline;
@@ -545,7 +575,6 @@ struct LivePipeline::Impl {
 LivePipeline::LivePipeline(std::unique_ptr<capture::FrameSource> source, LiveOptions options, FrameSink* sink)
     : impl_(std::make_unique<Impl>(std::move(source), std::move(options), sink)) {
   impl_->overlay = impl_->options.overlay;
-  impl_->simulation_particles = impl_->simulation->particle_count();
 }
 
 LivePipeline::~LivePipeline() { stop(); }
@@ -583,7 +612,7 @@ LiveReport LivePipeline::report() const {
   r.pose = m.pose.counters();
   r.sim = m.sim.counters();
   r.render = m.render.counters();
-  r.particles = m.simulation_particles;
+  r.particles = m.simulation_particles.load(std::memory_order_relaxed);
   r.depth_frames = m.frames.size();
   r.depth_render = m.to_render.size();
   r.depth_samples = m.to_sim.size();
@@ -621,6 +650,7 @@ LiveReport LivePipeline::report() const {
 
 void LivePipeline::set_paused(bool p) { impl_->paused = p; }
 void LivePipeline::request_reset() { impl_->reset_requested = true; }
+void LivePipeline::request_next_scene() { impl_->next_scene_requested = true; }
 void LivePipeline::set_wireframe(bool on) { impl_->wireframe = on; }
 void LivePipeline::set_axes(bool on) { impl_->show_axes = on; }
 void LivePipeline::set_overlay(bool on) { impl_->overlay = on; }

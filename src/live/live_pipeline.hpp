@@ -97,6 +97,7 @@ struct LiveOptions {
   capture::MarkerLayout markers;
   sim::SceneDesc scene;
   std::string scene_name;             // for messages
+  std::vector<std::pair<sim::SceneDesc, std::string>> more_scenes;  // request_next_scene() cycles through these
   bool realtime = false;              // see above; live sources are always real time
   std::int64_t max_frames = -1;       // the source "ends" after this many frames (< 0: no limit)
   std::size_t frame_queue = 4;        // capture -> pose and pose -> render
@@ -180,10 +181,12 @@ class LivePipeline {
   pid_t sim_thread_id() const;
   const capture::FrameSource& source() const;
 
-  // Controls (any thread): pause the simulation, reset it to the scene's start,
+  // Controls (any thread): pause the simulation, reset it to the scene's start, the next scene,
   // draw solids as wireframes, draw marker axes.
   void set_paused(bool paused);
   void request_reset();
+  // Starts the next scene of LiveOptions::more_scenes (after the last, the first again).
+  void request_next_scene();
   void set_wireframe(bool on);
   void set_axes(bool on);
   void set_overlay(bool on);

@@ -70,7 +70,8 @@ struct ToolSample {
 struct Surface {
   mesh::Mesh liquid;                 // liquid.frame_id: the newest frame whose pose the sim had used
   std::vector<sim::Solid> solids;    // where the simulation had them at that step (tool solids taken out: not here)
-  std::vector<std::size_t> solid_index;  // the scene's index of each of `solids`
+  std::vector<std::optional<Pose>> T_tool_solid;  // per solid: its offset on the tool, or none (attach: world)
+  sim::Aabb tank;                    // the scene's container
   std::int64_t step = 0;             // scene steps done
   std::int64_t media_ns = 0;         // the step's instant on media time
   std::int64_t grab_ns = 0;          // grab time of liquid.frame_id

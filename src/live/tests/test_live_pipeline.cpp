@@ -17,6 +17,7 @@
 #include "live/live_pipeline.hpp"
 #include "render/projection.hpp"
 #include "sim/scene_file.hpp"
+#include "sim/simulation.hpp"
 
 namespace arfluid::live {
 namespace {
@@ -218,6 +219,33 @@ TEST(LivePipeline, ToolHiddenTwoSecondsIsTakenOutAndComesBack) {
     EXPECT_EQ(r.penetrations, 0u) << t;
   }
   EXPECT_EQ(rep.unaccounted(), 0u);
+}
+
+// The controls: the next scene, and a reset, mid-run; every frame still drawn with its own state.
+TEST(LivePipeline, NextSceneAndResetMidRun) {
+  const capture::CameraCalibration calib = capture::synthetic_calibration(640, 480);
+  LiveOptions o = options_for(calib);
+  const std::string other = source_dir() + "/calib/scenes/drop_on_box.yaml";
+  o.more_scenes.emplace_back(sim::load_scene(other), other);
+  const std::size_t other_particles = sim::Simulation(sim::load_scene(other), other).particle_count();
+  LivePipeline* p = nullptr;
+  std::vector<std::size_t> triangles;
+  Collect sink(
+      [&](const FrameRecord& r, const cv::Mat&, const cv::Mat&) {
+        if (r.frame_id == 20) p->request_next_scene();
+        if (r.frame_id == 40) p->request_reset();
+        triangles.push_back(r.triangles);
+      },
+      true);
+  LivePipeline pipeline(synthetic(calib, capture::SyntheticScript::preset("default", "test"), 60), o, &sink);
+  p = &pipeline;
+  const LiveReport rep = run_to_end(pipeline);
+  ASSERT_EQ(sink.records.size(), 60u);
+  for (std::size_t i = 0; i < 60; ++i) EXPECT_EQ(sink.records[i].surface_frame, static_cast<FrameId>(i));
+  EXPECT_EQ(rep.particles, other_particles) << "the next scene runs";
+  EXPECT_EQ(rep.sim_steps, 236u) << "steps go on at the rate across the switch and the reset (frame 59 = step 236)";
+  EXPECT_EQ(rep.unaccounted(), 0u);
+  EXPECT_FALSE(rep.nan);
 }
 
 TEST(LivePipeline, SourceThatEndsMidRunStopsCleanly) {
