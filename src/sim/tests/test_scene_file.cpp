@@ -144,7 +144,8 @@ TEST(SceneFile, ShippedScenesLoadAndStep) {
   ASSERT_NE(root, nullptr) << "ARFLUID_SOURCE_DIR is not set";
   const std::filesystem::path dir = std::filesystem::path(root) / "calib" / "scenes";
   const std::map<std::string, std::pair<size_t, size_t>> expected = {
-      {"tank_ball.yaml", {700, 900}},    {"tank_ball_20k.yaml", {18000, 22000}}, {"drop_on_box.yaml", {400, 1000}},
+      {"tank_ball.yaml", {700, 900}},    {"tank_ball_10k.yaml", {9000, 10500}}, {"tank_ball_20k.yaml", {18000, 22000}},
+      {"drop_on_box.yaml", {400, 1000}},
       {"dam_break.yaml", {1900, 2100}}, {"cream_pour.yaml", {500, 1000}}};
   size_t found = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
