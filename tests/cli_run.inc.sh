@@ -37,6 +37,12 @@ expect run_sigint_summary 0 "stopped by Ctrl-C" -- cat "$run_tmp/int.log"
 expect run_sigint_complete 0 "" -- bash -c \
   "cd '$run_tmp/int' && ! ls | grep -q tmp && test \$(ls frame_*.png | wc -l) -eq \$((\$(wc -l <frames.csv) - 1)) && test \$(ls frame_*.png | wc -l) -gt 0"
 
+# --reconnect: a source that ends (or fails) is opened again and the frame ids go on.
+bash -c "'$ARFLUID' run --headless --out '$run_tmp/rec' --frames 10 --reconnect 0.1 ${small[*]} >'$run_tmp/rec.log' 2>&1 & pid=\$!; sleep 4; kill -INT \$pid; wait \$pid"
+expect run_reconnect_reopened 0 "source reopened [1-9][0-9]* times \(last lost: synthetic camera: end of script after 10 frames\)" -- cat "$run_tmp/rec.log"
+expect run_reconnect_ids_go_on 0 "" -- test -s "$run_tmp/rec/frame_000015.png"
+expect run_reconnect_bad 2 "--reconnect" -- "$ARFLUID" run --reconnect -1 --headless --out "$run_tmp/x"
+
 # `arfluid demo` without a display: headless into --out.
 expect demo_headless 0 "frames: 30 PNGs in $run_tmp/demo" -- env -u DISPLAY -u WAYLAND_DISPLAY \
   "$ARFLUID" demo --duration 1 --out "$run_tmp/demo" "${small[@]}"

@@ -44,7 +44,7 @@ struct RunOptions {
   std::string input = "synthetic", calib, markers, scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
   std::string out, trace, profile, backend = "auto";
   bool headless = false, overlay = false, realtime = false;
-  double duration_s = 0, fps = 0;
+  double duration_s = 0, fps = 0, reconnect_s = 0;
   int width = 0, height = 0, sim_threads = 1;
   long long synthetic_frames = 300;  // synthetic source without --duration (< 0: endless)
   bool window_realtime = false;      // the demo in a window runs in real time
@@ -175,6 +175,7 @@ int run_live(const RunOptions& o) {
   check_positive("--duration", o.duration_s, 1e7, true);
   if (o.fps != 0) check_positive("--fps", o.fps, 1000);
   check_positive("--sim-threads", o.sim_threads, 64);
+  check_positive("--reconnect", o.reconnect_s, 3600, true);
   if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
   if (!o.trace.empty()) check_writable_file("--trace", o.trace);
   if (!o.profile.empty()) check_writable_file("--profile", o.profile);
@@ -207,6 +208,10 @@ int run_live(const RunOptions& o) {
   if (!lo.realtime && !synthetic && o.duration_s > 0) lo.max_frames = std::llround(o.duration_s * source->fps());
   lo.sim_threads = o.sim_threads;
   lo.overlay = o.overlay;
+  if (o.reconnect_s > 0) {
+    lo.reopen = [so] { return capture::open_source(so); };
+    lo.reconnect_wait_ns = s_to_ns(o.reconnect_s);
+  }
 
   std::unique_ptr<render::Window> window;
   if (!o.headless) {
@@ -292,6 +297,7 @@ int run_live(const RunOptions& o) {
   }
   const live::LiveReport r = pipeline.report();
   print_summary(r, wall_s, realtime);
+  if (r.reconnects > 0) std::printf("  source reopened %llu times (last lost: %s)\n", u(r.reconnects), r.last_loss.c_str());
   if (!o.profile.empty()) {
     const live::ProfileContext pc{source_name, o.scene, pipeline.source().frame_size().width,
                                   pipeline.source().frame_size().height, fps, realtime, wall_s};
@@ -334,6 +340,9 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720)");
   cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30)");
   cmd.add_option("--sim-threads", o.sim_threads, "Threads of the simulation's team")->capture_default_str();
+  cmd.add_option("--reconnect", o.reconnect_s,
+                 "A source that fails or ends (a camera unplugged) is reopened every S seconds until it is back; 0: the run stops")
+      ->capture_default_str();
 }
 
 // `demo` and `arfluid` alone: the synthetic camera with the overlay on; with a

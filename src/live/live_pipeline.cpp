@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -126,13 +127,27 @@ struct LivePipeline::Impl {
     // Lock-step: wait (on the doorbell the pose stage rings) until there is room.
     if (!realtime && frames.size() >= frames.capacity()) return false;
     const bool limit = options.max_frames >= 0 && frames_grabbed >= options.max_frames;
-    auto grabbed = limit ? std::nullopt : source->grab();
+    std::optional<capture::StampedFrame> grabbed;
+    if (!limit) {
+      try {
+        grabbed = source->grab();
+        if (!grabbed && options.reopen) return reconnect(ctx, source->end_reason());
+      } catch (const InputError& e) {
+        if (!options.reopen) throw;
+        return reconnect(ctx, e.what());
+      }
+    }
     if (!grabbed) {
       end_reason = limit ? "frame limit reached" : source->end_reason();
       source_ended.store(true, std::memory_order_release);
       return false;
     }
     ++frames_grabbed;
+    // A reopened source counts from 0 again: ids and media time go on.
+    grabbed->frame_id += id_offset;
+    grabbed->value.media_ns += media_offset_ns;
+    last_id = grabbed->frame_id;
+    last_media_ns = grabbed->value.media_ns;
     capture::Frame& f = grabbed->value;
     capture::check_image_size(options.calib, f.bgr.cols, f.bgr.rows,
                               source->name() + " frame " + std::to_string(grabbed->frame_id));
@@ -160,6 +175,33 @@ struct LivePipeline::Impl {
     t_capture.record(out.pushed_ns - out.grab_ns);
     if (!frames.try_push(frames_ends.producer(), std::move(out))) ctx.count_dropped();
     return true;
+  }
+
+  // The source failed or ended and is to be opened again: wait, retry until it
+  // opens (or the pipeline stops). Returns the body's "did work".
+  bool reconnect(StageContext& ctx, const std::string& why) {
+    {
+      const std::lock_guard<std::mutex> lock(loss_mutex);  // only with report(), never on the hot path
+      last_loss = why;
+    }
+    std::fprintf(stderr, "arfluid: %s lost (%s); reopening\n", source->name().c_str(), why.c_str());
+    while (ctx.sleep_until(now_ns() + options.reconnect_wait_ns)) {
+      try {
+        auto fresh = options.reopen();
+        if (fresh->frame_size() != source->frame_size()) {
+          throw InputError(fresh->name(), "reopened at another size than the calibration's");
+        }
+        source = std::move(fresh);
+        id_offset = last_id + 1;
+        media_offset_ns = last_media_ns + s_to_ns(1.0 / std::max(1.0, source->fps()));
+        reconnects.fetch_add(1, std::memory_order_relaxed);
+        std::fprintf(stderr, "arfluid: %s open again\n", source->name().c_str());
+        return true;
+      } catch (const InputError& e) {
+        std::fprintf(stderr, "arfluid: reopening failed (%s); retrying\n", e.what());
+      }
+    }
+    return false;
   }
 
   // ---- pose: markers, flips, filters ----
@@ -516,7 +558,13 @@ struct LivePipeline::Impl {
   Endpoints<TrackedCameraFrame> render_ends;
   Endpoints<ToolSample> sim_ends;
 
-  std::int64_t frames_grabbed = 0;  // capture stage only
+  // capture stage only
+  std::int64_t frames_grabbed = 0;
+  FrameId id_offset = 0, last_id = kNoFrame;
+  std::int64_t media_offset_ns = 0, last_media_ns = 0;
+  mutable std::mutex loss_mutex;
+  std::string last_loss;  // guarded by loss_mutex
+  std::atomic<std::uint64_t> reconnects{0};
 
   // pose stage only
   tracking::Tracker tracker;
@@ -635,6 +683,11 @@ LiveReport LivePipeline::report() const {
   r.meshes_unseen = m.surfaces.overwritten();
   r.max_penetrations = m.max_penetrations.load(std::memory_order_relaxed);
   r.nan = m.nan_seen.load(std::memory_order_relaxed);
+  r.reconnects = m.reconnects.load(std::memory_order_relaxed);
+  {
+    const std::lock_guard<std::mutex> lock(m.loss_mutex);
+    r.last_loss = m.last_loss;
+  }
   r.source_ended = m.source_ended.load(std::memory_order_acquire);
   if (r.source_ended) r.end_reason = m.end_reason;
   r.camera_held = m.camera_held.load(std::memory_order_relaxed);

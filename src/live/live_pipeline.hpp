@@ -100,6 +100,11 @@ struct LiveOptions {
   std::vector<std::pair<sim::SceneDesc, std::string>> more_scenes;  // request_next_scene() cycles through these
   bool realtime = false;              // see above; live sources are always real time
   std::int64_t max_frames = -1;       // the source "ends" after this many frames (< 0: no limit)
+  // A source that fails or ends is reopened with this (every `reconnect_wait_ns`
+  // until it opens) instead of ending the run; empty: it ends the run. Frame
+  // ids and media time go on from where the lost source stopped.
+  std::function<std::unique_ptr<capture::FrameSource>()> reopen;
+  std::int64_t reconnect_wait_ns = 1'000'000'000;
   std::size_t frame_queue = 4;        // capture -> pose and pose -> render
   int sim_threads = 1;                // OpenMP team of the simulation
   render::RendererConfig renderer;    // read_back is set from the sink
@@ -142,6 +147,8 @@ struct LiveReport {
   bool nan = false;
   bool source_ended = false;
   std::string end_reason;
+  std::uint64_t reconnects = 0;        // times a lost source was opened again
+  std::string last_loss;               // why it was lost the last time
   bool camera_held = false;            // board lost now: drawing with the last good pose
   ToolPhase tool_phase = ToolPhase::kNone;
   LatencyHistogram::Snapshot grab_to_render;  // capture-to-render latency

@@ -16,6 +16,7 @@
 #include "capture/synthetic_camera.hpp"
 #include "live/live_pipeline.hpp"
 #include "render/projection.hpp"
+#include "runtime/errors.hpp"
 #include "sim/scene_file.hpp"
 #include "sim/simulation.hpp"
 
@@ -246,6 +247,53 @@ TEST(LivePipeline, NextSceneAndResetMidRun) {
   EXPECT_EQ(rep.sim_steps, 236u) << "steps go on at the rate across the switch and the reset (frame 59 = step 236)";
   EXPECT_EQ(rep.unaccounted(), 0u);
   EXPECT_FALSE(rep.nan);
+}
+
+// A camera that vanishes mid-run (its grab throws, as an unplugged one does):
+// with reopen, the run waits, opens it again and goes on with the next ids.
+class VanishingSource final : public capture::FrameSource {
+ public:
+  VanishingSource(std::unique_ptr<capture::FrameSource> inner, int vanish_after)
+      : inner_(std::move(inner)), left_(vanish_after) {}
+  std::optional<capture::StampedFrame> grab() override {
+    if (left_-- == 0) throw InputError("camera 7", "stopped delivering frames");
+    return inner_->grab();
+  }
+  std::string name() const override { return "camera 7"; }
+  cv::Size frame_size() const override { return inner_->frame_size(); }
+  double fps() const override { return inner_->fps(); }
+
+ private:
+  std::unique_ptr<capture::FrameSource> inner_;
+  int left_;
+};
+
+TEST(LivePipeline, SourceThatVanishesIsReopenedWhenAsked) {
+  const capture::CameraCalibration calib = capture::synthetic_calibration(640, 480);
+  LiveOptions o = options_for(calib);
+  int opened = 0;
+  o.reopen = [&]() -> std::unique_ptr<capture::FrameSource> {
+    ++opened;
+    if (opened == 1) throw InputError("camera 7", "no such device");  // not back yet: retried
+    return synthetic(calib, capture::SyntheticScript::preset("default", "test"), 40);
+  };
+  o.reconnect_wait_ns = s_to_ns(0.05);
+  Collect sink({}, false);
+  LivePipeline p(std::make_unique<VanishingSource>(synthetic(calib, capture::SyntheticScript::preset("default", "test"), 20), 12),
+                 o, &sink);
+  p.start();
+  const std::int64_t give_up = now_ns() + s_to_ns(60);
+  while (p.report().rendered < 32 && !p.failed() && now_ns() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  p.stop();
+  p.rethrow_if_failed();
+  const LiveReport r = p.report();
+  EXPECT_EQ(r.reconnects, 1u);
+  EXPECT_EQ(opened, 2) << "the first reopen failed and was retried";
+  EXPECT_NE(r.last_loss.find("stopped delivering frames"), std::string::npos) << r.last_loss;
+  ASSERT_GE(sink.records.size(), 32u);
+  for (std::size_t i = 0; i < 32; ++i) EXPECT_EQ(sink.records[i].frame_id, static_cast<FrameId>(i)) << "ids go on";
+  EXPECT_GT(sink.records[12].media_ns, sink.records[11].media_ns) << "media time goes on";
+  EXPECT_EQ(r.unaccounted(), 0u);
 }
 
 TEST(LivePipeline, SourceThatEndsMidRunStopsCleanly) {
