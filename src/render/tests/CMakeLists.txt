@@ -5,6 +5,13 @@ arfluid_add_test(NAME render_soak_test SOURCES soak_test.cpp LIBS arfluid_render
 # The soak test checks lavapipe's per-frame memory too: it runs on lavapipe even
 # where a GPU would be picked first (the Vulkan loader sees only that driver).
 file(GLOB _lavapipe_icd /usr/share/vulkan/icd.d/lvp_icd*.json)
+# It measures the process's resident memory over 1 000 frames: lavapipe's
+# scratch memory grows with how its threads get scheduled, and beside another
+# test that loads both cores (the live pipeline's) it grew 2 MB where alone it
+# stays under the 1 MB bound, so it runs alone.
+if(TARGET render_soak_test)
+  set_tests_properties(render_soak_test PROPERTIES RUN_SERIAL TRUE)
+endif()
 if(_lavapipe_icd AND TARGET render_soak_test)
   list(GET _lavapipe_icd 0 _lavapipe_icd)
   set_property(TEST render_soak_test APPEND PROPERTY ENVIRONMENT
