@@ -12,7 +12,9 @@ namespace {
 constexpr int kB = BrickField::kBrick;
 
 // Wider vectors where the CPU has them (AVX2+FMA: one 8-node row per instruction).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// Not under ThreadSanitizer: the clones' ifunc resolver runs while the program
+// is loaded, before TSan's runtime is up, and crashes there.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ARFLUID_TSAN)
 #define ARFLUID_MESH_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define ARFLUID_MESH_CLONES
