@@ -21,6 +21,7 @@
 #include "runtime/bounded_fifo.hpp"
 #include "runtime/buffer_pool.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/fifo_tokens.hpp"
 #include "runtime/fixed_rate_loop.hpp"
 #include "runtime/mailbox.hpp"
 #include "runtime/pipeline.hpp"
@@ -57,23 +58,6 @@ sim::SceneDesc live_scene(sim::SceneDesc scene) {
   }
   return scene;
 }
-
-template <class T>
-struct Endpoints {
-  explicit Endpoints(BoundedFifo<T>& f) : fifo(f) {}
-  // Tokens are made on first use, on the stage's own thread.
-  typename BoundedFifo<T>::Producer& producer() {
-    if (!prod) prod = std::make_unique<typename BoundedFifo<T>::Producer>(fifo);
-    return *prod;
-  }
-  typename BoundedFifo<T>::Consumer& consumer() {
-    if (!cons) cons = std::make_unique<typename BoundedFifo<T>::Consumer>(fifo);
-    return *cons;
-  }
-  BoundedFifo<T>& fifo;
-  std::unique_ptr<typename BoundedFifo<T>::Producer> prod;
-  std::unique_ptr<typename BoundedFifo<T>::Consumer> cons;
-};
 
 }  // namespace
 
@@ -554,9 +538,9 @@ struct LivePipeline::Impl {
   BoundedFifo<TrackedCameraFrame> to_render;
   BoundedFifo<ToolSample> to_sim;
   Mailbox<Surface> surfaces;
-  Endpoints<CameraFrame> frames_ends;
-  Endpoints<TrackedCameraFrame> render_ends;
-  Endpoints<ToolSample> sim_ends;
+  FifoTokens<CameraFrame> frames_ends;
+  FifoTokens<TrackedCameraFrame> render_ends;
+  FifoTokens<ToolSample> sim_ends;
 
   // capture stage only
   std::int64_t frames_grabbed = 0;

@@ -10,6 +10,7 @@
 
 #include "runtime/bounded_fifo.hpp"
 #include "runtime/buffer_pool.hpp"
+#include "runtime/fifo_tokens.hpp"
 #include "runtime/mailbox.hpp"
 #include "runtime/pose.hpp"
 #include "runtime/stamped.hpp"
@@ -74,6 +75,8 @@ struct SyntheticPipeline::Impl {
         poses(Stamped<Pose>{kNoFrame, 0, 0, Pose::Identity()}),
         meshes(Stamped<Particles>{kNoFrame, 0, 0, Particles{std::vector<Eigen::Vector3f>(
                                                          static_cast<std::size_t>(o.particles))}}),
+        frame_tokens(frames),
+        render_tokens(to_render),
         camera_loop({s_to_ns(1.0 / o.fps), Overrun::kSkip, 0}),
         sim_loop({s_to_ns(1.0 / o.sim_rate_hz), Overrun::kCatchUp, 4}),
         particles(static_cast<std::size_t>(o.particles)),
@@ -123,7 +126,7 @@ struct SyntheticPipeline::Impl {
     draw_frame(*image, ns_to_s(grab_ns - start_ns));
     const FrameId id = next_frame_id++;
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kGrab, id, grab_ns);
-    if (frames.try_push(frame_producer(), Stamped<ImageRef>{id, grab_ns, grab_ns, std::move(image)})) {
+    if (frames.try_push(frame_tokens.producer(), Stamped<ImageRef>{id, grab_ns, grab_ns, std::move(image)})) {
       ctx.count_out();
     } else {
       ctx.count_dropped();
@@ -150,7 +153,7 @@ struct SyntheticPipeline::Impl {
   // ---- pose: find the marker, publish its pose, pass the frame on ----
   bool pose_body(StageContext& ctx) {
     Stamped<ImageRef> f;
-    if (!frames.try_pop(frame_consumer(), f)) return false;
+    if (!frames.try_pop(frame_tokens.consumer(), f)) return false;
     ctx.count_in();
     TraceScope scope(ctx.trace(), "pose", f.frame_id);
     const Image& im = *f.value;
@@ -177,7 +180,7 @@ struct SyntheticPipeline::Impl {
     }
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kDetectDone, f.frame_id, now_ns());
     out.image = std::move(f.value);
-    if (to_render.try_push(render_producer(), Stamped<FrameWithPose>{f.frame_id, f.t_ns, f.origin_ns, std::move(out)})) {
+    if (to_render.try_push(render_tokens.producer(), Stamped<FrameWithPose>{f.frame_id, f.t_ns, f.origin_ns, std::move(out)})) {
       ctx.count_out();
     } else {
       ctx.count_dropped();
@@ -242,7 +245,7 @@ struct SyntheticPipeline::Impl {
   // ---- render: the frame as background, the newest particles over it ----
   bool render_body(StageContext& ctx) {
     Stamped<FrameWithPose> f;
-    if (!to_render.try_pop(render_consumer(), f)) return false;
+    if (!to_render.try_pop(render_tokens.consumer(), f)) return false;
     ctx.count_in();
     TraceScope scope(ctx.trace(), "render", f.frame_id);
     meshes.update();
@@ -266,24 +269,6 @@ struct SyntheticPipeline::Impl {
     return true;
   }
 
-  // Tokens are made on first use, on the stage's own thread.
-  BoundedFifo<Stamped<ImageRef>>::Producer& frame_producer() {
-    if (!frame_prod) frame_prod = std::make_unique<BoundedFifo<Stamped<ImageRef>>::Producer>(frames);
-    return *frame_prod;
-  }
-  BoundedFifo<Stamped<ImageRef>>::Consumer& frame_consumer() {
-    if (!frame_cons) frame_cons = std::make_unique<BoundedFifo<Stamped<ImageRef>>::Consumer>(frames);
-    return *frame_cons;
-  }
-  BoundedFifo<Stamped<FrameWithPose>>::Producer& render_producer() {
-    if (!render_prod) render_prod = std::make_unique<BoundedFifo<Stamped<FrameWithPose>>::Producer>(to_render);
-    return *render_prod;
-  }
-  BoundedFifo<Stamped<FrameWithPose>>::Consumer& render_consumer() {
-    if (!render_cons) render_cons = std::make_unique<BoundedFifo<Stamped<FrameWithPose>>::Consumer>(to_render);
-    return *render_cons;
-  }
-
   DemoOptions options;
   DemoCamera camera;
   BufferPool<Image> pool;
@@ -291,10 +276,8 @@ struct SyntheticPipeline::Impl {
   BoundedFifo<Stamped<FrameWithPose>> to_render;
   Mailbox<Stamped<Pose>> poses;
   Mailbox<Stamped<Particles>> meshes;
-  std::unique_ptr<BoundedFifo<Stamped<ImageRef>>::Producer> frame_prod;
-  std::unique_ptr<BoundedFifo<Stamped<ImageRef>>::Consumer> frame_cons;
-  std::unique_ptr<BoundedFifo<Stamped<FrameWithPose>>::Producer> render_prod;
-  std::unique_ptr<BoundedFifo<Stamped<FrameWithPose>>::Consumer> render_cons;
+  FifoTokens<Stamped<ImageRef>> frame_tokens;
+  FifoTokens<Stamped<FrameWithPose>> render_tokens;
 
   // Each belongs to one stage thread.
   FixedRateLoop camera_loop;
