@@ -9,6 +9,8 @@ add_library(arfluid_capture
   open_source.cpp
   plane_renderer.cpp
   synthetic_camera.cpp
+  synthetic_script.cpp
+  hand_occluder.cpp
   synthetic_charuco.cpp
   charuco_board.cpp
   charuco_calibration.cpp

@@ -19,6 +19,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "capture/calibration.hpp"
 #include "capture/charuco_board.hpp"
 #include "capture/markers.hpp"
 #include "runtime/pose.hpp"
@@ -31,6 +32,7 @@ struct FrameTruth {
   Pose T_world_camera = Pose::Identity();
   Pose T_world_tool = Pose::Identity();
   bool tool_visible = true;  // false while the script hides the tool
+  double tool_visible_fraction = 1.0;  // share of the tool marker's area in the frame and not under the hand
 };
 
 struct Frame {
@@ -74,6 +76,8 @@ struct SourceOptions {
   std::int64_t frames = -1;        // synthetic: number of frames (default 300 = 10 s at 30 fps; charuco: 18 views)
   double noise_sigma = -1;         // synthetic: image noise in grey levels (default 1)
   double blur_sigma = 0;           // synthetic: Gaussian blur in pixels (default none)
+  double exposure_s = -1;          // synthetic: exposure time, s (default 1/60; 0: no motion blur)
+  std::optional<CameraCalibration> calibration;  // synthetic: the lens it films through (default its exact one)
   std::optional<MarkerLayout> markers;  // synthetic: what to draw (default_marker_layout())
   CharucoBoardSpec charuco;        // synthetic:charuco: the board it films
 };

@@ -24,11 +24,13 @@ std::unique_ptr<FrameSource> open_source(const SourceOptions& o) {
     if (o.frames >= 0) so.frames = o.frames;
     if (o.noise_sigma >= 0) so.noise_sigma = o.noise_sigma;
     so.blur_sigma = o.blur_sigma;
+    if (o.exposure_s >= 0) so.exposure_s = o.exposure_s;
     const int w = o.width > 0 ? o.width : 1280, h = o.height > 0 ? o.height : 720;
+    const CameraCalibration calib = o.calibration ? *o.calibration : synthetic_calibration(w, h);
     if (preset == "charuco")
-      return std::make_unique<SyntheticCharucoViews>(synthetic_calibration(w, h), o.charuco,
+      return std::make_unique<SyntheticCharucoViews>(calib, o.charuco,
                                                      o.frames >= 0 ? o.frames : kDefaultCharucoViews, so);
-    return std::make_unique<SyntheticCamera>(synthetic_calibration(w, h),
+    return std::make_unique<SyntheticCamera>(calib,
                                              o.markers ? *o.markers : default_marker_layout(),
                                              SyntheticScript::preset(preset, spec), so);
   }

@@ -1,25 +1,23 @@
 #include "capture/synthetic_camera.hpp"
 
+#include <algorithm>
+
 #include <cmath>
-#include <numbers>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "runtime/errors.hpp"
+#include "capture/hand_occluder.hpp"
 #include "runtime/time.hpp"
 
 namespace arfluid::capture {
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kTableGrey = 90;
 constexpr double kPaperMarginM = 0.015;   // paper around the board's marker area
 constexpr double kCardMarginM = 0.012;    // card around the tool marker
 constexpr double kTargetTexelM = 0.25e-3;  // printed resolution of level 0 (~100 dpi... 0.25 mm)
-
-Eigen::Matrix3d rot(const Eigen::Vector3d& axis, double angle) { return Eigen::AngleAxisd(angle, axis).toRotationMatrix(); }
 
 // A printed marker texture: `cells` black/white cells at k texels each, plus a
 // one-cell paper rim so the marker's outer edge is interior to the texture.
@@ -41,74 +39,7 @@ PlaneTexture blank_texture(double w_m, double h_m, const Eigen::Vector3d& top_le
   return make_plane_texture(m, texel, top_left, Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY(), grey);
 }
 
-Pose look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(z) * z;
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Pose T = Pose::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = y;
-  T.linear().col(2) = z;
-  T.translation() = eye;
-  return T;
-}
-
 }  // namespace
-
-Pose SyntheticScript::T_world_camera(double t) const {
-  const double a = kTwoPi * camera_orbit_hz * t;
-  const Eigen::Vector3d eye = camera_centre + camera_orbit_radius * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
-  return look_at(eye, camera_target);
-}
-
-Pose SyntheticScript::T_world_tool(double t) const {
-  Eigen::Vector3d p = tool_centre;
-  for (int i = 0; i < 3; ++i) p[i] += tool_amplitude[i] * std::sin(kTwoPi * tool_hz[i] * t + 0.7 * i);
-  const Eigen::Matrix3d R = rot(Eigen::Vector3d::UnitZ(), kTwoPi * tool_spin_hz * t) *
-                            rot(Eigen::Vector3d::UnitX(), tool_tilt_x_rad * std::sin(kTwoPi * tool_tilt_x_hz * t)) *
-                            rot(Eigen::Vector3d::UnitY(), tool_tilt_y_rad * std::sin(kTwoPi * tool_tilt_y_hz * t + 1.0));
-  Pose T = Pose::Identity();
-  T.linear() = R;
-  T.translation() = p;
-  return T;
-}
-
-bool SyntheticScript::tool_visible(double t) const {
-  for (const auto& [from, to] : tool_hidden_s)
-    if (t >= from && t < to) return false;
-  return true;
-}
-
-SyntheticScript SyntheticScript::preset(const std::string& name, const std::string& source) {
-  SyntheticScript s;
-  if (name == "default" || name.empty()) return s;
-  if (name == "hidden") {
-    s.tool_hidden_s = {{2.0, 3.0}};
-    return s;
-  }
-  if (name == "still") {
-    s.camera_orbit_radius = 0;
-    s.tool_amplitude.setZero();
-    s.tool_spin_hz = 0;
-    s.tool_tilt_x_rad = 0.25;
-    s.tool_tilt_x_hz = 0;
-    s.tool_tilt_y_rad = 0.15;
-    s.tool_tilt_y_hz = 0;
-    return s;
-  }
-  if (name == "fast") {
-    // Peak linear speed sqrt(0.80^2 + 0.53^2 + 0.13^2) ~ 0.97 m/s when the axes
-    // line up; spin 331 deg/s plus the tilt rates peak just under 360 deg/s.
-    s.tool_amplitude = {0.085, 0.0675, 0.02};
-    s.tool_hz = {1.5, 1.25, 1.0};
-    s.tool_spin_hz = 0.92;
-    s.tool_tilt_x_rad = 0.3, s.tool_tilt_x_hz = 0.9;
-    s.tool_tilt_y_rad = 0.2, s.tool_tilt_y_hz = 0.6;
-    return s;
-  }
-  throw InputError(source, "unknown synthetic preset '" + name + "' (expected default, still, fast, hidden or charuco)");
-}
 
 CameraCalibration synthetic_calibration(int width, int height) {
   CameraCalibration c;
@@ -162,6 +93,89 @@ SyntheticCamera::SyntheticCamera(CameraCalibration calib, MarkerLayout layout, S
                                 -Eigen::Vector3d::UnitY());
 }
 
+
+// Sub-exposure instant k of n about t: evenly spaced over [t - e/2, t + e/2].
+static double sub_instant(double t, double e, int k, int n) { return t + e * ((k + 0.5) / n - 0.5); }
+
+std::vector<Eigen::Vector3d> SyntheticCamera::tool_points(double thumb_reach) const {
+  const double L = layout_.tool.marker_length, c = 0.5 * L + kCardMarginM;
+  std::vector<Eigen::Vector3d> pts = {{-c, -c, 0}, {c, -c, 0}, {c, c, 0}, {-c, c, 0}};
+  if (script_.hand)
+    for (const ConvexPiece& piece : hand_pieces(L, c, thumb_reach)) pts.insert(pts.end(), piece.begin(), piece.end());
+  return pts;
+}
+
+std::pair<int, int> SyntheticCamera::sub_exposures(double t) const {
+  const double e = options_.exposure_s;
+  if (e <= 0) return {1, 1};
+  const Eigen::Matrix3d& K = K_hi_;
+  const double to_px = 1.0 / options_.supersample;
+  const Pose cam0 = script_.T_world_camera(t - 0.5 * e).inverse(), cam1 = script_.T_world_camera(t + 0.5 * e).inverse();
+  auto steps = [&](double px) {
+    return std::clamp(static_cast<int>(std::ceil(px / options_.blur_step_px)), 1, std::max(1, options_.max_sub_exposures));
+  };
+  auto motion = [&](const Pose& a, const Pose& b, const std::vector<Eigen::Vector3d>& pts) {
+    double m = 0;
+    for (const Eigen::Vector3d& x : pts) {
+      const Eigen::Vector3d pa = a * x, pb = b * x;
+      if (pa.z() <= 0.01 || pb.z() <= 0.01) continue;
+      m = std::max(m, ((K * pa).hnormalized() - (K * pb).hnormalized()).norm() * to_px);
+    }
+    return m;
+  };
+  const WorldBoardLayout& b = layout_.world_board;
+  const double hw = 0.5 * b.width(), hh = 0.5 * b.height();
+  const int n_board = steps(motion(cam0, cam1, {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}}));
+  int n_tool = 1;
+  if (script_.tool_visible(t))
+    n_tool = steps(motion(cam0 * script_.T_world_tool(t - 0.5 * e), cam1 * script_.T_world_tool(t + 0.5 * e),
+                          tool_points(script_.thumb_reach(t))));
+  return {n_board, std::max(n_board, n_tool)};
+}
+
+void SyntheticCamera::draw_board(cv::Mat& hi, const Eigen::Matrix3d& K, const Pose& T_camera_world) const {
+  draw_plane(hi, K, T_camera_world, paper_);
+  for (const PlaneTexture& m : board_markers_) draw_plane(hi, K, T_camera_world, m);
+}
+
+void SyntheticCamera::draw_tool(cv::Mat& hi, const Eigen::Matrix3d& K, const Pose& T_camera_tool, double reach) const {
+  draw_plane(hi, K, T_camera_tool, card_);
+  draw_plane(hi, K, T_camera_tool, tool_marker_);
+  if (script_.hand)
+    draw_pieces(hi, K, T_camera_tool, hand_pieces(layout_.tool.marker_length, 0.5 * layout_.tool.marker_length + kCardMarginM, reach),
+                kSkinGrey);
+}
+
+cv::Mat SyntheticCamera::downsample(const cv::Mat& hi, cv::Size size) const {
+  if (options_.supersample == 1) return hi;
+  cv::Mat lo;
+  cv::resize(hi, lo, size, 0, 0, cv::INTER_AREA);
+  return lo;
+}
+
+cv::Mat SyntheticCamera::finish(cv::Mat grey, double light_gain, std::uint64_t noise_seed) const {
+  if (!distort_map_x_.empty()) {
+    cv::Mat d;
+    cv::remap(grey, d, distort_map_x_, distort_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(kTableGrey));
+    grey = d;
+  }
+  if (options_.blur_sigma > 0) cv::GaussianBlur(grey, grey, cv::Size(), options_.blur_sigma);
+  if (options_.noise_sigma > 0 || light_gain != 1.0) {
+    cv::Mat f;
+    grey.convertTo(f, CV_32F, light_gain);
+    if (options_.noise_sigma > 0) {
+      cv::Mat noise(grey.size(), CV_32F);
+      cv::RNG rng(options_.seed * 0x9E3779B97F4A7C15ull + noise_seed + 1);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, options_.noise_sigma);
+      f += noise;
+    }
+    f.convertTo(grey, CV_8U);
+  }
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
 cv::Mat SyntheticCamera::render_textures(const Pose& T_world_camera,
                                          const std::vector<std::pair<const PlaneTexture*, Pose>>& items,
                                          std::uint64_t noise_seed) const {
@@ -169,29 +183,7 @@ cv::Mat SyntheticCamera::render_textures(const Pose& T_world_camera,
   cv::Mat hi(calib_.image_height * s, calib_.image_width * s, CV_8UC1, cv::Scalar(kTableGrey));
   const Pose T_camera_world = T_world_camera.inverse();
   for (const auto& [texture, T_world_body] : items) draw_plane(hi, K_hi_, T_camera_world * T_world_body, *texture);
-  cv::Mat grey;
-  if (s > 1)
-    cv::resize(hi, grey, cv::Size(calib_.image_width, calib_.image_height), 0, 0, cv::INTER_AREA);
-  else
-    grey = hi;
-  if (!distort_map_x_.empty()) {
-    cv::Mat d;
-    cv::remap(grey, d, distort_map_x_, distort_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(kTableGrey));
-    grey = d;
-  }
-  if (options_.blur_sigma > 0) cv::GaussianBlur(grey, grey, cv::Size(), options_.blur_sigma);
-  if (options_.noise_sigma > 0) {
-    cv::Mat noise(grey.size(), CV_32F);
-    cv::RNG rng(options_.seed * 0x9E3779B97F4A7C15ull + noise_seed + 1);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, options_.noise_sigma);
-    cv::Mat f;
-    grey.convertTo(f, CV_32F);
-    f += noise;
-    f.convertTo(grey, CV_8U);
-  }
-  cv::Mat bgr;
-  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
-  return bgr;
+  return finish(downsample(hi, frame_size()), 1.0, noise_seed);
 }
 
 cv::Mat SyntheticCamera::render(const Pose& T_world_camera, const Pose* T_world_tool, std::uint64_t noise_seed) const {
@@ -205,6 +197,99 @@ cv::Mat SyntheticCamera::render(const Pose& T_world_camera, const Pose* T_world_
   return render_textures(T_world_camera, items, noise_seed);
 }
 
+void SyntheticCamera::composite_tool(cv::Mat& board, double t, double span, int n) const {
+  const int s = options_.supersample;
+  const Pose T_camera_world = script_.T_world_camera(t).inverse();
+  // The region every sub-exposure's tool and hand fall in.
+  cv::Rect roi;
+  for (int k = 0; k < n; ++k) {
+    const double tk = sub_instant(t, span, k, n);
+    const Pose T = T_camera_world * script_.T_world_tool(tk);
+    for (const Eigen::Vector3d& x : tool_points(script_.thumb_reach(tk))) {
+      const Eigen::Vector3d c = T * x;
+      if (c.z() <= 0.01) continue;
+      const Eigen::Vector2d px = (K_hi_ * c).hnormalized() / s;
+      if (!px.allFinite() || px.cwiseAbs().maxCoeff() > 1e6) continue;
+      const cv::Rect r(static_cast<int>(std::floor(px.x())) - 2, static_cast<int>(std::floor(px.y())) - 2, 5, 5);
+      roi = roi.empty() ? r : (roi | r);
+    }
+  }
+  roi &= cv::Rect(cv::Point(0, 0), board.size());
+  if (roi.empty()) return;
+  cv::Mat under, under_hi;
+  board(roi).convertTo(under, CV_8U);
+  cv::resize(under, under_hi, cv::Size(roi.width * s, roi.height * s), 0, 0, cv::INTER_NEAREST);
+  Eigen::Matrix3d K = K_hi_;
+  K(0, 2) -= roi.x * s;
+  K(1, 2) -= roi.y * s;
+  cv::Mat acc(roi.size(), CV_32F, cv::Scalar(0));
+  for (int k = 0; k < n; ++k) {
+    const double tk = sub_instant(t, span, k, n);
+    cv::Mat layer = under_hi.clone();
+    // The camera moves too little within one board sub-exposure to matter for the tool's region.
+    draw_tool(layer, K, T_camera_world * script_.T_world_tool(tk), script_.thumb_reach(tk));
+    cv::accumulate(downsample(layer, roi.size()), acc);
+  }
+  cv::Mat(acc / n).copyTo(board(roi));
+}
+
+cv::Mat SyntheticCamera::render_at(double t, std::uint64_t noise_seed) const {
+  const int s = options_.supersample;
+  const cv::Size size = frame_size(), hi_size(size.width * s, size.height * s);
+  const double e = std::max(options_.exposure_s, 0.0);
+  const bool tool = script_.tool_visible(t);
+  const auto [n_board, n_tool] = sub_exposures(t);
+  // n_board sub-exposures of the board, each carrying its share of the tool's.
+  const int per = (n_tool + n_board - 1) / n_board;
+  cv::Mat sum(size, CV_32F, cv::Scalar(0));
+  for (int k = 0; k < n_board; ++k) {
+    const double tk = sub_instant(t, e, k, n_board);
+    cv::Mat hi(hi_size, CV_8UC1, cv::Scalar(kTableGrey));
+    draw_board(hi, K_hi_, script_.T_world_camera(tk).inverse());
+    cv::Mat board;
+    downsample(hi, size).convertTo(board, CV_32F);
+    if (tool) composite_tool(board, tk, e / n_board, per);
+    sum += board;
+  }
+  cv::Mat grey;
+  sum.convertTo(grey, CV_8U, 1.0 / n_board);
+  return finish(grey, script_.light_gain(t), noise_seed);
+}
+
+double SyntheticCamera::tool_visible_fraction(double t) const {
+  if (!script_.tool_visible(t)) return 0.0;
+  const Pose T = script_.T_world_camera(t).inverse() * script_.T_world_tool(t);
+  Eigen::Matrix3d K;
+  K << calib_.fx(), 0, calib_.cx(), 0, calib_.fy(), calib_.cy(), 0, 0, 1;
+  std::vector<cv::Point2f> quad;
+  for (const cv::Point3f& c : layout_.tool_corners()) {
+    const Eigen::Vector3d p = T * Eigen::Vector3d(c.x, c.y, c.z);
+    if (p.z() <= 0.01) return 0.0;
+    const Eigen::Vector2d px = (K * p).hnormalized();
+    quad.emplace_back(static_cast<float>(px.x()), static_cast<float>(px.y()));
+  }
+  const double area = std::abs(cv::contourArea(quad));
+  if (area < 1.0) return 0.0;
+  const cv::Rect box = cv::boundingRect(quad) & cv::Rect(cv::Point(0, 0), frame_size());
+  if (box.empty()) return 0.0;
+  constexpr int kShift = 4;
+  auto fill = [&](cv::Mat& mask, const std::vector<cv::Point2f>& outline, int value) {
+    std::vector<cv::Point> pts;
+    for (const cv::Point2f& p : outline)
+      pts.emplace_back(static_cast<int>(std::lround((p.x - box.x) * (1 << kShift))),
+                       static_cast<int>(std::lround((p.y - box.y) * (1 << kShift))));
+    cv::fillConvexPoly(mask, pts, cv::Scalar(value), cv::LINE_8, kShift);
+  };
+  cv::Mat mask(box.size(), CV_8UC1, cv::Scalar(0));
+  fill(mask, quad, 255);
+  if (script_.hand) {
+    const double L = layout_.tool.marker_length;
+    for (const auto& outline : project_pieces(K, T, hand_pieces(L, 0.5 * L + kCardMarginM, script_.thumb_reach(t))))
+      fill(mask, outline, 0);
+  }
+  return std::min(1.0, cv::countNonZero(mask) / area);
+}
+
 std::optional<StampedFrame> SyntheticCamera::grab() {
   if (options_.frames >= 0 && next_id_ >= options_.frames) {
     end_reason_ = "synthetic camera: end of script after " + std::to_string(next_id_) + " frames";
@@ -215,9 +300,9 @@ std::optional<StampedFrame> SyntheticCamera::grab() {
   truth.T_world_camera = script_.T_world_camera(t_s);
   truth.T_world_tool = script_.T_world_tool(t_s);
   truth.tool_visible = script_.tool_visible(t_s);
+  truth.tool_visible_fraction = tool_visible_fraction(t_s);
   Frame f;
-  f.bgr = render(truth.T_world_camera, truth.tool_visible ? &truth.T_world_tool : nullptr,
-                 static_cast<std::uint64_t>(next_id_));
+  f.bgr = render_at(t_s, static_cast<std::uint64_t>(next_id_));
   f.media_ns = s_to_ns(t_s);
   f.truth = truth;
   const std::int64_t t_ns = now_ns();

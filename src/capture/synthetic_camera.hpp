@@ -6,10 +6,21 @@
 //
 // Image formation: each marker is its own textured plane at its exact metric
 // place (so no rounding of a composed sheet moves a corner), on white paper on a
-// grey table; the tool is a marker on a white card. Rendered with `supersample`
-// x `supersample` samples per pixel (area-averaged down), then the lens
-// distortion of the calibration (when it has any), optional Gaussian blur and
-// Gaussian noise (seeded per frame: the same script gives the same frames).
+// grey table; the tool is a marker on a white card, held by a hand when the
+// script says so. Rendered with `supersample` x `supersample` samples per pixel
+// (area-averaged down).
+//
+// Motion blur: frame n shows the instant t = n / fps at the middle of its
+// exposure [t - e/2, t + e/2] (e = `exposure_s`), rendered as the mean of
+// sub-exposures at evenly spaced instants, as many as keep the fastest image
+// motion within `blur_step_px` per sub-exposure (at most `max_sub_exposures`).
+// The board and the tool are integrated separately: the board over as many
+// sub-exposures as the camera's own motion needs, the tool (and hand) over
+// its region with as many as its motion in the image needs.
+//
+// Then the lens distortion of the calibration (when it has any), optional
+// Gaussian blur, the script's light level, and Gaussian sensor noise (seeded
+// per frame: the same script gives the same frames).
 #pragma once
 
 #include <cstdint>
@@ -22,34 +33,9 @@
 #include "capture/frame_source.hpp"
 #include "capture/markers.hpp"
 #include "capture/plane_renderer.hpp"
+#include "capture/synthetic_script.hpp"
 
 namespace arfluid::capture {
-
-// Where things are at time t (seconds). The camera hovers over the board,
-// looking at `camera_target`, on a slow circle; the tool follows a Lissajous
-// curve about `tool_centre`, spins about its own z and tilts about x and y.
-struct SyntheticScript {
-  Eigen::Vector3d camera_target{0.0, 0.0, 0.0};
-  Eigen::Vector3d camera_centre{0.0, -0.12, 0.46};  // ~0.5 m from the board, looking down at ~15 degrees
-  double camera_orbit_radius = 0.02;
-  double camera_orbit_hz = 0.05;
-
-  Eigen::Vector3d tool_centre{0.0, 0.0, 0.08};
-  Eigen::Vector3d tool_amplitude{0.05, 0.035, 0.015};  // m
-  Eigen::Vector3d tool_hz{0.2, 0.15, 0.25};
-  double tool_spin_hz = 0.1;                       // turns per second about the tool's z
-  double tool_tilt_x_rad = 0.3, tool_tilt_x_hz = 0.2;
-  double tool_tilt_y_rad = 0.2, tool_tilt_y_hz = 0.13;
-  std::vector<std::pair<double, double>> tool_hidden_s;  // [from, to) windows when the tool is out of sight
-
-  Pose T_world_camera(double t_s) const;
-  Pose T_world_tool(double t_s) const;
-  bool tool_visible(double t_s) const;
-
-  // Presets: "default" (moderate motion), "still" (nothing moves), "fast" (the
-  // tool at up to ~1 m/s and ~360 deg/s), "hidden" (default, tool hidden 2-3 s).
-  static SyntheticScript preset(const std::string& name, const std::string& source);
-};
 
 struct SyntheticOptions {
   double fps = 30;
@@ -57,6 +43,9 @@ struct SyntheticOptions {
   int supersample = 2;
   double noise_sigma = 1.0;   // grey levels
   double blur_sigma = 0.0;    // pixels; 0 = none
+  double exposure_s = 1.0 / 60.0;  // 0: an instantaneous shutter, no motion blur
+  double blur_step_px = 1.0;       // the most any point moves between two sub-exposures
+  int max_sub_exposures = 32;
   std::uint64_t seed = 1;
 };
 
@@ -69,14 +58,21 @@ class SyntheticCamera final : public FrameSource {
   cv::Size frame_size() const override { return {calib_.image_width, calib_.image_height}; }
   double fps() const override { return options_.fps; }
 
-  // Draws the scene at time t with the given poses, without advancing the
-  // stream (the calibration test draws a ChArUco board with it, too).
+  // Frame at time t_s of the script, motion blur and all, without advancing the stream.
+  cv::Mat render_at(double t_s, std::uint64_t noise_seed) const;
+  // Draws the scene with the given poses through an instantaneous shutter,
+  // without the hand or the script's light, without advancing the stream.
   cv::Mat render(const Pose& T_world_camera, const Pose* T_world_tool, std::uint64_t noise_seed) const;
+  // Share of the tool marker's area seen at time t (in the frame, not under the hand).
+  double tool_visible_fraction(double t_s) const;
+  // Sub-exposures of the board and of the tool at time t (1: no motion blur).
+  std::pair<int, int> sub_exposures(double t_s) const;
   // Draws any texture given in world frame on the table background.
   cv::Mat render_textures(const Pose& T_world_camera, const std::vector<std::pair<const PlaneTexture*, Pose>>& items,
                           std::uint64_t noise_seed) const;
 
   const SyntheticScript& script() const { return script_; }
+  const SyntheticOptions& options() const { return options_; }
   const CameraCalibration& calibration() const { return calib_; }
 
  private:
@@ -90,6 +86,15 @@ class SyntheticCamera final : public FrameSource {
   std::vector<PlaneTexture> board_markers_;
   PlaneTexture card_, tool_marker_;
   FrameId next_id_ = 0;
+
+  void draw_board(cv::Mat& hi, const Eigen::Matrix3d& K, const Pose& T_camera_world) const;
+  void draw_tool(cv::Mat& hi, const Eigen::Matrix3d& K, const Pose& T_camera_tool, double thumb_reach) const;
+  cv::Mat finish(cv::Mat grey, double light_gain, std::uint64_t noise_seed) const;  // distortion, blur, light, noise
+  cv::Mat downsample(const cv::Mat& hi, cv::Size size) const;
+  // Draws the tool over `board` (CV_32F, output size) as the mean of n
+  // sub-exposures spread over `span` seconds about t, within the tool's region.
+  void composite_tool(cv::Mat& board, double t, double span, int n) const;
+  std::vector<Eigen::Vector3d> tool_points(double thumb_reach) const;  // what bounds the tool and hand, tool frame
 };
 
 // The synthetic camera's exact calibration (calib/synthetic_1280x720.yaml):
