@@ -9,6 +9,7 @@ add_library(arfluid_sim
   bench_scene.cpp
   clavet2005.cpp
   contacts.cpp
+  cpu_backend.cpp
   neighbour_grid.cpp
   parameters.cpp
   particles_csv.cpp

@@ -39,10 +39,11 @@ SceneDesc bench_scene(size_t particles) {
   return scene;
 }
 
-BenchResult bench_substeps(size_t particles, double seconds) {
+BenchResult bench_substeps(size_t particles, double seconds, const BackendFactory& backend, std::string* backend_line) {
   using clock = std::chrono::steady_clock;
   const SceneDesc scene = bench_scene(particles);
-  Simulation sim(scene, "bench scene");
+  Simulation sim(scene, "bench scene", backend);
+  if (backend_line) *backend_line = sim.backend().describe();
   BenchResult r;
   r.particles = sim.particle_count();
   const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
@@ -51,8 +52,10 @@ BenchResult bench_substeps(size_t particles, double seconds) {
     r.substeps_per_scene_step = sim.last_step().substeps;
   }
   const float dt = static_cast<float>(1.0 / scene.rate / r.substeps_per_scene_step);
+  sim.wait();
   const auto probe_start = clock::now();
   sim.substep(dt);
+  sim.wait();
   const double probe = std::chrono::duration<double>(clock::now() - probe_start).count();
   const int per_batch = std::max(1, static_cast<int>(0.05 / std::max(probe, 1e-7)));
   std::vector<double> batch_ms;
@@ -61,6 +64,7 @@ BenchResult bench_substeps(size_t particles, double seconds) {
   while (batch_ms.size() < 5 || std::chrono::duration<double>(clock::now() - start).count() < seconds) {
     const auto t0 = clock::now();
     for (int k = 0; k < per_batch; ++k) sim.substep(dt);
+    sim.wait();
     batch_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - t0).count() / per_batch);
   }
   r.ms_per_substep = median(batch_ms);

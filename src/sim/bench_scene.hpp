@@ -17,6 +17,7 @@
 #include <string>
 
 #include "sim/scene.hpp"
+#include "sim/solver_backend.hpp"
 
 namespace arfluid::sim {
 
@@ -30,7 +31,11 @@ struct BenchResult {
   double list_builds_per_100 = 0;  // neighbour-list rebuilds per 100 timed substeps (Verlet lists)
 };
 
-BenchResult bench_substeps(size_t particles, double seconds);
+// On the backend `backend` makes (the CPU's when empty); each batch ends by
+// waiting for the backend, so a GPU's batches are timed to their completion.
+// `backend_line`, when given, receives the backend's describe().
+BenchResult bench_substeps(size_t particles, double seconds, const BackendFactory& backend = {},
+                           std::string* backend_line = nullptr);
 
 // Machine line: logical CPUs, CPU model, solver threads.
 void print_bench_header(std::FILE* out);

@@ -6,6 +6,8 @@
 #include <limits>
 
 #include "runtime/errors.hpp"
+#include "sim/contacts.hpp"
+#include "sim/cpu_backend.hpp"
 #include "sim/solid_path.hpp"
 
 namespace arfluid::sim {
@@ -17,12 +19,6 @@ using Eigen::Vector3f;
 // More particles than this is a spacing typo, not a scene.
 constexpr double kMaxParticles = 5e7;
 
-// Verlet skin of the neighbour lists and margin of the close lists, relative to
-// h (see substep()); chosen by instruction counts of the bench scene
-// (profiling/sim.md): a wider skin rebuilds less often but lengthens the
-// density pass, a wider margin lengthens the other pair passes.
-constexpr float kSkinOverH = 0.2f;
-constexpr float kCloseMarginOverH = 0.05f;
 // A solid moves at most this fraction of h per substep, so a fast tool cannot
 // jump over a particle between two contact passes.
 constexpr float kSolidTravelOverH = 0.5f;
@@ -38,14 +34,10 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
   return s;
 }
 
-template <class T, int Stride>
-void copy_slots(const std::vector<T>& from, size_t i, std::vector<T>& to, size_t k) {
-  std::copy_n(&from[i * Stride], Stride, &to[k * Stride]);
-}
-
 }  // namespace
 
-Simulation::Simulation(const SceneDesc& scene, const std::string& source) : scene_(scene) {
+Simulation::Simulation(const SceneDesc& scene, const std::string& source, const BackendFactory& backend)
+    : scene_(scene) {
   validate(scene_, source);
   params_ = derive_parameters(scene_);
   wall_weight_ = WallWeight(params_.spacing, params_.h);
@@ -57,33 +49,17 @@ Simulation::Simulation(const SceneDesc& scene, const std::string& source) : scen
   }
   given_velocity_.resize(solids_.size());
   fill_blocks(source);
-  // The grid covers the container and a margin of cells around it.
-  grid_lo_ = scene_.container.min - Vector3f::Constant(params_.h);
-  grid_hi_ = scene_.container.max + Vector3f::Constant(params_.h);
-  skin_ = kSkinOverH * params_.h;
-  // Rebuilt once a particle may have moved skin/2 from where the lists were
-  // built; 0.1 % less covers the rounding of the distances compared.
-  drift_limit2_ = 0.25f * skin_ * skin_ * (1.0f - 1e-3f);
-  close_margin_ = kCloseMarginOverH * params_.h;
-  moved_limit2_ = 0.25f * close_margin_ * close_margin_ * (1.0f - 1e-3f);
-  moved2_ = std::numeric_limits<float>::infinity();  // no close lists yet
-  // Permutation scratch, sized here: sort_by_cell runs inside the parallel region.
-  id_tmp_.resize(state_.size());
-  cell_tmp_.resize(state_.size());
-  prev_tmp_.resize(state_.size());
-  if (params_.springs) {
-    spring_partner_tmp_.resize(state_.spring_partner.size());
-    spring_rest_tmp_.resize(state_.spring_rest.size());
-    spring_count_tmp_.resize(state_.size());
+  const SolverSetup setup{state_, params_, scene_.container, wall_weight_, solids_};
+  backend_ = backend ? backend(setup) : make_cpu_backend(setup);
+  host_stale_ = true;  // the backend sorted the particles and computed their densities
+}
+
+const FluidState& Simulation::state() const {
+  if (host_stale_) {
+    backend_->download(state_);
+    host_stale_ = false;
   }
-  // Lists, the packed copies and the densities of the initial lattice, so
-  // densities() means something before the first step.
-  totals_.reserve();
-  Boundaries b{scene_.container, solids_, &wall_weight_};
-  rebuild_lists(state_.packed_x);
-  state_.packed_pred = state_.packed_x;
-  ComputeDensities(state_, params_, b, close_margin_);
-  list_builds_ = 0;
+  return state_;
 }
 
 void Simulation::fill_blocks(const std::string& source) {
@@ -127,69 +103,6 @@ void Simulation::fill_blocks(const std::string& source) {
   }
 }
 
-void Simulation::sort_by_cell(std::vector<float>& packed_positions) {
-  FluidState& s = state_;
-  const int n = static_cast<int>(s.size());
-  // One loop for every permuted array. Iteration k reads sorted_ids[k] before it writes it.
-  uint32_t* order = grid_.sorted_ids.data();
-#pragma omp for schedule(static)
-  for (int k = 0; k < n; ++k) {
-    const uint32_t from = order[k];
-    s.x_tmp[k] = s.x[from];
-    s.v_tmp[k] = s.v[from];
-    prev_tmp_[k] = s.x_prev[from];
-    store_packed(packed_positions, static_cast<size_t>(k), s.x[from]);
-    store_packed(s.packed_v, static_cast<size_t>(k), s.v[from]);
-    id_tmp_[k] = s.id[from];
-    cell_tmp_[k] = grid_.particle_cell[from];
-    s.index_of_id[s.id[from]] = static_cast<uint32_t>(k);
-    if (params_.springs) {
-      copy_slots<uint32_t, kMaxSprings>(s.spring_partner, from, spring_partner_tmp_, k);
-      copy_slots<float, kMaxSprings>(s.spring_rest, from, spring_rest_tmp_, k);
-      spring_count_tmp_[k] = s.spring_count[from];
-    }
-    order[k] = static_cast<uint32_t>(k);
-  }
-#pragma omp single
-  {
-    s.x.swap(s.x_tmp);
-    s.v.swap(s.v_tmp);
-    s.x_prev.swap(prev_tmp_);
-    s.id.swap(id_tmp_);
-    grid_.particle_cell.swap(cell_tmp_);
-    if (params_.springs) {
-      s.spring_partner.swap(spring_partner_tmp_);
-      s.spring_rest.swap(spring_rest_tmp_);
-      s.spring_count.swap(spring_count_tmp_);
-    }
-  }
-}
-
-void Simulation::observe(PairPass pass, ListKind lists) {
-  if (!observer_) return;
-#pragma omp single
-  observer_(pass, state_, lists);
-}
-
-void Simulation::rebuild_lists(std::vector<float>& packed_positions) {
-  const float radius = params_.h + skin_;
-#pragma omp single
-  {
-    // Cells of half the radius: the 5³ cells scanned cover less volume than 3³ cells of the radius.
-    grid_.build(state_.x, 0.5f * radius, grid_lo_, grid_hi_);
-    ++list_builds_;
-  }
-  sort_by_cell(packed_positions);
-  BuildNeighbourLists(state_, grid_, radius, substep_overflow_);
-  balance_shares();
-}
-
-void Simulation::balance_shares() {
-  // A particle costs about 8 list entries' worth besides its list (walls, contacts).
-#pragma omp single
-  state_.shares.balance(state_.neighbour_count, static_cast<int>(state_.size()), team_size(), 8);
-}
-
 Eigen::Isometry3f Simulation::tool_offset(size_t i) const {
   Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
   T.linear() = scene_.solids[i].rotation.toRotationMatrix();
@@ -223,65 +136,29 @@ void Simulation::drive_solids_by_path() {
 }
 
 float Simulation::max_speed() const {
-  const int n = static_cast<int>(state_.size());
+  const FluidState& s = state();
+  const int n = static_cast<int>(s.size());
   float vmax2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : vmax2)
-  for (int i = 0; i < n; ++i) vmax2 = std::max(vmax2, state_.v[i].squaredNorm());
+  for (int i = 0; i < n; ++i) vmax2 = std::max(vmax2, s.v[i].squaredNorm());
   return std::sqrt(vmax2);
 }
 
 uint64_t Simulation::penetrations() const {
-  return CountPenetrations(state_, Boundaries{scene_.container, solids_, &wall_weight_});
+  return CountPenetrations(state(), Boundaries{scene_.container, solids_, &wall_weight_});
 }
 
 void Simulation::substep(float dt) {
-  // Two lists per particle (fluid_state.hpp). The Verlet lists: built at
-  // positions x_build with the radius h + skin, and rebuilt before any pass
-  // whose positions may lie skin/2 or more from x_build. Invariant: every pair
-  // within h at the positions a pair pass evaluates is in the Verlet lists
-  // (|x_i − x_j| < h and both within skin/2 of x_build give
-  // |x_build,i − x_build,j| < h + skin). The viscosity pass reads the substep's
-  // start positions (their drift is the previous contacts pass's max), springs
-  // and relaxation the predicted ones (the prediction's max, and again after the
-  // springs' displacement).
-  // The close lists: the density pass keeps the Verlet entries within h + margin
-  // at its positions x_pred; the displacement pass, at the same positions, reads
-  // them, and so does the next viscosity pass while every particle is within
-  // margin/2 of x_pred (the contacts pass's max), by the same argument.
-  const Boundaries b{scene_.container, solids_, &wall_weight_};
-  const bool stale = drift2_ > drift_limit2_;
-  const ListKind viscosity_lists = !stale && moved2_ < moved_limit2_ ? ListKind::close : ListKind::verlet;
-  totals_.reserve();
-#pragma omp parallel
-  {
-    // Every thread tests before any may rebalance (the shares' team size is read here).
-    const bool unbalanced = state_.shares.team() != team_size();
-#pragma omp barrier
-    if (stale) {
-      rebuild_lists(state_.packed_x);
-    } else if (unbalanced) {
-      balance_shares();
-    }
-    observe(PairPass::viscosity, viscosity_lists);
-    if (ApplyViscosityAndPredict(state_, params_, dt, viscosity_lists, totals_) > drift_limit2_) {
-      rebuild_lists(state_.packed_pred);
-    }
-    if (params_.springs) {
-      observe(PairPass::springs, ListKind::verlet);
-      if (ApplyViscoelasticSprings(state_, params_, dt, totals_) > drift_limit2_) rebuild_lists(state_.packed_pred);
-    }
-    observe(PairPass::density, ListKind::verlet);
-    ComputeDensities(state_, params_, b, close_margin_);
-    observe(PairPass::displacement, ListKind::close);
-    ApplyRelaxationDisplacements(state_, params_, b, dt);
-    RecomputeVelocitiesAndResolveContacts(state_, params_, b, dt, totals_);
-  }
-  state_.shares.adapt();
-  const PassTotals c = totals_.total();
-  substep_totals_.merge(c);
-  max_speed_ = std::sqrt(c.speed2);
-  drift2_ = c.drift2;
-  moved2_ = c.moved2;
+  SolverBackend& b = *backend_;
+  b.begin_substep(solids_);
+  b.run([&] {
+    b.viscosity_and_predict(dt);
+    if (params_.springs) b.springs(dt);
+    b.densities();
+    b.relaxation_displacements(dt);
+    b.velocities_and_contacts(dt);
+  });
+  host_stale_ = true;
 }
 
 bool Simulation::step() {
@@ -298,8 +175,7 @@ bool Simulation::step() {
                                static_cast<int>(std::ceil(travel / (kSolidTravelOverH * params_.h)))});
   const int substeps = std::min(wanted, params_.max_substeps);
   const float dt = dt_scene / static_cast<float>(substeps);
-  substep_totals_ = {};
-  substep_overflow_ = 0;
+  backend_->begin_step();
 
   // The solids' motion over this step: velocities of the rigid motion start -> end.
   std::vector<Vector3f> linear(solids_.size()), angular(solids_.size());
@@ -323,20 +199,23 @@ bool Simulation::step() {
       solids_[i].angular_velocity = angular[i];
     }
     substep(dt);
-    if (substep_totals_.first_bad_id != std::numeric_limits<uint32_t>::max()) {
-      nan_ = NanReport{step_index_ + 1, substep_totals_.first_bad_id};
-      return false;
-    }
+    if (backend_->failed_mid_step()) break;
   }
+  const StepTotals totals = backend_->end_step();
+  if (totals.first_bad_id != std::numeric_limits<uint32_t>::max()) {
+    nan_ = NanReport{step_index_ + 1, totals.first_bad_id};
+    return false;
+  }
+  max_speed_ = std::sqrt(totals.speed2);
   pose_start_ = pose_end_;
   for (auto& g : given_velocity_) g.reset();
   ++step_index_;
   last_.substeps = substeps;
   last_.cfl_limited = wanted > substeps;
   last_.max_speed = max_speed_;
-  last_.contacts = substep_totals_.contacts;
-  last_.penetrations = substep_totals_.penetrations;
-  last_.neighbour_overflow = substep_overflow_;
+  last_.contacts = totals.contacts;
+  last_.penetrations = totals.penetrations;
+  last_.neighbour_overflow = totals.neighbour_overflow;
   return true;
 }
 

@@ -1,4 +1,5 @@
-// One liquid in one scene, stepped at the scene's fixed rate on the CPU.
+// One liquid in one scene, stepped at the scene's fixed rate on a backend
+// (solver_backend.hpp: the CPU's OpenMP passes, or CUDA kernels).
 //
 // A scene step of 1/rate seconds is split into CFL substeps (Δt ≤ cfl·h/(c+|v|max),
 // and enough that no solid moves more than kSolidTravelOverH·h in one; at most
@@ -13,10 +14,17 @@
 // substeps interpolate from the previous pose and give the solid the velocity
 // of that motion. Headless runs call `drive_solids_by_path()` instead, which
 // samples the solids' `path` keyframes (or holds their pose when they have none).
+//
+// This is the one step sequence of every backend: the substep count, the
+// solids' motion, the order of the passes and the statistics are decided here;
+// the backend runs the passes and keeps its own neighbour search. The particle
+// arrays read through the accessors below are the host copy, brought up to
+// date from the backend when read (a GPU copies its particles back then).
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -25,14 +33,11 @@
 
 #include <Eigen/Geometry>
 
-#include "sim/clavet2005.hpp"
-#include "sim/contacts.hpp"
 #include "sim/fluid_state.hpp"
-#include "sim/neighbour_grid.hpp"
 #include "sim/parameters.hpp"
 #include "sim/scene.hpp"
 #include "sim/solid.hpp"
-#include "sim/thread_totals.hpp"
+#include "sim/solver_backend.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
@@ -46,14 +51,6 @@ struct StepStats {
   bool cfl_limited = false;        // max_substeps was too few for the CFL limit
 };
 
-// The pair passes of a substep, in order, and the positions each evaluates pairs at.
-enum class PairPass {
-  viscosity,     // the substep's start positions
-  springs,       // the predicted positions (scenes with springs)
-  density,       // the predicted positions, after the springs
-  displacement,  // the same
-};
-
 struct NanReport {
   uint64_t step = 0;         // the scene step that produced it (1-based: step 1 goes from t=0 to 1/rate)
   uint32_t particle_id = 0;  // lowest id with a non-finite position or velocity
@@ -64,19 +61,29 @@ class Simulation {
   // Fills the scene's blocks with particles on a lattice of `particle_spacing`
   // (cell centres, leaving out points inside a solid, outside the container or
   // inside an earlier block). Throws InputError(source, ...) for an invalid
-  // scene or one whose blocks hold no particle.
-  Simulation(const SceneDesc& scene, const std::string& source);
+  // scene or one whose blocks hold no particle. `backend` makes the backend
+  // the passes run on (make_cpu_backend when empty).
+  Simulation(const SceneDesc& scene, const std::string& source, const BackendFactory& backend = {});
+  // The backend keeps references into the simulation: it stays where it was made.
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
 
   const SceneDesc& scene() const { return scene_; }
   const SimParameters& parameters() const { return params_; }
   size_t particle_count() const { return state_.size(); }
   // Particle arrays in their current (cell-sorted) order; ids()[i] is particle i's stable id.
-  std::span<const Eigen::Vector3f> positions() const { return state_.x; }
-  std::span<const Eigen::Vector3f> velocities() const { return state_.v; }
-  std::span<const uint32_t> ids() const { return state_.id; }
-  uint32_t index_of_id(uint32_t id) const { return state_.index_of_id[id]; }
-  std::span<const float> densities() const { return state_.density; }  // from the last relaxation
-  const FluidState& state() const { return state_; }
+  std::span<const Eigen::Vector3f> positions() const { return state().x; }
+  std::span<const Eigen::Vector3f> velocities() const { return state().v; }
+  std::span<const uint32_t> ids() const { return state().id; }
+  uint32_t index_of_id(uint32_t id) const { return state().index_of_id[id]; }
+  std::span<const float> densities() const { return state().density; }  // from the last relaxation
+  // The host copy of the particles, up to date. Of the backend's scratch arrays
+  // only the CPU's are meaningful here.
+  const FluidState& state() const;
+  // The backend the passes run on.
+  const SolverBackend& backend() const { return *backend_; }
+  // Everything the backend was given has finished (for timing).
+  void wait() { backend_->wait(); }
 
   size_t solid_count() const { return solids_.size(); }
   const Solid& solid(size_t i) const { return solids_[i]; }
@@ -106,15 +113,13 @@ class Simulation {
   uint64_t step_index() const { return step_index_; }
   double time_s() const { return static_cast<double>(step_index_) / params_.rate; }
   const StepStats& last_step() const { return last_; }
-  // Neighbour-list builds since construction (Verlet lists: not every substep),
-  // and the lists' skin: they hold the pairs within h + skin at state().x_build.
-  uint64_t list_builds() const { return list_builds_; }
-  float list_skin() const { return skin_; }
-  // Called by one thread before each pair pass, once the lists are fit for it,
-  // with state().x holding the positions the pass evaluates pairs at and the
-  // lists it reads (tests check the lists' invariant with it). Empty: no call.
-  using PairPassObserver = std::function<void(PairPass, const FluidState&, ListKind)>;
-  void set_pair_pass_observer(PairPassObserver f) { observer_ = std::move(f); }
+  // Neighbour-list builds since construction (CPU: Verlet lists, not every
+  // substep), and the lists' skin: they hold the pairs within h + skin at
+  // state().x_build.
+  uint64_t list_builds() const { return backend_->list_builds(); }
+  float list_skin() const { return backend_->list_skin(); }
+  // Called before each pair pass (solver_backend.hpp); the CPU backend only. Empty: no call.
+  void set_pair_pass_observer(PairPassObserver f) { backend_->set_pair_pass_observer(std::move(f)); }
   const std::optional<NanReport>& nan() const { return nan_; }
   // Particles inside a solid or outside the container now.
   uint64_t penetrations() const;
@@ -122,44 +127,23 @@ class Simulation {
 
  private:
   void fill_blocks(const std::string& source);
-  // Inside the parallel region: grid, re-order by cell (x, v, x_prev, ids,
-  // springs; positions packed into `packed_positions`), neighbour lists.
-  void rebuild_lists(std::vector<float>& packed_positions);
-  void sort_by_cell(std::vector<float>& packed_positions);
-  void observe(PairPass pass, ListKind lists);
-  void balance_shares();
 
   SceneDesc scene_;
   SimParameters params_;
   WallWeight wall_weight_;
-  FluidState state_;
-  NeighbourGrid grid_;
+  // The host copy; mutable because reading it through a const accessor first
+  // brings it up to date from the backend.
+  mutable FluidState state_;
+  mutable bool host_stale_ = false;  // the backend has moved the particles since the last download
   std::vector<Solid> solids_;
+  std::unique_ptr<SolverBackend> backend_;
   std::vector<Eigen::Isometry3f> pose_start_, pose_end_;
   // Per solid: the velocities given with pose_end_ (set_solid_motion), else empty.
   std::vector<std::optional<std::pair<Eigen::Vector3f, Eigen::Vector3f>>> given_velocity_;
-  Eigen::Vector3f grid_lo_, grid_hi_;
   uint64_t step_index_ = 0;
   StepStats last_;
-  ThreadTotals totals_;
-  PassTotals substep_totals_;  // contacts, penetrations, NaN of this step's substeps
-  uint64_t substep_overflow_ = 0;
-  float max_speed_ = 0;  // at the end of the last substep
-  float skin_ = 0;          // Verlet skin of the neighbour lists (m)
-  float drift_limit2_ = 0;  // (skin/2)², less a rounding margin
-  float drift2_ = 0;        // max |x − x_build|² at the end of the last substep
-  float close_margin_ = 0;  // the close lists' radius is h + this (m)
-  float moved_limit2_ = 0;  // (margin/2)², less a rounding margin
-  float moved2_ = 0;        // max |x − x_pred|² at the end of the last substep
-  uint64_t list_builds_ = 0;
-  std::vector<uint32_t> id_tmp_, cell_tmp_;  // permutation scratch of id and grid_.particle_cell
-  std::vector<Eigen::Vector3f> prev_tmp_;
-  PairPassObserver observer_;
+  float max_speed_ = 0;  // at the end of the last step
   std::optional<NanReport> nan_;
-  // Permutation scratch of the spring slots.
-  std::vector<uint32_t> spring_partner_tmp_;
-  std::vector<float> spring_rest_tmp_;
-  std::vector<uint8_t> spring_count_tmp_;
 };
 
 }  // namespace arfluid::sim

@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include "sim/clavet2005.hpp"
+#include "sim/neighbour_grid.hpp"
 #include "sim/simulation.hpp"
 #include "sim/solid_path.hpp"
 
