@@ -5,10 +5,17 @@
 add_library(arfluid_tracking
   marker_detector.cpp
   tracker.cpp
+  blur_correction.cpp
   poses_csv.cpp
+  plain_aruco.cpp
+  track_evaluation.cpp
 )
 target_include_directories(arfluid_tracking PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(arfluid_tracking PUBLIC arfluid_capture arfluid_runtime ${OpenCV_LIBS})
+
+# The tracking benchmark's sequences (`arfluid bench track`), beside plain OpenCV.
+add_library(arfluid_tracking_bench bench/sequence_bench.cpp)
+target_link_libraries(arfluid_tracking_bench PUBLIC arfluid_tracking)
 
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -1,5 +1,6 @@
 #include "tracking/marker_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -54,19 +55,68 @@ cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters() {
   return p;
 }
 
+cv::Ptr<cv::aruco::DetectorParameters> blur_detector_parameters() {
+  auto p = cv::aruco::DetectorParameters::create();
+  // A marker smeared by a third of its size still has a dark core: windows up
+  // to 95 px threshold it whole, a small constant keeps its faded border.
+  p->adaptiveThreshWinSizeMin = 15;
+  p->adaptiveThreshWinSizeMax = 95;
+  p->adaptiveThreshWinSizeStep = 20;
+  p->adaptiveThreshConstant = 3;
+  p->polygonalApproxAccuracyRate = 0.12;           // corners rounded by rotation blur
+  p->perspectiveRemoveIgnoredMarginPerCell = 0.35;  // read the cells' centres only
+  p->maxErroneousBitsInBorderRate = 0.7;
+  p->errorCorrectionRate = 1.0;
+  p->minOtsuStdDev = 2.0;
+  p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  p->cornerRefinementWinSize = 4;
+  p->cornerRefinementMaxIterations = 30;
+  p->cornerRefinementMinAccuracy = 0.01;
+  return p;
+}
+
+cv::Mat to_grey(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
 MarkerDetector::MarkerDetector(capture::CameraCalibration calib, capture::MarkerLayout layout,
                                cv::Ptr<cv::aruco::DetectorParameters> params, double min_sigma_px,
                                int min_board_markers)
-    : calib_(std::move(calib)), layout_(std::move(layout)), params_(std::move(params)),
-      min_sigma_px_(min_sigma_px), min_board_markers_(min_board_markers) {}
+    : calib_(std::move(calib)), layout_(std::move(layout)),
+      params_(cv::makePtr<cv::aruco::DetectorParameters>(*params)),  // our own copy: adapt_scale changes it
+      blur_params_(blur_detector_parameters()), min_sigma_px_(min_sigma_px), min_board_markers_(min_board_markers) {}
 
-Detections MarkerDetector::detect(const cv::Mat& image) const {
-  cv::Mat grey;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else grey = image;
+Detections MarkerDetector::detect(const cv::Mat& image) const { return detect_grey(to_grey(image)); }
+
+Detections MarkerDetector::detect_grey(const cv::Mat& grey) const {
   Detections d;
   cv::aruco::detectMarkers(grey, layout_.dictionary, d.corners, d.ids, params_);
   return d;
+}
+
+void MarkerDetector::adapt_scale(const Detections& d, cv::Size image) {
+  constexpr double kMinRatio = 0.012, kMaxRatio = 0.03;
+  double smallest = 1e9;
+  for (const auto& c : d.corners)
+    for (int k = 0; k < 4; ++k) smallest = std::min(smallest, static_cast<double>(cv::norm(c[k] - c[(k + 1) % 4])));
+  const double ratio = d.corners.empty() ? kMinRatio : 0.75 * smallest / std::max(image.width, image.height);
+  params_->minMarkerLengthRatioOriginalImg = static_cast<float>(std::clamp(ratio, kMinRatio, kMaxRatio));
+}
+
+std::optional<std::vector<cv::Point2f>> MarkerDetector::find_tool_in(const cv::Mat& grey, cv::Rect region) const {
+  region &= cv::Rect(0, 0, grey.cols, grey.rows);
+  if (region.width < 16 || region.height < 16) return std::nullopt;
+  Detections d;
+  cv::aruco::detectMarkers(grey(region), layout_.dictionary, d.corners, d.ids, blur_params_);
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    if (d.ids[i] != layout_.tool.id) continue;
+    for (cv::Point2f& c : d.corners[i]) c += cv::Point2f(static_cast<float>(region.x), static_cast<float>(region.y));
+    return d.corners[i];
+  }
+  return std::nullopt;
 }
 
 std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) const {
@@ -105,14 +155,17 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
 }
 
 std::optional<ToolCandidates> MarkerDetector::tool(const Detections& d) const {
-  int found = -1;
   for (size_t i = 0; i < d.ids.size(); ++i)
-    if (d.ids[i] == layout_.tool.id) found = static_cast<int>(i);
-  if (found < 0) return std::nullopt;
+    if (d.ids[i] == layout_.tool.id) return tool_from_corners(d.corners[i]);
+  return std::nullopt;
+}
+
+std::optional<ToolCandidates> MarkerDetector::tool_from_corners(const std::vector<cv::Point2f>& corners,
+                                                                double extra_sigma_px) const {
   const auto c = layout_.tool_corners();
   const std::vector<cv::Point3f> obj(c.begin(), c.end());
   std::vector<cv::Mat> rvecs, tvecs;
-  const int n = cv::solvePnPGeneric(obj, d.corners[found], calib_.camera_matrix, calib_.distortion, rvecs, tvecs,
+  const int n = cv::solvePnPGeneric(obj, corners, calib_.camera_matrix, calib_.distortion, rvecs, tvecs,
                                     false, cv::SOLVEPNP_IPPE_SQUARE);
   if (n < 1) return std::nullopt;
   ToolCandidates out;
@@ -124,12 +177,13 @@ std::optional<ToolCandidates> MarkerDetector::tool(const Detections& d) const {
     cv::projectPoints(obj, rvecs[i], tvecs[i], calib_.camera_matrix, calib_.distortion, proj);
     double sum2 = 0;
     for (int k = 0; k < 4; ++k) {
-      const cv::Point2f r = proj[k] - d.corners[found][k];
+      const cv::Point2f r = proj[k] - corners[k];
       sum2 += r.dot(r);
     }
     m.rms_px = std::sqrt(sum2 / 8.0);
     m.markers = 1;
-    m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj, sigma_from_rms(m.rms_px, 4, min_sigma_px_));
+    const double sigma = std::hypot(sigma_from_rms(m.rms_px, 4, min_sigma_px_), extra_sigma_px);
+    m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj, sigma);
   }
   out.error_ratio = out.count == 2 ? out.solution[1].rms_px / std::max(out.solution[0].rms_px, 1e-9)
                                    : std::numeric_limits<double>::infinity();

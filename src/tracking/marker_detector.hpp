@@ -36,6 +36,14 @@ namespace arfluid::tracking {
 
 // Our parameters: ArUco3 fast mode, sub-pixel corners.
 cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters();
+// For a region where the tool is expected but the full-frame pass missed it
+// (mostly motion blur): full resolution, wide thresholding windows, rounder
+// corners accepted, bits read nearer the cells' centres, more border errors
+// and bit errors corrected. Too lax for a whole frame; the filter's gate
+// checks what it finds.
+cv::Ptr<cv::aruco::DetectorParameters> blur_detector_parameters();
+
+cv::Mat to_grey(const cv::Mat& image);  // BGR or grey in, grey out (no copy when grey)
 
 struct Detections {
   std::vector<int> ids;
@@ -62,8 +70,21 @@ class MarkerDetector {
                  double min_sigma_px = 0.1, int min_board_markers = 2);
 
   Detections detect(const cv::Mat& image) const;  // BGR or grey
+  Detections detect_grey(const cv::Mat& grey) const;
+  // ArUco3's scale follows the markers: the next frame's smallest marker of
+  // interest is set to 3/4 of the smallest side found in this one (between
+  // 1.2% and 3% of the image's longer side; the smallest when none was found).
+  void adapt_scale(const Detections& d, cv::Size image);
+  double marker_length_ratio() const { return params_->minMarkerLengthRatioOriginalImg; }
+  // The tool marker's corners found in `region` of the grey image with
+  // blur_detector_parameters(), in full-image pixels; none when not found.
+  std::optional<std::vector<cv::Point2f>> find_tool_in(const cv::Mat& grey, cv::Rect region) const;
   std::optional<PoseMeasurement> world_board(const Detections& d) const;  // T_camera_world
   std::optional<ToolCandidates> tool(const Detections& d) const;         // T_camera_tool
+  // Both planar solutions from the tool's four corners; `extra_sigma_px`
+  // (e.g. for motion blur) is added in quadrature to the corners' noise.
+  std::optional<ToolCandidates> tool_from_corners(const std::vector<cv::Point2f>& corners,
+                                                  double extra_sigma_px = 0) const;
 
   const capture::CameraCalibration& calibration() const { return calib_; }
   const capture::MarkerLayout& layout() const { return layout_; }
@@ -71,8 +92,7 @@ class MarkerDetector {
  private:
   capture::CameraCalibration calib_;
   capture::MarkerLayout layout_;
-  cv::Ptr<cv::aruco::DetectorParameters> params_;
-  cv::Ptr<cv::aruco::Dictionary> tool_dictionary_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_, blur_params_;
   double min_sigma_px_;
   int min_board_markers_;
 };

@@ -8,9 +8,21 @@
 // error is at least `ambiguity_ratio` times the first's, the first is clear;
 // otherwise the solution nearer the tool filter's prediction (Mahalanobis) is
 // taken. The filter's gate then rejects whatever flip is left.
+//
+// Motion blur: when the full-frame pass misses the tool while its filter has a
+// track, the region where the filter predicts it is searched again at full
+// resolution with blur_detector_parameters(). Whatever is found, its corners'
+// noise grows with the blur the filter's velocity predicts for the exposure
+// (`exposure_s`): sigma^2 = sigma_corners^2 + (blur_sigma_per_px * blur)^2, so
+// a smeared marker counts for less against the motion model; and the quad's
+// widening by the blur is undone (blur_correction.hpp) before its pose. Once
+// the track is lost, the region round where the tool was last seen is
+// searched for `reacquire_window_s`. The detector's ArUco3 scale follows the
+// markers' size in the image (MarkerDetector::adapt_scale).
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -21,10 +33,24 @@ namespace arfluid::tracking {
 
 struct TrackerParams {
   PoseFilterParams camera_filter{};
-  PoseFilterParams tool_filter{};
+  // The tool predicts at most 0.1 s past its last measurement: a stirred tool
+  // turns at up to ~17 m/s^2, and a longer guess strays by centimetres.
+  PoseFilterParams tool_filter = [] {
+    PoseFilterParams p;
+    p.max_prediction_s = 0.1;
+    return p;
+  }();
   double ambiguity_ratio = 3.0;
-  double min_sigma_px = 0.1;  // floor of the corners' pixel noise
+  double min_sigma_px = 0.3;  // floor of the corners' pixel noise
   int min_board_markers = 2;
+  double exposure_s = 1.0 / 60.0;    // the camera's exposure, for the blur estimate (0: none)
+  double blur_sigma_per_px = 0.2;    // corner noise per pixel of predicted blur
+  double min_blur_px = 2.0;          // below it the corners are taken as detected
+  double blur_widening_rate = 0.25;  // blur_correction.hpp
+  bool region_search = true;         // search the predicted region again when the full frame misses the tool
+  double region_margin_px = 24;      // around the predicted card and its blur
+  double reacquire_window_s = 1.0;   // after the track is lost, search round where the tool was last seen for so long
+  double reacquire_margin_px = 200;
 };
 
 struct TrackedFrame {
@@ -40,6 +66,8 @@ struct TrackedFrame {
   Pose T_world_tool_raw = Pose::Identity();  // measured from this frame (valid when tool_found)
   double tool_rms_px = 0;
   bool tool_ambiguous = false;               // the flip was resolved by the prediction
+  bool tool_from_region = false;             // found by the search of the predicted region
+  double tool_blur_px = 0;                   // the blur the filter predicted for this exposure
   UpdateResult tool_update = UpdateResult::Rejected;
 
   PosePrediction camera;  // filtered T_world_camera at t_ns
@@ -58,9 +86,17 @@ class Tracker {
   const MarkerDetector& detector() const { return detector_; }
 
  private:
+  // Image motion (px) of each tool corner over one exposure, from the
+  // filter's velocities (empty without a track); and the region its card is
+  // predicted to cover.
+  std::vector<cv::Point2f> predicted_corner_motion(const Pose& T_camera_world, const PosePrediction& tool) const;
+  cv::Rect predicted_region(const Pose& T_camera_world, const PosePrediction& tool, double blur_px) const;
+
   MarkerDetector detector_;
   TrackerParams params_;
   PoseFilter camera_filter_, tool_filter_;
+  Pose last_seen_tool_ = Pose::Identity();  // T_world_tool of the last accepted measurement
+  std::int64_t last_seen_ns_ = -1;
 };
 
 }  // namespace arfluid::tracking

@@ -5,3 +5,6 @@ arfluid_add_test(NAME tracking_filter_test SOURCES test_pose_filter.cpp test_pos
 arfluid_add_test(NAME tracking_synthetic_test SOURCES test_synthetic_tracking.cpp
   LIBS arfluid_tracking LABELS tracking TIMEOUT 300)
 target_include_directories(tracking_synthetic_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+# Motion blur: the stirred and far tools through 1/60 s exposures, beside plain OpenCV.
+arfluid_add_test(NAME tracking_blur_test SOURCES test_blur_tracking.cpp
+  LIBS arfluid_tracking_bench LABELS tracking TIMEOUT 300)

@@ -1,6 +1,7 @@
 // End-to-end tracking on the synthetic camera at 1280x720, against its truth:
-// world board accuracy, the filtered tool under fast motion (no flips), jitter
-// on a still tool, and the lost-track policy when the tool is hidden for 1 s.
+// world board accuracy, the filtered tool under fast motion through a short
+// exposure (no flips), jitter on a still tool, the lost-track policy when the
+// tool is hidden for 1 s. The motion-blurred cases are in test_blur_tracking.cpp.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -13,10 +14,12 @@ using namespace arfluid::tracking::testing;
 
 namespace {
 
-capture::SyntheticCamera make_camera(const std::string& preset, std::int64_t frames, double noise) {
+capture::SyntheticCamera make_camera(const std::string& preset, std::int64_t frames, double noise,
+                                     double exposure_s = 1.0 / 60.0) {
   capture::SyntheticOptions o;
   o.frames = frames;
   o.noise_sigma = noise;
+  o.exposure_s = exposure_s;
   return capture::SyntheticCamera(capture::synthetic_calibration(), capture::default_marker_layout(),
                                   capture::SyntheticScript::preset(preset, "test"), o);
 }
@@ -42,8 +45,9 @@ TEST(SyntheticTracking, WorldBoardPoseIsAccurateAtHalfAMetre) {
   EXPECT_LT(trans, 0.002);
 }
 
-TEST(SyntheticTracking, FastToolIsFollowedWithoutFlips) {
-  auto camera = make_camera("fast", 200, 1.0);
+TEST(SyntheticTracking, FastToolThroughAShortExposureIsFollowedWithoutFlips) {
+  // 1 ms exposure (a bright scene or a global-shutter camera): no motion blur.
+  auto camera = make_camera("fast", 200, 1.0, 0.001);
   // The script really reaches the speeds the test claims.
   double vmax = 0, wmax = 0;
   const auto& s = camera.script();
@@ -59,7 +63,9 @@ TEST(SyntheticTracking, FastToolIsFollowedWithoutFlips) {
   EXPECT_GT(wmax, 320);
   EXPECT_LE(wmax, 360);
 
-  auto tracker = make_tracker();
+  TrackerParams params;
+  params.exposure_s = 0.001;
+  Tracker tracker(capture::synthetic_calibration(), capture::default_marker_layout(), params);
   const auto frames = run_scenario(camera, tracker);
   int found = 0, flips = 0, raw_flips = 0;
   for (const auto& f : frames) {
