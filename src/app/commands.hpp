@@ -29,6 +29,7 @@ void register_bench_sim(CLI::App& bench, CommandFn& run);      // cmd_bench_sim.
 void register_bench_mesh(CLI::App& bench, CommandFn& run);     // cmd_bench_mesh.cpp
 void register_bench_render(CLI::App& bench, CommandFn& run);   // cmd_bench_render.cpp
 void register_bench_live(CLI::App& bench, CommandFn& run);     // cmd_bench_live.cpp
+void register_bench_track(CLI::App& bench, CommandFn& run);    // cmd_bench_track.cpp
 void register_bench_pipeline(CLI::App& bench, CommandFn& run); // cmd_bench_pipeline.cpp
 
 // The demo that `arfluid` runs with no subcommand: the live app on the synthetic camera.

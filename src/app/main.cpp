@@ -37,13 +37,14 @@ int main(int argc, char** argv) {
   register_render(app, run);
   register_run(app, run);
   register_stress(app, run);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh|render|live> [options]");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh|render|live|track> [options]");
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
   register_bench_render(*bench, run);
   register_bench_live(*bench, run);
+  register_bench_track(*bench, run);
   register_bench_pipeline(*bench, run);
 
   try {

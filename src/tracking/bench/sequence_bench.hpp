@@ -19,9 +19,16 @@ struct SequenceOptions {
   double noise = 2.0, exposure_s = 1.0 / 60.0;
 };
 
+inline MethodTrack named_track(std::string name) {
+  MethodTrack m;
+  m.name = std::move(name);
+  return m;
+}
+
 struct Sequence {
   std::vector<capture::FrameTruth> truth;
-  MethodTrack raw{"arfluid raw"}, filtered{"arfluid filtered"}, plain{"plain OpenCV 4.6"};
+  MethodTrack raw = named_track("arfluid raw"), filtered = named_track("arfluid filtered"),
+              plain = named_track("plain OpenCV 4.6");
   capture::SyntheticScript script;
   double fps = 30;
 };

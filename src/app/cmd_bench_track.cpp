@@ -1,0 +1,62 @@
+// `arfluid bench track`: the tracking stage on the synthetic camera's hard
+// sequences (motion blur, noise, light, the hand, fast stirring), scored
+// against the truth beside plain OpenCV aruco on the same frames
+// (src/tracking/bench/sequence_bench.hpp).
+//
+//   arfluid bench track [--input synthetic:PRESET]... [--frames N] [--noise G]
+//                       [--exposure S] [--calib F] [--save-frames DIR]
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+
+#include "app/commands.hpp"
+#include "runtime/errors.hpp"
+#include "runtime/machine.hpp"
+#include "tracking/bench/sequence_bench.hpp"
+
+namespace arfluid::app {
+
+namespace {
+
+struct BenchTrackOptions {
+  std::vector<std::string> inputs;
+  tracking::SequenceOptions sequence;
+};
+
+int run_bench_track(const BenchTrackOptions& o) {
+  cv::setNumThreads(1);
+  std::printf("arfluid bench track on %u cores, %s, load %.2f; tracking on one core (cv::setNumThreads(1))\n",
+              std::thread::hardware_concurrency(), cpu_model().c_str(), load_average());
+  std::vector<std::string> inputs = o.inputs;
+  if (inputs.empty()) inputs = {"synthetic:stir", "synthetic:still", "synthetic:far"};
+  for (const std::string& input : inputs)
+    if (input.rfind("synthetic", 0) != 0 || input == "synthetic:charuco")
+      throw InputError(input, "bench track needs a synthetic script with truth: synthetic[:default|still|fast|hidden|stir|far]");
+  for (const std::string& input : inputs) {
+    tracking::SequenceOptions so = o.sequence;
+    so.input = input;
+    tracking::print_sequence_report(so, tracking::run_sequence(so));
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_track(CLI::App& bench, CommandFn& run) {
+  auto o = std::make_shared<BenchTrackOptions>();
+  CLI::App* cmd = bench.add_subcommand("track", "Tracking on hard synthetic sequences against truth, beside plain OpenCV aruco");
+  cmd->add_option("--input", o->inputs, "synthetic:PRESET, repeatable (default: stir, still and far)");
+  cmd->add_option("--frames", o->sequence.frames, "frames per sequence (default: the whole script: stir 6.5 s, still 3 s, others 5 s)")
+      ->check(CLI::Range(1LL, 100000LL));
+  cmd->add_option("--noise", o->sequence.noise, "sensor noise, grey levels")->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--exposure", o->sequence.exposure_s, "exposure time, s (0: no motion blur)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--calib", o->sequence.calib, "calibration the synthetic camera films through (its distortion too); default its exact one");
+  cmd->add_option("--save-frames", o->sequence.save_frames, "write every frame as PNG into this folder");
+  cmd->callback([o, &run] { run = [o] { return run_bench_track(*o); }; });
+}
+
+}  // namespace arfluid::app
