@@ -46,9 +46,9 @@ expect mesh_stray_particle 2 "stray.csv: .*too many to mesh" -- \
 expect mesh_bad_scene 2 "missing.yaml" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/block.ply" --scene "$mesh_dir/missing.yaml"
 expect mesh_failures_keep_old_output 0 "" -- cmp "$mesh_dir/block.ply" "$mesh_dir/block.ply.orig"
-expect mesh_unwritable_out 2 "no/such/dir/m.ply: cannot create file" -- \
+expect mesh_unwritable_out 2 "no/such/dir/m.ply: cannot write the mesh: its folder .*no/such/dir does not exist" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/no/such/dir/m.ply"
-expect mesh_failed_writes_nothing 0 "" -- bash -c "! ls '$mesh_dir'/*.tmp 2>/dev/null | grep -q ."
+expect mesh_failed_writes_nothing 0 "" -- bash -c "! ls -A '$mesh_dir' | grep -q 'tmp'"
 expect mesh_scene_excludes_spacing 2 "excludes" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/x.ply" --scene "$mesh_dir/scene.yaml" --spacing 0.01
 expect mesh_needs_out 2 "--out" -- "$ARFLUID" mesh --particles "$mesh_dir/block.csv"

@@ -33,9 +33,9 @@ expect run_trace_file 0 '"traceEvents"' -- head -c 200 "$run_tmp/t.json"
 # Ctrl-C mid-run: a clean stop, the summary, and only complete files.
 bash -c "'$ARFLUID' run --headless --out '$run_tmp/int' --frames 3000 ${small[*]} >'$run_tmp/int.log' 2>&1 & pid=\$!; sleep 3; kill -INT \$pid; wait \$pid; echo \$? >'$run_tmp/int.rc'"
 expect run_sigint_exit 0 "^0$" -- cat "$run_tmp/int.rc"
-expect run_sigint_summary 0 "stopped by Ctrl-C" -- cat "$run_tmp/int.log"
+expect run_sigint_summary 0 "stopped by SIGINT" -- cat "$run_tmp/int.log"
 expect run_sigint_complete 0 "" -- bash -c \
-  "cd '$run_tmp/int' && ! ls | grep -q tmp && test \$(ls frame_*.png | wc -l) -eq \$((\$(wc -l <frames.csv) - 1)) && test \$(ls frame_*.png | wc -l) -gt 0"
+  "cd '$run_tmp/int' && ! ls -A | grep -q tmp && test \$(ls frame_*.png | wc -l) -eq \$((\$(wc -l <frames.csv) - 1)) && test \$(ls frame_*.png | wc -l) -gt 0"
 
 # --reconnect: a source that ends (or fails) is opened again and the frame ids go on.
 bash -c "'$ARFLUID' run --headless --out '$run_tmp/rec' --frames 10 --reconnect 0.1 ${small[*]} >'$run_tmp/rec.log' 2>&1 & pid=\$!; sleep 4; kill -INT \$pid; wait \$pid"

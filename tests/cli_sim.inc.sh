@@ -26,7 +26,7 @@ expect sim_no_fluid 2 "nofluid.yaml: blocks: .*no fluid" -- "$ARFLUID" sim --sce
 sim_scene outside "${sim_good//max: \[0.08, 0.1, 0.12\]/max: [0.08, 0.1, 0.5]}"
 expect sim_block_outside 2 "outside.yaml: blocks\[0\]: .*not inside the container" -- "$ARFLUID" sim --scene "$sim_dir/outside.yaml" --steps 1 --out "$sim_dir/x"
 sim_scene negative "${sim_good//particle_spacing: 0.02/particle_spacing: -0.02}"
-expect sim_negative_spacing 2 "negative.yaml: particle_spacing: must be a positive" -- "$ARFLUID" sim --scene "$sim_dir/negative.yaml" --steps 1 --out "$sim_dir/x"
+expect sim_negative_spacing 2 "negative.yaml: particle_spacing: -0.02 is outside the sane range 0.0001 to 1 m" -- "$ARFLUID" sim --scene "$sim_dir/negative.yaml" --steps 1 --out "$sim_dir/x"
 sim_scene badtype "${sim_good//type: sphere/type: torus}"
 expect sim_unknown_solid 2 "badtype.yaml: solids\[0\].type: unknown solid type 'torus'" -- "$ARFLUID" sim --scene "$sim_dir/badtype.yaml" --steps 1 --out "$sim_dir/x"
 sim_scene badkey "$sim_good
@@ -39,11 +39,17 @@ expect sim_bad_dump_every 2 "dump-every" -- "$ARFLUID" sim --scene "$sim_dir/goo
 touch "$sim_dir/afile"
 expect sim_out_is_file 2 "afile: --out exists and is not a directory" -- "$ARFLUID" sim --scene "$sim_dir/good.yaml" --steps 1 --out "$sim_dir/afile"
 
-# A NaN (an absurd stiffness) is reported with step and particle, exit 1, earlier dumps intact.
-sim_scene blowup "$sim_good
-fluid: { stiffness: 1.0e37, near_stiffness: 1.0e37, max_substeps: 1, max_speed: 1.0e38 }"
+# A NaN (a solid thrown 1e30 m in one step) is reported with step and particle, exit 1, earlier dumps intact.
+sim_scene blowup 'particle_spacing: 0.02
+rate: 60
+container: { min: [0, 0, 0], max: [0.2, 0.1, 0.2] }
+blocks:
+  - { min: [0, 0, 0], max: [0.08, 0.1, 0.12] }
+solids:
+  - { type: sphere, radius: 0.02, position: [0.04, 0.05, 0.06],
+      path: [ { t: 0, position: [0.04, 0.05, 0.06] }, { t: 0.02, position: [1.0e30, 0.05, 0.06] } ] }'
 expect sim_nan_reported 1 "non-finite .* at step [0-9]+ .*particle id [0-9]+" -- "$ARFLUID" sim --scene "$sim_dir/blowup.yaml" --steps 50 --out "$sim_dir/blowup"
-expect sim_nan_keeps_dumps 0 "^121$" -- bash -c "! ls '$sim_dir/blowup' | grep -q 'tmp$' && wc -l <'$sim_dir/blowup/particles_000000.csv'"
+expect sim_nan_keeps_dumps 0 "^[1-9][0-9]*$" -- bash -c "! ls -A '$sim_dir/blowup' | grep -q 'tmp$' && wc -l <'$sim_dir/blowup/particles_000000.csv' | grep -qx 109 && ls '$sim_dir/blowup' | wc -l"
 
 expect bench_sim_runs 0 "ns/particle-step" -- "$ARFLUID" bench sim --particles 200 --seconds 0.2
 expect bench_sim_bad_count 2 "--particles" -- "$ARFLUID" bench sim --particles 0

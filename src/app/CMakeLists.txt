@@ -1,6 +1,10 @@
 # app: the `arfluid` executable — command-line parsing and one file per subcommand.
 add_executable(arfluid
   main.cpp
+  number_options.cpp
+  progress.cpp
+  stop_signal.cpp
+  out_dir.cpp
   version.cpp
   cmd_run.cpp
   cmd_stress.cpp

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
 #include "live/live_pipeline.hpp"
@@ -125,8 +126,6 @@ void compare_trace(const BenchLiveOptions& o, const Load& load) {
 }
 
 int run_bench_live(const BenchLiveOptions& o) {
-  if (!(o.duration_s > 0 && o.duration_s <= 3600)) throw InputError("--duration", "must be above 0 and at most 3600");
-  if (!(o.fps > 0 && o.fps <= 240)) throw InputError("--fps", "must be above 0 and at most 240");
   live::apply_thread_budget();
   std::vector<Load> loads;
   const std::string scenes = ARFLUID_SOURCE_DIR "/calib/scenes/";
@@ -157,15 +156,19 @@ int run_bench_live(const BenchLiveOptions& o) {
 void register_bench_live(CLI::App& bench, CommandFn& run) {
   auto o = std::make_shared<BenchLiveOptions>();
   CLI::App* cmd = bench.add_subcommand("live", "The live app in real time on the synthetic camera: fps, sim on time, latency");
-  cmd->add_option("--duration", o->duration_s, "Seconds measured per load (after 1 s of warm-up)")->capture_default_str();
-  cmd->add_option("--fps", o->fps, "Synthetic camera rate")->capture_default_str();
-  cmd->add_option("--width", o->width, "Frame width (default: each load's)");
-  cmd->add_option("--height", o->height, "Frame height (default: each load's)");
-  cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str();
-  cmd->add_option("--scene", o->scenes, "Scene file(s) to run instead of the three standard loads");
+  cmd->add_option("--duration", o->duration_s, "Seconds measured per load (after 1 s of warm-up)")->capture_default_str()
+      ->check(real_in(0, 3600, true));
+  cmd->add_option("--fps", o->fps, "Synthetic camera rate")->capture_default_str()->check(real_in(0, 240, true));
+  cmd->add_option("--width", o->width, "Frame width (default: each load's)")->check(integer_in(64, 8192));
+  cmd->add_option("--height", o->height, "Frame height (default: each load's)")->check(integer_in(64, 8192));
+  cmd->add_option("--sim-threads", o->sim_threads, "Threads of the simulation's team")->capture_default_str()
+      ->check(integer_in(1, 64));
+  cmd->add_option("--scene", o->scenes, "Scene file(s) to run instead of the three standard loads")
+      ->check(non_empty_path());
   cmd->add_flag("!--no-favour-sim", o->favour_sim, "Leave every thread at the same priority (see src/live/thread_budget.hpp)");
   cmd->add_flag("--compare-trace", o->compare_trace, "Tracing's cost: the first load with tracing off and on, alternating");
-  cmd->add_option("--rounds", o->rounds, "With --compare-trace: rounds of off/on")->capture_default_str();
+  cmd->add_option("--rounds", o->rounds, "With --compare-trace: rounds of off/on")->capture_default_str()
+      ->check(integer_in(1, 1000));
   cmd->callback([o, &run] { run = [o] { return run_bench_live(*o); }; });
 }
 

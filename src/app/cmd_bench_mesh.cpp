@@ -16,6 +16,7 @@
 #endif
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "mesh/bench_scenes.hpp"
 #include "mesh/surface_mesher.hpp"
 #include "runtime/machine.hpp"
@@ -79,8 +80,8 @@ int run_bench_mesh(const BenchMeshOptions& o) {
 void register_bench_mesh(CLI::App& bench, CommandFn& run) {
   auto o = std::make_shared<BenchMeshOptions>();
   CLI::App* cmd = bench.add_subcommand("mesh", "ms per surface mesh for 10k and 100k particles, thin sheet vs full block");
-  cmd->add_option("--repeats", o->repeats, "Timed builds per liquid")->capture_default_str()->check(CLI::Range(1, 100000));
-  cmd->add_option("--threads", o->threads, "Mesher threads (0: all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--repeats", o->repeats, "Timed builds per liquid")->capture_default_str()->check(integer_in(1, 100000));
+  cmd->add_option("--threads", o->threads, "Mesher threads (0: all cores)")->capture_default_str()->check(integer_in(0, 1024));
   cmd->callback([o, &run] { run = [o] { return run_bench_mesh(*o); }; });
 }
 

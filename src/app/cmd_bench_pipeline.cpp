@@ -8,19 +8,17 @@
 // a second and a summary at the end. --duration 0 runs until Ctrl-C; Ctrl-C
 // always stops cleanly (the summary and the trace are still written).
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 #include <thread>
 
-#include <unistd.h>
-
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "runtime/bench/synthetic_pipeline.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::app {
@@ -34,34 +32,14 @@ struct DemoArgs {
   std::string trace;
 };
 
-std::atomic<bool> g_interrupted{false};
-
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 void check_args(const DemoArgs& a) {
-  if (!std::isfinite(a.duration_s) || a.duration_s < 0) {
-    throw InputError("--duration", "must be 0 (until Ctrl-C) or a positive number of seconds, got " +
-                                       number(a.duration_s));
-  }
-  if (!std::isfinite(a.fps) || a.fps <= 0 || a.fps > 1000) {
-    throw InputError("--fps", "must be a frame rate above 0 and at most 1000, got " + number(a.fps));
-  }
-  if (!std::isfinite(a.sim_rate_hz) || a.sim_rate_hz <= 0 || a.sim_rate_hz > 10000) {
-    throw InputError("--sim-rate", "must be above 0 and at most 10000 steps/s, got " + number(a.sim_rate_hz));
-  }
-  if (!a.trace.empty()) {
-    namespace fs = std::filesystem;
-    const fs::path dir = fs::absolute(a.trace).parent_path();
-    std::error_code ec;
-    if (fs::is_directory(a.trace, ec)) throw InputError(a.trace, "--trace names a directory, not a file");
-    if (!fs::is_directory(dir, ec)) throw InputError(a.trace, "--trace: the folder " + dir.string() + " does not exist");
-    if (::access(dir.c_str(), W_OK) != 0) throw InputError(a.trace, "--trace: the folder is not writable");
-  }
+  if (!a.trace.empty()) check_output_path(a.trace, "the trace (--trace)");
 }
 
 double rate(std::uint64_t n, std::int64_t dt_ns) { return dt_ns > 0 ? static_cast<double>(n) / ns_to_s(dt_ns) : 0.0; }
@@ -116,16 +94,14 @@ int run_demo(const DemoArgs& a) {
   std::printf("arfluid bench pipeline: synthetic %dx%d camera at %.1f fps -> pose -> sim at %.1f Hz -> render, %s\n", o.width,
               o.height, o.fps, o.sim_rate_hz,
               a.duration_s > 0 ? (number(a.duration_s) + " s").c_str() : "until Ctrl-C");
-  g_interrupted = false;
-  auto old_int = std::signal(SIGINT, on_interrupt);
-  auto old_term = std::signal(SIGTERM, on_interrupt);
+  const StopPolling polling;
 
   pipeline.start();
   const std::int64_t start_ns = now_ns();
   const std::int64_t end_ns = a.duration_s > 0 ? start_ns + s_to_ns(a.duration_s) : INT64_MAX;
   demo::DemoReport last = pipeline.report();
   std::int64_t next_print = start_ns + 1'000'000'000;
-  while (!g_interrupted && !pipeline.failed()) {
+  while (!stop_requested() && !pipeline.failed()) {
     const std::int64_t now = now_ns();
     if (now >= end_ns) break;
     if (now >= next_print) {
@@ -138,8 +114,6 @@ int run_demo(const DemoArgs& a) {
   }
   pipeline.stop();
   const std::int64_t stop_ns = now_ns();
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   pipeline.rethrow_if_failed();
 
   const demo::DemoReport r = pipeline.report();
@@ -158,10 +132,14 @@ int run_demo(const DemoArgs& a) {
 void register_bench_pipeline(CLI::App& bench, CommandFn& run) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* cmd = bench.add_subcommand("pipeline", "The runtime alone: stand-in work through four stage threads");
-  cmd->add_option("--duration", args->duration_s, "Seconds to run; 0 runs until Ctrl-C")->capture_default_str();
-  cmd->add_option("--fps", args->fps, "Synthetic camera frame rate")->capture_default_str();
-  cmd->add_option("--sim-rate", args->sim_rate_hz, "Fixed simulation rate, steps per second")->capture_default_str();
-  cmd->add_option("--trace", args->trace, "Write a Chrome Trace Event JSON file (chrome://tracing, Perfetto)");
+  cmd->add_option("--duration", args->duration_s, "Seconds to run; 0 runs until Ctrl-C")->capture_default_str()
+      ->check(real_in(0, 1e7));
+  cmd->add_option("--fps", args->fps, "Synthetic camera frame rate")->capture_default_str()
+      ->check(real_in(0, 1000, true));
+  cmd->add_option("--sim-rate", args->sim_rate_hz, "Fixed simulation rate, steps per second")->capture_default_str()
+      ->check(real_in(0, 10000, true));
+  cmd->add_option("--trace", args->trace, "Write a Chrome Trace Event JSON file (chrome://tracing, Perfetto)")
+      ->check(non_empty_path());
   cmd->callback([args, &run] { run = [args] { return run_demo(*args); }; });
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "render/bench_frame.hpp"
 #include "render/renderer.hpp"
 #include "runtime/machine.hpp"
@@ -90,7 +91,7 @@ void register_bench_render(CLI::App& bench, CommandFn& run) {
                                                  "200k-triangle liquid");
   cmd->add_option("--frames", o->frames, "Timed frames per run (pipelined, then serial)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000000));
+      ->check(integer_in(1, 1000000));
   cmd->callback([o, &run] { run = [o] { return run_bench_render(*o); }; });
 }
 

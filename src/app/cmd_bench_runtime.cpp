@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "runtime/bench/handoff.hpp"
 #include "runtime/errors.hpp"
 
@@ -39,9 +40,6 @@ double median(std::vector<double> v) {
 }
 
 int run_bench(const BenchArgs& a) {
-  if (a.repetitions < 1) throw InputError("--repetitions", "must be 1 or more");
-  if (a.samples < 100) throw InputError("--samples", "must be 100 or more");
-  if (a.items < 1000) throw InputError("--items", "must be 1000 or more");
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
   std::printf("  %-22s %-8s %9s %9s %9s %8s %6s\n", "transport", "mode", "p50", "p99", "max", "woken %", "cpu %");
@@ -104,9 +102,12 @@ int run_bench(const BenchArgs& a) {
 void register_bench_runtime(CLI::App& bench, CommandFn& run) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = bench.add_subcommand("runtime", "Hand-off latency (FIFO, mailbox, mutex queue) and chain throughput");
-  cmd->add_option("--repetitions", args->repetitions, "Runs of each measurement")->capture_default_str();
-  cmd->add_option("--samples", args->samples, "Hand-offs per latency run")->capture_default_str();
-  cmd->add_option("--items", args->items, "Items per throughput run")->capture_default_str();
+  cmd->add_option("--repetitions", args->repetitions, "Runs of each measurement")->capture_default_str()
+      ->check(integer_in(1, 1000));
+  cmd->add_option("--samples", args->samples, "Hand-offs per latency run")->capture_default_str()
+      ->check(integer_in(100, 100'000'000));
+  cmd->add_option("--items", args->items, "Items per throughput run")->capture_default_str()
+      ->check(integer_in(1000, 10'000'000'000));
   cmd->callback([args, &run] { run = [args] { return run_bench(*args); }; });
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "runtime/errors.hpp"
 #include "sim/bench_scene.hpp"
 
@@ -24,10 +25,6 @@ struct BenchSimOptions {
 
 int run_bench_sim(const BenchSimOptions& o) {
   if (o.particles.empty()) throw InputError("--particles", "needs at least one count");
-  for (long long n : o.particles) {
-    if (n < 8 || n > 20000000) throw InputError("--particles", "each count must lie in 8..20000000, got " + std::to_string(n));
-  }
-  if (!(o.seconds > 0)) throw InputError("--seconds", "must be positive");
   sim::print_bench_header(stdout);
   for (long long n : o.particles) sim::print_bench_row(stdout, sim::bench_substeps(static_cast<size_t>(n), o.seconds));
   return 0;
@@ -38,8 +35,9 @@ int run_bench_sim(const BenchSimOptions& o) {
 void register_bench_sim(CLI::App& bench, CommandFn& run) {
   auto opts = std::make_shared<BenchSimOptions>();
   CLI::App* cmd = bench.add_subcommand("sim", "CPU SPH solver: steps/s and ms/step at several particle counts");
-  cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',')->capture_default_str();
-  cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str();
+  cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',')->capture_default_str()
+      ->check(integer_in(8, 20'000'000));
+  cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str()->check(real_in(0, 3600, true));
   cmd->callback([opts, &run] { run = [opts] { return run_bench_sim(*opts); }; });
 }
 

@@ -8,9 +8,12 @@
 #include <filesystem>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "capture/calibration.hpp"
 #include "capture/charuco_calibration.hpp"
 #include "capture/frame_source.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::app {
@@ -24,6 +27,10 @@ struct CalibrateOptions {
 };
 
 int run_calibrate(const CalibrateOptions& o) {
+  check_output_path(o.out, "the calibration file");
+  const std::string ext = std::filesystem::path(o.out).extension().string();
+  if (ext != ".yaml" && ext != ".yml" && ext != ".json")
+    throw InputError(o.out, "--out must end in .yaml, .yml or .json");
   capture::CharucoCalibrator calibrator(o.board, o.min_corners);
   if (o.input.rfind("synthetic", 0) == 0 && o.input != "synthetic:charuco")
     throw InputError("--input " + o.input,
@@ -34,7 +41,13 @@ int run_calibrate(const CalibrateOptions& o) {
   auto source = capture::open_source(so);
   std::int64_t last_view_ns = 0;
   int seen = 0;
+  const StopPolling polling;
   while (calibrator.views() < o.views || !source->live()) {
+    if (stop_requested()) {
+      std::fprintf(stderr, "arfluid: calibrate: stopped by %s after %d frames (%d views); nothing written\n",
+                   stop_signal_name(), seen, calibrator.views());
+      return stopped_exit_code();
+    }
     auto f = source->grab();
     if (!f) break;
     ++seen;
@@ -63,15 +76,19 @@ void register_calibrate(CLI::App& app, CommandFn& run) {
                   "camera filming this board)")
       ->required();
   cmd->add_option("--dictionary", o->board.dictionary, "ArUco dictionary of the board")->capture_default_str();
-  cmd->add_option("--squares-x", o->board.squares_x, "chessboard squares across")->capture_default_str();
-  cmd->add_option("--squares-y", o->board.squares_y, "chessboard squares down")->capture_default_str();
-  cmd->add_option("--square-length", o->board.square_length, "square side, metres")->capture_default_str();
-  cmd->add_option("--marker-length", o->board.marker_length, "marker side, metres")->capture_default_str();
-  cmd->add_option("--out", o->out, "calibration file to write (.yaml or .json)")->required();
+  cmd->add_option("--squares-x", o->board.squares_x, "chessboard squares across")->capture_default_str()
+      ->check(integer_in(2, 100));
+  cmd->add_option("--squares-y", o->board.squares_y, "chessboard squares down")->capture_default_str()
+      ->check(integer_in(2, 100));
+  cmd->add_option("--square-length", o->board.square_length, "square side, metres")->capture_default_str()
+      ->check(real_in(0, 1, true));
+  cmd->add_option("--marker-length", o->board.marker_length, "marker side, metres")->capture_default_str()
+      ->check(real_in(0, 1, true));
+  cmd->add_option("--out", o->out, "calibration file to write (.yaml or .json)")->required()->check(non_empty_path());
   cmd->add_option("--views", o->views, "views to collect from a live camera")->capture_default_str()
-      ->check(CLI::Range(4, 500));
+      ->check(integer_in(4, 500));
   cmd->add_option("--min-corners", o->min_corners, "corners a view needs to be used")->capture_default_str()
-      ->check(CLI::Range(6, 10000));
+      ->check(integer_in(6, 10000));
   cmd->callback([o, &run] { run = [o] { return run_calibrate(*o); }; });
 }
 

@@ -2,15 +2,21 @@
 // the tool marker (F_tool.png beside it) at the sizes the markers file states;
 // with --charuco, the ChArUco calibration board of `arfluid calibrate` (same
 // options, same defaults) to F.png alone.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string_view>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "capture/charuco_board.hpp"
 #include "capture/marker_sheet.hpp"
 #include "capture/markers.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::app {
@@ -25,25 +31,27 @@ struct MarkersOptions {
 };
 
 void write_png(const std::filesystem::path& out, const cv::Mat& image) {
-  const std::filesystem::path tmp = out.parent_path() / (".tmp." + out.filename().string());
-  bool ok = false;
-  try {
-    ok = cv::imwrite(tmp.string(), image);
-  } catch (const cv::Exception& e) {
-    throw InputError(out.string(), "cannot write PNG (" + std::string(e.err) + ")");
-  }
-  std::error_code ec;
-  if (!ok) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(out.string(), "cannot write PNG (bad folder or extension?)");
-  }
-  std::filesystem::rename(tmp, out, ec);
-  if (ec) throw InputError(out.string(), "cannot write PNG (" + ec.message() + ")");
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes)) throw InputError(out.string(), "cannot encode the sheet as PNG");
+  write_file_atomically(out.string(), std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                        "the sheet");
 }
 
 double mm(int pixels, double dpi) { return pixels / dpi * 25.4; }
 
+// Refuses, before any allocation, a sheet too large to hold: at most 32000
+// pixels a side and 600 megapixels (the page adds ~5 cm of margins and labels).
+void check_sheet_size(const std::string& source, double width_m, double height_m, double dpi) {
+  const double w = (std::max(width_m, 0.2) + 0.05) / 0.0254 * dpi, h = (height_m + 0.1) / 0.0254 * dpi;
+  if (std::isfinite(w) && std::isfinite(h) && w <= 32000 && h <= 32000 && w * h <= 600e6) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "the sheet would be %.3g x %.3g px (%.3g MB) at %g dpi; at most 32000 px a side and "
+                "600 MB: use smaller markers or a lower --dpi", w, h, w * h / 1e6, dpi);
+  throw InputError(source, buf);
+}
+
 int run_charuco(const MarkersOptions& o) {
+  check_sheet_size("--square-length", o.board.width(), o.board.height(), o.dpi);
   const cv::Mat sheet = capture::charuco_sheet(o.board, o.dpi);
   write_png(o.out, sheet);
   const capture::CharucoBoardSpec& b = o.board;
@@ -57,13 +65,19 @@ int run_charuco(const MarkersOptions& o) {
 }
 
 int run_markers(const MarkersOptions& o) {
+  check_output_path(o.out, "the sheet");
   if (std::filesystem::path(o.out).extension() != ".png") throw InputError(o.out, "--out must name a .png file");
   if (o.charuco) return run_charuco(o);
   const capture::MarkerLayout layout =
       o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
+  const std::string source = o.markers.empty() ? std::string("the default markers") : o.markers;
+  check_sheet_size(source + " (world_board)", layout.world_board.width(), layout.world_board.height(), o.dpi);
+  check_sheet_size(source + " (tool.marker_length)", layout.tool.marker_length + 0.02, layout.tool.marker_length + 0.02,
+                   o.dpi);
   const capture::MarkerSheets sheets = capture::marker_sheets(layout, o.dpi);
   const std::filesystem::path board(o.out);
   const std::filesystem::path tool = board.parent_path() / (board.stem().string() + "_tool.png");
+  check_output_path(tool.string(), "the tool sheet");
   write_png(board, sheets.board);
   write_png(tool, sheets.tool);
   std::printf("arfluid markers: wrote %s (%dx%d px, %.0f x %.0f mm) and %s (%dx%d px, %.0f x %.0f mm); "
@@ -82,23 +96,25 @@ void register_markers(CLI::App& app, CommandFn& run) {
       "markers", "Write printable PNG sheets of the world board and the tool marker, or (--charuco) the ChArUco "
                  "calibration board");
   CLI::Option* markers =
-      cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
+      cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)")
+          ->check(non_empty_path());
   cmd->add_option("--out", o->out, "sheet F.png to write (the tool goes to F_tool.png; with --charuco the board alone)")
-      ->required();
-  cmd->add_option("--dpi", o->dpi, "print resolution")->capture_default_str()->check(CLI::Range(50.0, 2400.0));
+      ->required()
+      ->check(non_empty_path());
+  cmd->add_option("--dpi", o->dpi, "print resolution")->capture_default_str()->check(real_in(50, 2400));
   CLI::Option* charuco =
       cmd->add_flag("--charuco", o->charuco, "print the ChArUco board of `arfluid calibrate` instead of the markers");
   charuco->excludes(markers);
   cmd->add_option("--dictionary", o->board.dictionary, "with --charuco: ArUco dictionary of the board")
       ->capture_default_str()->needs(charuco);
   cmd->add_option("--squares-x", o->board.squares_x, "with --charuco: chessboard squares across")
-      ->capture_default_str()->needs(charuco);
+      ->capture_default_str()->check(integer_in(2, 100))->needs(charuco);
   cmd->add_option("--squares-y", o->board.squares_y, "with --charuco: chessboard squares down")
-      ->capture_default_str()->needs(charuco);
+      ->capture_default_str()->check(integer_in(2, 100))->needs(charuco);
   cmd->add_option("--square-length", o->board.square_length, "with --charuco: square side, metres")
-      ->capture_default_str()->needs(charuco);
+      ->capture_default_str()->check(real_in(0, 1, true))->needs(charuco);
   cmd->add_option("--marker-length", o->board.marker_length, "with --charuco: marker side, metres")
-      ->capture_default_str()->needs(charuco);
+      ->capture_default_str()->check(real_in(0, 1, true))->needs(charuco);
   cmd->callback([o, &run] { run = [o] { return run_markers(*o); }; });
 }
 

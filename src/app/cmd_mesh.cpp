@@ -14,12 +14,14 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "mesh/mesh_components.hpp"
 #include "mesh/mesh_measures.hpp"
 #include "mesh/particles_csv.hpp"
 #include "mesh/ply.hpp"
 #include "mesh/spacing_estimate.hpp"
 #include "mesh/surface_mesher.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 #include "sim/scene_file.hpp"
 
@@ -40,6 +42,7 @@ struct MeshOptions {
 };
 
 int run_mesh(const MeshOptions& o) {
+  check_output_path(o.out, "the mesh");
   const std::vector<Eigen::Vector3f> positions = mesh::read_particles_csv(o.particles);
 
   mesh::SurfaceParams params;
@@ -96,22 +99,26 @@ int run_mesh(const MeshOptions& o) {
 void register_mesh(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<MeshOptions>();
   CLI::App* cmd = app.add_subcommand("mesh", "Surface of a particle set: colour field + marching cubes, written as binary PLY");
-  cmd->add_option("--particles", o->particles, "Particles CSV (header id,x,y,z,vx,vy,vz; x, y, z needed)")->required();
-  cmd->add_option("--out", o->out, "Output mesh, binary PLY (MeshLab, Blender)")->required();
-  CLI::Option* scene = cmd->add_option("--scene", o->scene, "Scene file whose particle_spacing sets the defaults");
+  cmd->add_option("--particles", o->particles, "Particles CSV (header id,x,y,z,vx,vy,vz; x, y, z needed)")
+      ->required()
+      ->check(non_empty_path());
+  cmd->add_option("--out", o->out, "Output mesh, binary PLY (MeshLab, Blender)")->required()->check(non_empty_path());
+  CLI::Option* scene = cmd->add_option("--scene", o->scene, "Scene file whose particle_spacing sets the defaults")
+                           ->check(non_empty_path());
   CLI::Option* spacing = cmd->add_option("--spacing", o->spacing,
                   "Particle spacing (m) when there is no scene; default: estimated from the particles "
                   "(median nearest-neighbour distance)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--cell-size", o->cell_size, "Grid cell (m); default spacing/2")->check(CLI::PositiveNumber);
+      ->check(real_in(0, 10, true));
+  cmd->add_option("--cell-size", o->cell_size, "Grid cell (m); default spacing/2")->check(real_in(0, 10, true));
   cmd->add_option("--kernel-radius", o->kernel_radius, "Colour-field kernel radius h (m); default 2 x spacing")
-      ->check(CLI::PositiveNumber);
+      ->check(real_in(0, 10, true));
   cmd->add_option("--iso", o->iso, "Iso-level T of the colour field (about 1 inside, 0 outside)")->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(real_in(0, 10, true));
   cmd->add_option("--taubin-steps", o->taubin_steps, "Volume-keeping Taubin smoothing steps (0: off)")->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, 10000));
   cmd->add_option("--min-component-triangles", o->min_component_triangles,
-                  "Drop isolated specks smaller than this many triangles (0: off)")->capture_default_str();
+                  "Drop isolated specks smaller than this many triangles (0: off)")->capture_default_str()
+      ->check(integer_in(0, 1'000'000'000));
   scene->excludes(spacing);
   cmd->callback([o, &run] { run = [o] { return run_mesh(*o); }; });
 }

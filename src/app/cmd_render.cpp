@@ -25,6 +25,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "capture/calibration.hpp"
 #include "capture/markers.hpp"
 #include "capture/synthetic_camera.hpp"
@@ -56,12 +57,12 @@ std::vector<double> parse_numbers(const std::string& option, const std::string& 
       if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
       values.push_back(v);
     } catch (const std::exception&) {
-      throw InputError(option, "'" + item + "' is not a number (in '" + text + "')");
+      throw InputError(option, as_typed(item) + " is not a finite number (in " + as_typed(text) + ")");
     }
   }
   if (values.size() != count)
     throw InputError(option, "needs " + std::to_string(count) + " comma-separated numbers, got " +
-                                 std::to_string(values.size()) + " ('" + text + "')");
+                                 std::to_string(values.size()) + " (" + as_typed(text) + ")");
   return values;
 }
 
@@ -75,6 +76,7 @@ Pose parse_cam_pose(const std::string& text) {
 
 int run_render(const RenderOptions& o) {
   // Everything is read and checked before anything is rendered or written.
+  render::check_image_path(o.out);
   const capture::CameraCalibration calib = capture::load_calibration(o.calib);
   const Pose T_world_camera = parse_cam_pose(o.cam_pose);
   cv::Mat background;
@@ -153,25 +155,28 @@ int run_render(const RenderOptions& o) {
 void register_render(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<RenderOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Render one AR frame: mesh over a camera image, to a PNG");
-  cmd->add_option("--mesh", o->mesh, "Liquid surface (PLY, world coordinates)")->required();
-  cmd->add_option("--calib", o->calib, "Camera calibration (OpenCV YAML/JSON)")->required();
+  cmd->add_option("--mesh", o->mesh, "Liquid surface (PLY, world coordinates)")->required()->check(non_empty_path());
+  cmd->add_option("--calib", o->calib, "Camera calibration (OpenCV YAML/JSON)")->required()->check(non_empty_path());
   cmd->add_option("--cam-pose", o->cam_pose, "T_world_camera as tx,ty,tz,qw,qx,qy,qz (metres, unit quaternion)")
       ->required();
   cmd->add_option("--background", o->background,
                   "Camera image, the calibration's size; 'synthetic': the synthetic camera's view of the world board "
                   "from --cam-pose")
       ->required();
-  cmd->add_option("--out", o->out, "Output image (PNG)")->required();
+  cmd->add_option("--out", o->out, "Output image (PNG)")->required()->check(non_empty_path());
   cmd->add_option("--markers", o->markers,
                   "With --background synthetic: markers file of the board drawn (default: the layout of "
                   "calib/markers.yaml)");
   cmd->add_option("--tank", o->tank, "Tank box x0,y0,z0,x1,y1,z1 (world, metres; default: none drawn)");
   cmd->add_flag("--axes", o->axes, "Draw the world axes (x red, y green, z blue, 5 cm)");
   cmd->add_option("--overlay", o->overlay, "Status text drawn in the top-left corner ('\\n' breaks lines; default: none)");
-  cmd->add_flag("--window", o->window, "Also show the frame in a window (falls back to offscreen without a display)");
+  CLI::Option* window =
+      cmd->add_flag("--window", o->window, "Also show the frame in a window (falls back to offscreen without a display)");
   cmd->add_option("--frames", o->frames, "With --window: frames to show (0: until the window is closed)")
-      ->capture_default_str();
-  cmd->add_option("--vsync", o->vsync, "With --window: on or off")->capture_default_str();
+      ->capture_default_str()
+      ->check(integer_in(0, 1'000'000'000))
+      ->needs(window);
+  cmd->add_option("--vsync", o->vsync, "With --window: on or off")->capture_default_str()->needs(window);
   cmd->add_flag("--validate", o->validate, "Require the Vulkan validation layer; fail on any message");
   cmd->callback([o, &run] { run = [o] { return run_render(*o); }; });
 }

@@ -14,7 +14,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,9 +22,11 @@
 #include <thread>
 #include <vector>
 
-#include <unistd.h>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/out_dir.hpp"
+#include "app/stop_signal.hpp"
 #include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
 #include "live/headless_output.hpp"
@@ -43,7 +44,7 @@ namespace {
 struct RunOptions {
   std::string input = "synthetic", calib, markers, scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
   std::string out, trace, profile, backend = "auto";
-  bool headless = false, overlay = false, realtime = false;
+  bool headless = false, overlay = false, realtime = false, overwrite = false;
   double duration_s = 0, fps = 0, reconnect_s = 0;
   int width = 0, height = 0, sim_threads = 1;
   long long synthetic_frames = 300;  // synthetic source without --duration (< 0: endless)
@@ -90,29 +91,14 @@ class RecordingSink final : public live::FrameSink {
   int next_ = 0;
 };
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_run_interrupt(int) { g_interrupted.store(true); }
-
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
-void check_positive(const std::string& option, double v, double max, bool zero_ok = false) {
-  if (!std::isfinite(v) || v < 0 || (!zero_ok && v == 0) || v > max) {
-    throw InputError(option, "must be " + std::string(zero_ok ? "0 or more" : "above 0") + " and at most " +
-                                 number(max) + ", got " + number(v));
-  }
-}
-
-void check_writable_file(const std::string& option, const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path, option + " names a directory, not a file");
-  const fs::path dir = fs::absolute(path).parent_path();
-  if (!fs::is_directory(dir, ec)) throw InputError(path, option + ": the folder " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(path, option + ": the folder is not writable");
+bool run_owns(const std::string& name) {
+  return numbered_name(name, "frame_", ".png") || name == "frames.csv" || name == "run.mp4";
 }
 
 double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
@@ -172,13 +158,9 @@ void handle_keys(render::Window& window, live::LivePipeline& pipeline, RunContro
 }
 
 int run_live(const RunOptions& o) {
-  check_positive("--duration", o.duration_s, 1e7, true);
-  if (o.fps != 0) check_positive("--fps", o.fps, 1000);
-  check_positive("--sim-threads", o.sim_threads, 64);
-  check_positive("--reconnect", o.reconnect_s, 3600, true);
   if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
-  if (!o.trace.empty()) check_writable_file("--trace", o.trace);
-  if (!o.profile.empty()) check_writable_file("--profile", o.profile);
+  if (!o.trace.empty()) check_output_path(o.trace, "the trace (--trace)");
+  if (!o.profile.empty()) check_output_path(o.profile, "the profile (--profile)");
   if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA simulation backend in this build (use cpu)");
 
   live::apply_thread_budget();
@@ -227,6 +209,8 @@ int run_live(const RunOptions& o) {
   std::unique_ptr<RecordingSink> recording;
   const cv::Size frame_size(lo.calib.image_width, lo.calib.image_height);
   if (!window) {
+    const int removed = prepare_out_dir(o.out, o.overwrite, run_owns);
+    if (removed > 0) std::printf("arfluid run: --overwrite: removed %d files of an earlier run from %s\n", removed, o.out.c_str());
     output = std::make_unique<live::HeadlessOutput>(o.out, frame_size, lo.realtime ? 0.0 : source->fps());
   } else {
     recording = std::make_unique<RecordingSink>(o.out.empty() ? std::string("arfluid-out") : o.out, frame_size);
@@ -255,9 +239,7 @@ int run_live(const RunOptions& o) {
               realtime ? "real time" : "lock-step on media time (every frame rendered)",
               o.duration_s > 0 ? (", " + number(o.duration_s) + " s").c_str() : "");
   std::fflush(stdout);
-  g_interrupted = false;
-  auto old_int = std::signal(SIGINT, on_run_interrupt);
-  auto old_term = std::signal(SIGTERM, on_run_interrupt);
+  const StopPolling polling;
 
   RunControls controls{false, false, false, o.overlay};
   const std::int64_t start_ns = now_ns();
@@ -268,7 +250,7 @@ int run_live(const RunOptions& o) {
   std::int64_t next_print = start_ns + 1'000'000'000;
   std::string stop_reason;
   while (true) {
-    if (g_interrupted) stop_reason = "stopped by Ctrl-C";
+    if (stop_requested()) stop_reason = std::string("stopped by ") + stop_signal_name();
     else if (pipeline.failed()) stop_reason = "a stage failed";
     else if (pipeline.finished()) stop_reason = pipeline.report().end_reason;
     else if (now_ns() >= end_ns) stop_reason = "duration reached";
@@ -288,8 +270,6 @@ int run_live(const RunOptions& o) {
   }
   pipeline.stop();
   const double wall_s = ns_to_s(now_ns() - start_ns);
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   if (output) output->close();
   if (!o.trace.empty()) {
     tracer.write_chrome_json(o.trace);
@@ -320,29 +300,44 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--input", o.input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
                                        "or synthetic[:default|still|fast|hidden]")
       ->capture_default_str();
-  cmd.add_option("--calib", o.calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one");
-  cmd.add_option("--markers", o.markers, "Markers file (default: the layout of calib/markers.yaml)");
-  cmd.add_option("--scene", o.scene, "Scene file")->capture_default_str();
+  cmd.add_option("--calib", o.calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one")
+      ->check(non_empty_path());
+  cmd.add_option("--markers", o.markers, "Markers file (default: the layout of calib/markers.yaml)")
+      ->check(non_empty_path());
+  cmd.add_option("--scene", o.scene, "Scene file")->capture_default_str()->check(non_empty_path());
   cmd.add_flag("--headless", o.headless, "No window: render offscreen into --out DIR");
-  cmd.add_option("--out", o.out, "Headless output folder: frame_NNNNNN.png, frames.csv, run.mp4 (offline runs)");
+  cmd.add_option("--out", o.out, "Headless output folder: frame_NNNNNN.png, frames.csv, run.mp4 (offline runs); "
+                                 "refused when not empty, unless --overwrite")
+      ->check(non_empty_path());
+  cmd.add_flag("--overwrite", o.overwrite,
+               "Use a non-empty --out: first remove the frame_*.png, frames.csv and run.mp4 an earlier run left there");
   cmd.add_flag("--overlay", o.overlay, "Draw the status text into the frames");
   cmd.add_flag("--realtime", o.realtime, "Pace files and the synthetic camera to their fps, dropping frames as a camera would");
   cmd.add_option("--duration", o.duration_s, "Seconds to run (media seconds for offline runs); 0: until the source ends or Ctrl-C")
-      ->capture_default_str();
-  cmd.add_option("--frames", o.synthetic_frames, "Synthetic source: frames to show without --duration (< 0: endless)")
-      ->capture_default_str();
-  cmd.add_option("--trace", o.trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)");
-  cmd.add_option("--profile", o.profile, "Print the latency profile at the end and write it as JSON (profiling/report.py)");
+      ->capture_default_str()
+      ->check(real_in(0, 1e7));
+  cmd.add_option("--frames", o.synthetic_frames, "Synthetic source: frames to show without --duration (-1: endless)")
+      ->capture_default_str()
+      ->check(integer_in(-1, 1'000'000'000));
+  cmd.add_option("--trace", o.trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)")
+      ->check(non_empty_path());
+  cmd.add_option("--profile", o.profile, "Print the latency profile at the end and write it as JSON (profiling/report.py)")
+      ->check(non_empty_path());
   cmd.add_option("--backend", o.backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
-  cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280)");
-  cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720)");
-  cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30)");
-  cmd.add_option("--sim-threads", o.sim_threads, "Threads of the simulation's team")->capture_default_str();
+  cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280)")
+      ->check(integer_in(64, 8192));
+  cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720)")
+      ->check(integer_in(64, 8192));
+  cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30)")
+      ->check(real_in(0, 1000, true));
+  cmd.add_option("--sim-threads", o.sim_threads, "Threads of the simulation's team")->capture_default_str()
+      ->check(integer_in(1, 64));
   cmd.add_option("--reconnect", o.reconnect_s,
                  "A source that fails or ends (a camera unplugged) is reopened every S seconds until it is back; 0: the run stops")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(real_in(0, 3600));
 }
 
 // `demo` and `arfluid` alone: the synthetic camera with the overlay on; with a
@@ -351,6 +346,7 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
 RunOptions demo_defaults() {
   RunOptions o;
   o.out = "arfluid-out";
+  o.overwrite = true;  // the demo's own folder: each demo replaces the last one's frames
   o.overlay = true;
   const bool display = std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
   o.synthetic_frames = display ? -1 : 300;

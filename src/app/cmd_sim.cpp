@@ -7,12 +7,12 @@
 // their `path` keyframes; tool-attached solids without a path hold their
 // `position`/`rotation`, read as world coordinates. Dumps are written atomically,
 // so a crash or a NaN (reported with its step and particle, exit 1) keeps every
-// dump already written intact. A progress line goes to stderr on long runs, a
-// summary to stdout at the end. With --mesh, each dump also gets the liquid's
+// dump already written intact. A non-empty DIR is refused unless --overwrite
+// (app/out_dir.hpp). SIGINT/SIGTERM stop it after the step in hand, saying how
+// far it got (exit 128 + the signal). A progress line goes to a terminal's
+// stderr on long runs (app/progress.hpp), a summary to stdout at the end. With --mesh, each dump also gets the liquid's
 // surface beside it, DIR/mesh_NNNNNN.ply (mesh stage defaults at the scene's
 // particle spacing; binary PLY, written atomically).
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +20,10 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/out_dir.hpp"
+#include "app/progress.hpp"
+#include "app/stop_signal.hpp"
 #include "mesh/ply.hpp"
 #include "mesh/surface_mesher.hpp"
 #include "runtime/errors.hpp"
@@ -38,24 +42,19 @@ struct SimOptions {
   std::string out;
   std::string backend = "auto";
   bool mesh = false;
+  bool overwrite = false;
 };
 
-void prepare_out_dir(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(dir, "--out exists and is not a directory");
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, "cannot create the --out directory (" + ec.message() + ")");
-  if (access(dir.c_str(), W_OK) != 0) throw InputError(dir, "the --out directory is not writable");
+bool sim_owns(const std::string& name) {
+  return numbered_name(name, "particles_", ".csv") || numbered_name(name, "mesh_", ".ply");
 }
 
 int run_sim(const SimOptions& o) {
   if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA backend in this build");
-  if (o.steps < 0) throw InputError("--steps", "must be 0 or more, got " + std::to_string(o.steps));
-  if (o.dump_every < 1) throw InputError("--dump-every", "must be 1 or more, got " + std::to_string(o.dump_every));
   const sim::SceneDesc scene = sim::load_scene(o.scene);
   sim::Simulation simulation(scene, o.scene);
-  prepare_out_dir(o.out);
+  const int removed = prepare_out_dir(o.out, o.overwrite, sim_owns);
+  if (removed > 0) std::printf("sim: --overwrite: removed %d files of an earlier run from %s\n", removed, o.out.c_str());
 
   const std::filesystem::path out(o.out);
   long long dumps = 0;
@@ -80,19 +79,24 @@ int run_sim(const SimOptions& o) {
 
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  auto last_progress = start;
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  bool progress_shown = false;
+  const StopPolling polling;
+  Progress progress("sim", "step", o.steps);
   long long substeps = 0;
   uint64_t penetrations = 0, contacts = 0, overflow = 0, cfl_limited = 0;
   float max_speed = 0;
 
   dump(0);
   for (long long step = 1; step <= o.steps; ++step) {
+    if (stop_requested()) {
+      progress.finish();
+      std::fprintf(stderr, "arfluid: sim: stopped by %s after step %lld of %lld; the %lld dumps in %s are complete\n",
+                   stop_signal_name(), step - 1, o.steps, dumps, o.out.c_str());
+      return stopped_exit_code();
+    }
     simulation.drive_solids_by_path();
     if (!simulation.step()) {
       const sim::NanReport& nan = *simulation.nan();
-      if (progress_shown && tty) std::fputc('\n', stderr);
+      progress.finish();
       std::fprintf(stderr,
                    "arfluid: sim: non-finite position or velocity at step %llu (t = %.6f s), particle id %u; "
                    "stopped, the %lld dumps in %s are intact\n",
@@ -108,18 +112,9 @@ int run_sim(const SimOptions& o) {
     cfl_limited += st.cfl_limited;
     max_speed = std::max(max_speed, st.max_speed);
     if (step % o.dump_every == 0 || step == o.steps) dump(static_cast<uint64_t>(step));
-
-    const auto now = clock::now();
-    if (now - last_progress > std::chrono::seconds(tty ? 1 : 5)) {
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      std::fprintf(stderr, "%ssim: step %lld/%lld (%.0f%%), t = %.3f s, %.1f steps/s%s", tty ? "\r" : "", step, o.steps,
-                   100.0 * step / o.steps, simulation.time_s(), step / elapsed, tty ? "" : "\n");
-      std::fflush(stderr);
-      last_progress = now;
-      progress_shown = true;
-    }
+    progress.update(step);
   }
-  if (progress_shown && tty) std::fputc('\n', stderr);
+  progress.finish();
 
   const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
   std::printf(
@@ -141,11 +136,18 @@ int run_sim(const SimOptions& o) {
 void register_sim(CLI::App& app, CommandFn& run) {
   auto opts = std::make_shared<SimOptions>();
   CLI::App* cmd = app.add_subcommand("sim", "Headless simulation: particles_NNNNNN.csv dumps of a scene");
-  cmd->add_option("--scene", opts->scene, "Scene file (OpenCV FileStorage YAML)")->required();
-  cmd->add_option("--steps", opts->steps, "Scene steps to simulate (step n is at t = n / rate)")->required();
+  cmd->add_option("--scene", opts->scene, "Scene file (OpenCV FileStorage YAML)")->required()->check(non_empty_path());
+  cmd->add_option("--steps", opts->steps, "Scene steps to simulate (step n is at t = n / rate)")
+      ->required()
+      ->check(integer_in(0, 1'000'000'000));
   cmd->add_option("--dump-every", opts->dump_every, "Dump every K-th step (step 0 and the last are always dumped)")
-      ->capture_default_str();
-  cmd->add_option("--out", opts->out, "Output directory (created if missing)")->required();
+      ->capture_default_str()
+      ->check(integer_in(1, 1'000'000'000));
+  cmd->add_option("--out", opts->out, "Output directory (created if missing; refused when not empty, unless --overwrite)")
+      ->required()
+      ->check(non_empty_path());
+  cmd->add_flag("--overwrite", opts->overwrite,
+                "Use a non-empty --out: first remove the particles_*.csv and mesh_*.ply an earlier run left there");
   cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cpu in this build)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));

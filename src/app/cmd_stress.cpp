@@ -4,12 +4,13 @@
 // every invariant held, 1 otherwise.
 //
 //   arfluid stress [--duration S] [--seed N] [--width W --height H] [--scene F]
-#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "live/thread_budget.hpp"
 #include "live/stress.hpp"
 #include "runtime/errors.hpp"
@@ -19,10 +20,6 @@ namespace arfluid::app {
 namespace {
 
 int run_stress_command(const live::StressOptions& o) {
-  if (!std::isfinite(o.duration_s) || o.duration_s <= 0 || o.duration_s > 86400)
-    throw InputError("--duration", "must be above 0 and at most 86400 seconds");
-  if (o.width < 64 || o.height < 64 || o.width > 4096 || o.height > 4096)
-    throw InputError("--width/--height", "must be 64 to 4096 pixels");
   live::apply_thread_budget();
   std::printf("arfluid stress: %.0f s of start/stop cycles, seed %llu, synthetic %dx%d in real time, CPU simulation, "
               "offscreen; stalls in every stage, a source that stops and restarts, a slow renderer\n",
@@ -59,11 +56,13 @@ void register_stress(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<live::StressOptions>();
   o->scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
   CLI::App* cmd = app.add_subcommand("stress", "The real pipeline under injected faults; exit 0 only when every invariant held");
-  cmd->add_option("--duration", o->duration_s, "Seconds of start/stop cycles")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the fault plan")->capture_default_str();
-  cmd->add_option("--width", o->width, "Synthetic frame width")->capture_default_str();
-  cmd->add_option("--height", o->height, "Synthetic frame height")->capture_default_str();
-  cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str();
+  cmd->add_option("--duration", o->duration_s, "Seconds of start/stop cycles")->capture_default_str()
+      ->check(real_in(0, 86400, true));
+  cmd->add_option("--seed", o->seed, "Seed of the fault plan")->capture_default_str()
+      ->check(integer_in(0, INT64_MAX));
+  cmd->add_option("--width", o->width, "Synthetic frame width")->capture_default_str()->check(integer_in(64, 4096));
+  cmd->add_option("--height", o->height, "Synthetic frame height")->capture_default_str()->check(integer_in(64, 4096));
+  cmd->add_option("--scene", o->scene, "Scene file")->capture_default_str()->check(non_empty_path());
   cmd->add_option("--hang-stage", o->hang_stage, "Check the watchdog: make this stage hang after 1 s")
       ->check(CLI::IsMember({"capture", "pose", "sim", "render"}));
   cmd->callback([o, &run] { run = [o] { return run_stress_command(*o); }; });

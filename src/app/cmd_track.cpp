@@ -1,15 +1,17 @@
 // `arfluid track`: tracking alone — every input frame through detection, flip
 // resolution and the filters, one row of the poses CSV per frame (docs/formats.md).
 //
-// The CSV is flushed per row, so a source that fails mid-run (a camera that
-// stops, a truncated video) leaves it complete up to the last good frame
-// before the error is reported (exit 2). Ctrl-C stops a live camera cleanly.
-#include <atomic>
+// Each CSV row is written whole, so a source that fails mid-run (a camera that
+// stops, a truncated video) or a full disk leaves it complete up to the last
+// good frame before the error is reported (exit 2). Ctrl-C (SIGINT/SIGTERM)
+// stops cleanly after the frame in hand (app/stop_signal.hpp), exit 0.
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/progress.hpp"
+#include "app/stop_signal.hpp"
 #include "capture/calibration.hpp"
 #include "capture/frame_source.hpp"
 #include "capture/markers.hpp"
@@ -21,8 +23,6 @@
 namespace arfluid::app {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
 
 struct TrackOptions {
   std::string input = "synthetic", calib, markers, out;
@@ -63,11 +63,11 @@ int run_track(const TrackOptions& o) {
   tracking::PosesCsvWriter csv(o.out);
   long long limit = !synthetic && o.frames >= 0 ? o.frames : -1;
   if (!synthetic && o.duration_s > 0) limit = static_cast<long long>(std::lround(o.duration_s * source->fps()));
-  g_stop = false;
-  auto previous = std::signal(SIGINT, [](int) { g_stop = true; });
+  const StopPolling polling;
+  Progress progress("track", "frame", synthetic ? so.frames : limit);
   long world = 0, tool = 0;
   std::string why = "";
-  while (!g_stop && (limit < 0 || csv.rows() < limit)) {
+  while (!stop_requested() && (limit < 0 || csv.rows() < limit)) {
     auto frame = source->grab();
     if (!frame) {
       why = source->end_reason();
@@ -79,9 +79,11 @@ int run_track(const TrackOptions& o) {
     csv.write(t, ns_to_s(frame->value.media_ns));
     world += t.world_found;
     tool += t.tool_found;
+    progress.update(csv.rows());
   }
-  std::signal(SIGINT, previous);
-  if (why.empty()) why = g_stop ? "stopped by Ctrl-C" : "frame limit reached";
+  progress.finish();
+  csv.close();
+  if (why.empty()) why = stop_requested() ? std::string("stopped by ") + stop_signal_name() : "frame limit reached";
   std::printf("arfluid track: %ld frames from %s (%s): world board in %ld, tool in %ld; wrote %s\n", csv.rows(),
               source->name().c_str(), why.c_str(), world, tool, o.out.c_str());
   return 0;
@@ -97,16 +99,20 @@ void register_track(CLI::App& app, CommandFn& run) {
       ->capture_default_str();
   cmd->add_option("--calib", o->calib, "camera calibration (YAML/JSON); default for synthetic: its exact one");
   cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
-  cmd->add_option("--out", o->out, "poses CSV to write")->required();
+  cmd->add_option("--out", o->out, "poses CSV to write")->required()->check(non_empty_path());
   cmd->add_option("--fps", o->fps, "frame rate of an image sequence (default 30), or requested of a camera")
-      ->check(CLI::PositiveNumber);
+      ->check(real_in(0, 1000, true));
   cmd->add_option("--frames", o->frames, "stop after N frames (default: all; synthetic: 300, i.e. 10 s at 30 fps)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--duration", o->duration_s, "stop after S seconds of input (default: at the source's end)")->check(CLI::PositiveNumber);
-  cmd->add_option("--width", o->width, "camera / synthetic width request (default: the camera's own; synthetic 1280)")->check(CLI::PositiveNumber);
-  cmd->add_option("--height", o->height, "camera / synthetic height request (default: the camera's own; synthetic 720)")->check(CLI::PositiveNumber);
-  cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (0: none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0, 1'000'000'000));
+  cmd->add_option("--duration", o->duration_s, "stop after S seconds of input (default: at the source's end)")
+      ->check(real_in(0, 1e7, true));
+  cmd->add_option("--width", o->width, "camera / synthetic width request (default: the camera's own; synthetic 1280)")
+      ->check(integer_in(64, 8192));
+  cmd->add_option("--height", o->height, "camera / synthetic height request (default: the camera's own; synthetic 720)")
+      ->check(integer_in(64, 8192));
+  cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(real_in(0, 255));
+  cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (0: none)")->capture_default_str()
+      ->check(real_in(0, 50));
   cmd->callback([o, &run] { run = [o] { return run_track(*o); }; });
 }
 

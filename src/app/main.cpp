@@ -4,11 +4,14 @@
 // option, a missing or malformed value, a bad file or device).
 #include <cstdio>
 #include <exception>
+#include <new>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "app/version.hpp"
 #include "runtime/errors.hpp"
 
@@ -17,6 +20,26 @@ namespace {
 int usage_error(const std::string& what) {
   std::fprintf(stderr, "arfluid: %s\nRun 'arfluid --help' for usage.\n", what.c_str());
   return arfluid::kExitInputError;
+}
+
+// The first word that should name a command (or a bench) and does not, with
+// the words before it: "bench frob". None of our commands takes a positional
+// argument, so a word right after the program or a command is always one.
+std::string unknown_command(CLI::App& app, int argc, char** argv) {
+  CLI::App* at = &app;
+  std::string words;
+  for (int i = 1; i < argc && at != nullptr; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-' || at->get_subcommands({}).empty()) return {};
+    CLI::App* next = nullptr;
+    for (CLI::App* sub : at->get_subcommands({})) {
+      if (sub->check_name(word)) next = sub;
+    }
+    words += (words.empty() ? "" : " ") + word;
+    if (next == nullptr) return words;
+    at = next;
+  }
+  return {};
 }
 
 }  // namespace
@@ -47,6 +70,9 @@ int main(int argc, char** argv) {
   register_bench_track(*bench, run);
   register_bench_pipeline(*bench, run);
 
+  arfluid::app::install_stop_handlers();
+  if (const std::string unknown = unknown_command(app, argc, argv); !unknown.empty())
+    return usage_error("unknown command " + arfluid::app::as_typed(unknown));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -66,6 +92,9 @@ int main(int argc, char** argv) {
     return run();
   } catch (const arfluid::InputError& e) {
     std::fprintf(stderr, "arfluid: %s\n", e.what());
+    return arfluid::kExitInputError;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "arfluid: out of memory: the input asks for more memory than this machine has\n");
     return arfluid::kExitInputError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid: error: %s\n", e.what());

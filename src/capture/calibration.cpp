@@ -1,9 +1,12 @@
 #include "capture/calibration.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/file_storage_error.hpp"
 
 namespace arfluid::capture {
 
@@ -11,11 +14,14 @@ namespace {
 
 cv::FileStorage open_for_reading(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path, "calibration file not found");
+  if (std::filesystem::is_directory(path)) throw InputError(path, "is a directory, not a calibration file");
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
+  if (std::filesystem::file_size(path) == 0) throw InputError(path, "the calibration file is empty");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open calibration file");
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed calibration file (" + std::string(e.err) + ")");
+    throw InputError(path, "malformed calibration file (" + file_storage_error(e) + ")");
   }
   return fs;
 }
@@ -57,36 +63,36 @@ CameraCalibration load_calibration(const std::string& path) {
       throw InputError(path, "'distortion_coefficients' must have 4, 5, 8, 12 or 14 entries");
     if (!fs["avg_reprojection_error"].empty()) fs["avg_reprojection_error"] >> c.avg_reprojection_error;
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed calibration file (" + std::string(e.err) + ")");
+    throw InputError(path, "malformed calibration file (" + file_storage_error(e) + ")");
   }
-  if (c.image_width <= 0 || c.image_height <= 0) throw InputError(path, "image_width and image_height must be positive");
+  if (c.image_width <= 0 || c.image_height <= 0 || c.image_width > 16384 || c.image_height > 16384)
+    throw InputError(path, "image_width and image_height must be 1 to 16384 pixels");
+  for (int i = 0; i < 9; ++i) {
+    if (!std::isfinite(c.camera_matrix.val[i])) throw InputError(path, "'camera_matrix' holds a NaN or an infinity");
+  }
+  for (const double k : c.distortion) {
+    if (!std::isfinite(k)) throw InputError(path, "'distortion_coefficients' holds a NaN or an infinity");
+  }
   if (!(c.fx() > 0) || !(c.fy() > 0)) throw InputError(path, "focal lengths in 'camera_matrix' must be positive");
   return c;
 }
 
 void save_calibration(const std::string& path, const CameraCalibration& c) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / (".tmp." + target.filename().string());
+  const std::string ext = std::filesystem::path(path).extension().string();
+  const int format = ext == ".json" ? cv::FileStorage::FORMAT_JSON : cv::FileStorage::FORMAT_YAML;
+  std::string text;
   try {
-    cv::FileStorage fs(tmp.string(), cv::FileStorage::WRITE | cv::FileStorage::FORMAT_AUTO);
-    if (!fs.isOpened()) throw InputError(path, "cannot write calibration file");
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
     fs << "image_width" << c.image_width;
     fs << "image_height" << c.image_height;
     fs << "camera_matrix" << cv::Mat(c.camera_matrix);
     fs << "distortion_coefficients" << cv::Mat(c.distortion, true).reshape(1, 1);
     if (c.avg_reprojection_error >= 0) fs << "avg_reprojection_error" << c.avg_reprojection_error;
-    fs.release();
+    text = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path, "cannot write calibration file (" + std::string(e.err) + ")");
+    throw InputError(path, "cannot write calibration file (" + file_storage_error(e) + ")");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path, "cannot write calibration file (" + ec.message() + ")");
-  }
+  write_file_atomically(path, text, "the calibration file");
 }
 
 void check_image_size(const CameraCalibration& calib, int width, int height, const std::string& source) {

@@ -29,8 +29,8 @@ struct CameraCalibration {
 CameraCalibration load_calibration(const std::string& path);
 
 // Writes a calibration file (format chosen by the extension: .yaml/.yml/.json);
-// writes to a temporary file beside it and renames, so a failure never leaves a
-// half-written file. Throws InputError when the file cannot be written.
+// written through write_file_atomically (runtime/atomic_file.hpp), so a failure
+// never leaves a half-written file. Throws InputError when it cannot be written.
 void save_calibration(const std::string& path, const CameraCalibration& calib);
 
 // Throws InputError naming `source` when a frame of width x height does not

@@ -1,9 +1,13 @@
 #include "capture/markers.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <utility>
 
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/file_storage_error.hpp"
 
 namespace arfluid::capture {
 
@@ -35,7 +39,11 @@ double positive_real(const cv::FileNode& parent, const char* key, const std::str
   cv::FileNode n = required(parent, key, path, where);
   if (!n.isReal() && !n.isInt()) throw InputError(path, "'" + where + key + "' must be a number");
   const double v = static_cast<double>(n);
-  if (!(v > 0)) throw InputError(path, "'" + where + key + "' must be positive (metres), got " + std::to_string(v));
+  if (!(v > 0 && v <= 10)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", std::isnan(v) ? std::fabs(v) : v);
+    throw InputError(path, "'" + where + key + "' must be a length above 0 and at most 10 m, got " + got);
+  }
   return v;
 }
 
@@ -82,11 +90,14 @@ MarkerLayout default_marker_layout() {
 
 MarkerLayout load_markers(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path, "markers file not found");
+  if (std::filesystem::is_directory(path)) throw InputError(path, "is a directory, not a markers file");
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
+  if (std::filesystem::file_size(path) == 0) throw InputError(path, "the markers file is empty");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open markers file");
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed markers file (" + std::string(e.err) + ")");
+    throw InputError(path, "malformed markers file (" + file_storage_error(e) + ")");
   }
   MarkerLayout m;
   try {
@@ -106,7 +117,7 @@ MarkerLayout load_markers(const std::string& path) {
     m.tool.id = integer(t, "id", path, "tool.");
     m.tool.marker_length = positive_real(t, "marker_length", path, "tool.");
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed markers file (" + std::string(e.err) + ")");
+    throw InputError(path, "malformed markers file (" + file_storage_error(e) + ")");
   }
   const int codes = m.dictionary->bytesList.rows;
   const WorldBoardLayout& b = m.world_board;
@@ -124,14 +135,14 @@ MarkerLayout load_markers(const std::string& path) {
 }
 
 void save_markers(const std::string& path, const MarkerLayout& m) {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
-  if (!fs.isOpened()) throw InputError(path, "cannot write markers file");
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   fs << "dictionary" << m.dictionary_name;
   fs << "world_board" << "{";
   fs << "markers_x" << m.world_board.markers_x << "markers_y" << m.world_board.markers_y;
   fs << "marker_length" << m.world_board.marker_length << "marker_separation" << m.world_board.marker_separation;
   fs << "first_id" << m.world_board.first_id << "}";
   fs << "tool" << "{" << "id" << m.tool.id << "marker_length" << m.tool.marker_length << "}";
+  write_file_atomically(path, fs.releaseAndGetString(), "the markers file");
 }
 
 }  // namespace arfluid::capture

@@ -1,9 +1,6 @@
 #include "live/headless_output.hpp"
 
-#include <cerrno>
-#include <cstring>
-
-#include "runtime/errors.hpp"
+#include <cstdio>
 
 namespace arfluid::live {
 
@@ -11,20 +8,16 @@ HeadlessOutput::HeadlessOutput(const std::string& directory, cv::Size size, doub
     : directory_(directory) {
   pngs_ = std::make_unique<render::PngSequenceWriter>(directory);  // creates the folder
   if (!write_pngs) pngs_.reset();
-  const std::string csv_path = directory_ + "/frames.csv";
-  csv_ = std::fopen(csv_path.c_str(), "w");
-  if (csv_ == nullptr) throw InputError(csv_path, std::string("cannot write: ") + std::strerror(errno));
-  std::fprintf(csv_, "%s\n", kFramesCsvHeader);
-  std::fflush(csv_);
+  csv_ = std::make_unique<StreamedFile>(directory_ + "/frames.csv", "frames.csv");
+  csv_->append(std::string(kFramesCsvHeader) + "\n");
   if (video_fps > 0) video_ = std::make_unique<render::VideoFileWriter>(directory_ + "/run.mp4", video_fps, size);
 }
 
-HeadlessOutput::~HeadlessOutput() { close(); }
+HeadlessOutput::~HeadlessOutput() { video_.reset(); }  // csv_ commits itself, never throwing
 
 void HeadlessOutput::close() {
   video_.reset();
-  if (csv_ != nullptr) std::fclose(csv_);
-  csv_ = nullptr;
+  if (csv_) csv_->commit();
 }
 
 void HeadlessOutput::on_frame(const FrameRecord& r, const cv::Mat&, const cv::Mat* rendered) {
@@ -34,15 +27,14 @@ void HeadlessOutput::on_frame(const FrameRecord& r, const cv::Mat&, const cv::Ma
   }
   const Eigen::Vector3d t = r.T_world_camera.translation();
   const Eigen::Quaterniond q = rotation_of(r.T_world_camera);
-  const int n = std::fprintf(
-      csv_, "%lld,%.6f,%.3f,%d,%d,%d,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f,%.7f,%lld,%.6f,%lld,%zu,%llu\n",
+  char row[512];
+  std::snprintf(
+      row, sizeof row, "%lld,%.6f,%.3f,%d,%d,%d,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f,%.7f,%lld,%.6f,%lld,%zu,%llu\n",
       static_cast<long long>(r.frame_id), ns_to_s(r.media_ns), static_cast<double>(r.render_done_ns - r.grab_ns) * 1e-6,
       r.world_found ? 1 : 0, r.camera_held ? 1 : 0, r.tool_found ? 1 : 0, t.x(), t.y(), t.z(), q.w(), q.x(), q.y(),
       q.z(), static_cast<long long>(r.surface_frame), ns_to_s(r.surface_media_ns),
       static_cast<long long>(r.surface_step), r.triangles, static_cast<unsigned long long>(r.penetrations));
-  if (n < 0 || std::fflush(csv_) != 0) {
-    throw InputError(directory_ + "/frames.csv", std::string("write failed: ") + std::strerror(errno));
-  }
+  csv_->append(row);
   ++frames_;
 }
 

@@ -1,19 +1,20 @@
 // What `arfluid run --headless --out DIR` leaves behind, written as frames come:
 //   DIR/frame_NNNNNN.png  every rendered frame (N = the input frame id), each
 //                         written to a temporary name and renamed;
-//   DIR/frames.csv        one row per rendered frame (header below), flushed per row;
+//   DIR/frames.csv        one row per rendered frame (header below), each row
+//                         written whole or not at all, renamed into place on close;
 //   DIR/run.mp4           offline runs only: the same frames as a video
 //                         (OpenCV's VideoWriter, mp4v), closed at the end.
 // A run stopped at any point leaves complete files: every PNG whole, every CSV
 // row whole, and the video playable up to the last frame written.
 #pragma once
 
-#include <cstdio>
 #include <memory>
 #include <string>
 
 #include "live/live_pipeline.hpp"
 #include "render/frame_writer.hpp"
+#include "runtime/atomic_file.hpp"
 
 namespace arfluid::live {
 
@@ -40,7 +41,7 @@ class HeadlessOutput final : public FrameSink {
   std::string directory_;
   std::unique_ptr<render::PngSequenceWriter> pngs_;
   std::unique_ptr<render::VideoFileWriter> video_;
-  std::FILE* csv_ = nullptr;
+  std::unique_ptr<StreamedFile> csv_;
   long frames_ = 0;
 };
 

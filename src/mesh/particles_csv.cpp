@@ -47,6 +47,13 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
     fail(1, "no header line (expected id,x,y,z,vx,vy,vz)");
   }
   split(line, fields);
+  const size_t header_fields = fields.size();
+  for (size_t c = 0; c < fields.size(); ++c) {
+    if (fields[c].empty()) fail(1, "header field " + std::to_string(c + 1) + " has no name");
+    for (size_t k = 0; k < c; ++k) {
+      if (fields[k] == fields[c]) fail(1, "column '" + std::string(fields[c]) + "' appears twice in the header");
+    }
+  }
   static constexpr const char* kNeeded[3] = {"x", "y", "z"};
   int column[3] = {-1, -1, -1};
   for (size_t c = 0; c < fields.size(); ++c) {
@@ -61,17 +68,14 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
   if (!missing.empty()) {
     fail(1, "the header lacks column " + missing + " (expected id,x,y,z,vx,vy,vz; got '" + std::string(trim(line)) + "')");
   }
-  const size_t needed = static_cast<size_t>(*std::max_element(column, column + 3)) + 1;
-
   std::vector<Eigen::Vector3f> positions;
   size_t line_no = 1;
   while (std::getline(f, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
     split(line, fields);
-    if (fields.size() < needed) {
-      fail(line_no, std::to_string(fields.size()) + " fields, but column " + kNeeded[std::max_element(column, column + 3) - column] +
-                        " is field " + std::to_string(needed));
+    if (fields.size() != header_fields) {
+      fail(line_no, std::to_string(fields.size()) + " fields, but the header has " + std::to_string(header_fields));
     }
     Eigen::Vector3f p;
     for (int a = 0; a < 3; ++a) {
@@ -79,10 +83,11 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
       double v = 0;
       const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
       if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
-        fail(line_no, std::string("column ") + kNeeded[a] + ": '" + std::string(s) + "' is not a number");
+        fail(line_no, std::string("column ") + kNeeded[a] + ": '" + std::string(s.substr(0, 40)) + "' is not a number");
       }
       if (!std::isfinite(v) || !std::isfinite(static_cast<float>(v))) {
-        fail(line_no, std::string("column ") + kNeeded[a] + " is " + std::string(s) + " (not a finite number)");
+        fail(line_no, std::string("column ") + kNeeded[a] + " is " + std::string(s.substr(0, 40)) +
+                          " (not a finite number, or beyond a float)");
       }
       p[a] = static_cast<float>(v);
     }

@@ -12,8 +12,9 @@
 namespace arfluid::mesh {
 
 // Throws InputError(path, "line N: ...") for a missing file or header, a
-// missing column, a short row, a value that is not a number, NaN or infinity,
-// or a file with no particle rows.
+// missing, unnamed or repeated column, a row whose field count is not the
+// header's, a value that is not a number, NaN or infinity, or a file with no
+// particle rows.
 std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path);
 
 }  // namespace arfluid::mesh

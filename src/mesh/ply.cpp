@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mesh/taubin_smoothing.hpp"
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::mesh {
@@ -55,24 +56,7 @@ void write_ply(const std::string& path, const Mesh& mesh) {
     for (int e = 0; e < 3; ++e) put(data, mesh.indices[t + e]);
   }
 
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw InputError(path, std::string("cannot create file: ") + std::strerror(errno));
-    f.write(data.data(), static_cast<std::streamsize>(data.size()));
-    f.flush();
-    if (!f) {
-      const std::string why = std::strerror(errno);
-      f.close();
-      std::remove(tmp.c_str());
-      throw InputError(path, "cannot write file: " + why);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw InputError(path, "cannot replace file: " + why);
-  }
+  write_file_atomically(path, data, "the mesh");
 }
 
 namespace {

@@ -2,9 +2,9 @@
 //
 // write_ply writes binary_little_endian 1.0: `element vertex` with float
 // x y z nx ny nz, `element face` with `list uchar uint vertex_indices`, and a
-// comment carrying the mesh's frame id and time. It writes a temporary file
-// beside the target and renames it over, so a reader never sees half a mesh
-// and a failed write leaves any earlier file intact.
+// comment carrying the mesh's frame id and time, through write_file_atomically
+// (runtime/atomic_file.hpp): a reader never sees half a mesh, a failed write
+// leaves any earlier file intact, and only a regular file is ever replaced.
 //
 // read_ply reads ascii, binary_little_endian and binary_big_endian files with
 // any scalar types, extra properties and extra elements; polygons are fanned

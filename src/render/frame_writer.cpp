@@ -8,31 +8,25 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 
 namespace arfluid::render {
 namespace fs = std::filesystem;
 
+void check_image_path(const std::string& path) {
+  check_output_path(path, "the image");
+  const std::string ext = fs::path(path).extension().string();
+  if (ext.empty() || !cv::haveImageWriter(path))
+    throw InputError(path, "cannot write an image of type '" + ext + "' (use .png)");
+}
+
 void write_image_atomically(const std::string& path, const cv::Mat& image) {
-  const fs::path final_path(path);
-  const std::string ext = final_path.extension().string();
+  check_image_path(path);
   std::vector<unsigned char> bytes;
-  if (ext.empty() || !cv::imencode(ext, image, bytes)) throw InputError(path, "cannot encode an image of this type");
-  const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp");
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw InputError(path, "cannot be written (folder missing or not writable)");
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  const bool closed = std::fclose(f) == 0;
-  std::error_code ec;
-  if (!ok || !closed) {
-    fs::remove(tmp, ec);
-    throw InputError(path, "write failed (disk full?)");
-  }
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path, "cannot be renamed into place: " + ec.message());
-  }
+  if (!cv::imencode(fs::path(path).extension().string(), image, bytes))
+    throw InputError(path, "cannot encode an image of this type");
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "the image");
 }
 
 PngSequenceWriter::PngSequenceWriter(std::string directory) : directory_(std::move(directory)) {
@@ -60,6 +54,7 @@ VideoFileWriter::VideoFileWriter(std::string path, double fps, cv::Size size) : 
   const int fourcc = (ext == ".mp4" || ext == ".mov") ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
                                                       : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
   if (!(fps > 0)) throw InputError(path_, "video needs a frame rate > 0");
+  check_output_path(path_, "the video");
   if (!writer_.open(path_, fourcc, fps, size_, true))
     throw InputError(path_, "video file cannot be opened for writing (folder missing, or no encoder for " + ext + ")");
 }

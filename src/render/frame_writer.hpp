@@ -1,8 +1,9 @@
 // Offscreen outputs: a PNG sequence (DIR/frame_NNNNNN.png, N = input frame id)
 // or a video file through OpenCV's VideoWriter.
 //
-// PNGs are written to a temporary name and renamed, so a crash or a full disk
-// never leaves a truncated image under a final name. A video is chosen by the
+// Images go through write_file_atomically (runtime/atomic_file.hpp), so a
+// crash, a signal or a full disk never leaves a truncated image under a final
+// name, and only a regular file is ever replaced. A video is chosen by the
 // extension (.avi: MJPG, .mp4/.mov: mp4v, .mkv: MJPG); anything else is a folder.
 #pragma once
 
@@ -16,7 +17,10 @@
 
 namespace arfluid::render {
 
-// Writes one image atomically (temporary file + rename); throws InputError naming the path.
+// Throws InputError naming the path unless its extension is an image type
+// OpenCV can write (.png, .jpg, .bmp, .tif, ...) and the target can be written.
+void check_image_path(const std::string& path);
+// Writes one image atomically; throws InputError naming the path.
 void write_image_atomically(const std::string& path, const cv::Mat& image);
 
 class FrameWriter {

@@ -2,8 +2,8 @@
 // world coordinates, rows by id, floats printed with 9 significant digits so a
 // dump reads back bit-exactly.
 //
-// Written atomically: to `path.tmp` first, flushed and checked, then renamed over
-// `path`, so a crash or a full disk never leaves a half-written dump.
+// Written through write_file_atomically (runtime/atomic_file.hpp), so a crash,
+// a signal or a full disk never leaves a half-written dump.
 #pragma once
 
 #include <string>
@@ -12,7 +12,7 @@
 
 namespace arfluid::sim {
 
-// Throws std::runtime_error naming the file when it cannot be written.
+// Throws InputError naming the file when it cannot be written.
 void write_particles_csv(const std::string& path, const Simulation& sim);
 
 // "particles_000042.csv"

@@ -7,23 +7,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 #include <filesystem>
 #include <initializer_list>
 #include <string>
 
+#include <unistd.h>
+
 #include <opencv2/core.hpp>
 
 #include "runtime/errors.hpp"
+#include "runtime/file_storage_error.hpp"
+#include "sim/parameters.hpp"
 
 namespace arfluid::sim {
 
 namespace {
 
-// OpenCV's parse errors span lines; the user gets one.
-std::string one_line(const cv::Exception& e) {
-  std::string s = e.err.empty() ? e.msg : e.err;
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  return s;
+constexpr double kMaxSizeM = 100;          // a solid or a box side, m
+constexpr double kMaxParticles = 50e6;     // beyond any machine we run on
+constexpr double kBytesPerParticle = 1500; // state, neighbour lists, grid: the order of it
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 struct Reader {
@@ -33,7 +42,11 @@ struct Reader {
 
   void only_keys(const cv::FileNode& map, const std::string& key, std::initializer_list<const char*> allowed) const {
     if (!map.isMap()) fail(key.empty() ? "(top level)" : key, "expected a map of keys");
-    for (const std::string& k : map.keys()) {
+    std::vector<std::string> keys = map.keys();
+    std::sort(keys.begin(), keys.end());
+    const auto twice = std::adjacent_find(keys.begin(), keys.end());
+    if (twice != keys.end()) fail(key.empty() ? *twice : key + "." + *twice, "given twice (each key once)");
+    for (const std::string& k : keys) {
       if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
         std::string list;
         for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
@@ -47,6 +60,17 @@ struct Reader {
     const double v = static_cast<double>(n);
     if (!std::isfinite(v)) fail(key, "expected a finite number");
     return v;
+  }
+
+  // A number inside the range where the physics means something.
+  double number_in(const cv::FileNode& n, const std::string& key, double lo, double hi, const char* unit) const {
+    const double v = number(n, key);
+    in_range(v, key, lo, hi, unit);
+    return v;
+  }
+
+  void in_range(double v, const std::string& key, double lo, double hi, const std::string& unit) const {
+    if (!(v >= lo && v <= hi)) fail(key, fmt(v) + " is outside the sane range " + fmt(lo) + " to " + fmt(hi) + " " + unit);
   }
 
   std::optional<float> opt_float(const cv::FileNode& map, const char* name, const std::string& prefix) const {
@@ -117,9 +141,13 @@ struct Reader {
     needs("radius", d.type != SolidType::box);
     needs("half_extents", d.type == SolidType::box);
     needs("half_length", d.type == SolidType::capsule);
-    if (!n["radius"].empty()) d.radius = static_cast<float>(number(n["radius"], key + ".radius"));
-    if (!n["half_length"].empty()) d.half_length = static_cast<float>(number(n["half_length"], key + ".half_length"));
-    if (!n["half_extents"].empty()) d.half_extents = vec3(n["half_extents"], key + ".half_extents");
+    if (!n["radius"].empty()) d.radius = static_cast<float>(number_in(n["radius"], key + ".radius", 0, kMaxSizeM, "m"));
+    if (!n["half_length"].empty())
+      d.half_length = static_cast<float>(number_in(n["half_length"], key + ".half_length", 0, kMaxSizeM, "m"));
+    if (!n["half_extents"].empty()) {
+      d.half_extents = vec3(n["half_extents"], key + ".half_extents");
+      for (int a = 0; a < 3; ++a) in_range(d.half_extents[a], key + ".half_extents", 0, kMaxSizeM, "m");
+    }
     if (!n["attach"].empty()) {
       const std::string a = text(n["attach"], key + ".attach");
       if (a == "world") {
@@ -140,7 +168,7 @@ struct Reader {
         only_keys(path[k], kk, {"t", "position", "rotation"});
         if (path[k]["t"].empty()) fail(kk + ".t", "missing");
         Keyframe f;
-        f.t_s = number(path[k]["t"], kk + ".t");
+        f.t_s = number_in(path[k]["t"], kk + ".t", 0, 1e6, "s");
         f.position = path[k]["position"].empty() ? d.position : vec3(path[k]["position"], kk + ".position");
         f.rotation = path[k]["rotation"].empty() ? d.rotation : quat(path[k]["rotation"], kk + ".rotation");
         d.path.push_back(f);
@@ -178,16 +206,58 @@ struct Reader {
   }
 };
 
+// What a scene asks for, against what the physics and the machine can give:
+// the particle count and its memory before anything is allocated, and the
+// fluid overrides within a factor of the default they replace (src/sim/README.md).
+void check_physics(const SceneDesc& s, const Reader& r) {
+  double particles = 0;
+  for (const Aabb& b : s.blocks) {
+    const Eigen::Vector3d cells = ((b.max - b.min) / s.particle_spacing).cast<double>();
+    particles += std::ceil(cells.x()) * std::ceil(cells.y()) * std::ceil(cells.z());
+  }
+  const double bytes = particles * kBytesPerParticle;
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (particles > kMaxParticles || (ram > 0 && bytes > 0.8 * ram)) {
+    r.fail("blocks", "about " + fmt(particles) + " particles at particle_spacing " + fmt(s.particle_spacing) +
+                         " m need about " + fmt(bytes / 1e9) + " GB; this machine has " + fmt(ram / 1e9) +
+                         " GB (at most " + fmt(kMaxParticles) + " particles): use a coarser spacing or smaller blocks");
+  }
+  SceneDesc plain = s;
+  plain.fluid = FluidOverrides{};
+  const SimParameters d = derive_parameters(plain);
+  const FluidOverrides& f = s.fluid;
+  auto around = [&](const std::optional<float>& v, const char* key, double def, double lo_factor, double hi_factor) {
+    if (!v) return;
+    r.in_range(*v, std::string("fluid.") + key, def * lo_factor, def * hi_factor,
+               "(" + fmt(lo_factor) + " to " + fmt(hi_factor) + " times the default " + fmt(def) +
+                   " for this particle_spacing)");
+  };
+  around(f.smoothing_radius, "smoothing_radius", d.h, 0.5, 2.5);
+  around(f.rest_density, "rest_density", d.rest_density, 0.1, 10);
+  around(f.stiffness, "stiffness", d.stiffness, 1e-3, 1e3);
+  around(f.near_stiffness, "near_stiffness", d.near_stiffness, 0, 1e3);
+  around(f.viscosity_linear, "viscosity_linear", d.viscosity_linear, 0, 1e3);
+  around(f.viscosity_quadratic, "viscosity_quadratic", d.viscosity_quadratic, 0, 1e3);
+  around(f.spring_stiffness, "spring_stiffness", d.spring_stiffness, 0, 1e3);
+  around(f.max_speed, "max_speed", d.max_speed, 1e-3, 1e3);
+  if (f.cfl) r.in_range(*f.cfl, "fluid.cfl", 1e-3, 1, "");
+  if (f.max_substeps) r.in_range(*f.max_substeps, "fluid.max_substeps", 1, 1000, "substeps");
+}
+
 }  // namespace
 
 SceneDesc load_scene(const std::string& path) {
+  namespace fs_ = std::filesystem;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "no such scene file");
+  if (fs_::is_directory(path, ec)) throw InputError(path, "is a directory, not a scene file");
+  if (!fs_::exists(path, ec)) throw InputError(path, "no such scene file");
+  if (!fs_::is_regular_file(path, ec)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
+  if (fs_::file_size(path, ec) == 0) throw InputError(path, "the scene file is empty");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open or parse the scene file");
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed scene file: " + one_line(e));
+    throw InputError(path, "malformed scene file: " + file_storage_error(e));
   }
   const Reader r{path};
   SceneDesc s;
@@ -195,9 +265,12 @@ SceneDesc load_scene(const std::string& path) {
     const cv::FileNode root = fs.root();
     r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "solids", "fluid"});
     if (root["particle_spacing"].empty()) r.fail("particle_spacing", "missing");
-    s.particle_spacing = static_cast<float>(r.number(root["particle_spacing"], "particle_spacing"));
-    if (!root["gravity"].empty()) s.gravity = r.vec3(root["gravity"], "gravity");
-    if (!root["rate"].empty()) s.rate = r.number(root["rate"], "rate");
+    s.particle_spacing = static_cast<float>(r.number_in(root["particle_spacing"], "particle_spacing", 1e-4, 1, "m"));
+    if (!root["gravity"].empty()) {
+      s.gravity = r.vec3(root["gravity"], "gravity");
+      r.in_range(s.gravity.norm(), "gravity", 0, 1000, "m/s^2 (its length)");
+    }
+    if (!root["rate"].empty()) s.rate = r.number_in(root["rate"], "rate", 1, 100000, "steps per second");
     if (root["container"].empty()) r.fail("container", "missing (a box {min, max} the fluid stays inside)");
     s.container = r.box(root["container"], "container");
     const cv::FileNode blocks = root["blocks"];
@@ -211,9 +284,10 @@ SceneDesc load_scene(const std::string& path) {
     }
     if (!root["fluid"].empty()) s.fluid = r.fluid(root["fluid"]);
   } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed scene file: " + one_line(e));
+    throw InputError(path, "malformed scene file: " + file_storage_error(e));
   }
   validate(s, path);
+  check_physics(s, r);
   return s;
 }
 

@@ -1,9 +1,6 @@
 #include "tracking/poses_csv.hpp"
 
-#include <cerrno>
-#include <cstring>
-
-#include "runtime/errors.hpp"
+#include <cstdio>
 
 namespace arfluid::tracking {
 
@@ -35,24 +32,10 @@ std::string poses_csv_row(const TrackedFrame& f, double t_s) {
   return row;
 }
 
-PosesCsvWriter::PosesCsvWriter(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw InputError(path, std::string("cannot create poses CSV (") + std::strerror(errno) + ")");
-  if (std::fprintf(file_, "%s\n", kPosesCsvHeader) < 0 || std::fflush(file_) != 0) {
-    std::fclose(file_);
-    throw InputError(path, "cannot write poses CSV");
-  }
+PosesCsvWriter::PosesCsvWriter(const std::string& path) : file_(path, "the poses CSV") {
+  file_.append(std::string(kPosesCsvHeader) + "\n");
 }
 
-PosesCsvWriter::~PosesCsvWriter() {
-  if (file_) std::fclose(file_);
-}
-
-void PosesCsvWriter::write(const TrackedFrame& f, double t_s) {
-  const std::string row = poses_csv_row(f, t_s);
-  if (std::fprintf(file_, "%s\n", row.c_str()) < 0 || std::fflush(file_) != 0)
-    throw InputError(path_, std::string("cannot write poses CSV (") + std::strerror(errno) + ")");
-  ++rows_;
-}
+void PosesCsvWriter::write(const TrackedFrame& f, double t_s) { file_.append(poses_csv_row(f, t_s) + "\n"); }
 
 }  // namespace arfluid::tracking

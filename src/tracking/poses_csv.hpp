@@ -1,11 +1,12 @@
 // The poses CSV of `arfluid track` (docs/formats.md, "Poses CSV"): a header, then one
-// row per input frame, each flushed as it is written, so that whatever stops
-// the run leaves a file complete up to the last frame processed.
+// row per input frame, each written whole or not at all (runtime/atomic_file.hpp's
+// StreamedFile), so that whatever stops the run leaves a file of whole rows up
+// to the last frame processed, renamed into place when the writer closes.
 #pragma once
 
-#include <cstdio>
 #include <string>
 
+#include "runtime/atomic_file.hpp"
 #include "tracking/tracker.hpp"
 
 namespace arfluid::tracking {
@@ -16,21 +17,17 @@ inline constexpr const char* kPosesCsvHeader =
 
 class PosesCsvWriter {
  public:
-  // Creates (truncates) the file and writes the header; throws InputError
-  // naming the path when it cannot.
+  // Checks the target, writes the header; throws InputError naming the path when it cannot.
   explicit PosesCsvWriter(const std::string& path);
-  ~PosesCsvWriter();
-  PosesCsvWriter(const PosesCsvWriter&) = delete;
-  PosesCsvWriter& operator=(const PosesCsvWriter&) = delete;
 
   // `t_s` is the frame's time in seconds. Throws InputError when the write fails.
   void write(const TrackedFrame& f, double t_s);
-  long rows() const { return rows_; }
+  // Renames the file into place (the destructor does it too); throws InputError when that fails.
+  void close() { file_.commit(); }
+  long rows() const { return static_cast<long>(file_.records()) - 1; }
 
  private:
-  std::string path_;
-  std::FILE* file_ = nullptr;
-  long rows_ = 0;
+  StreamedFile file_;
 };
 
 // One row without its newline (shared with tests).

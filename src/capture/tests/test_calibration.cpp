@@ -74,7 +74,11 @@ TEST(Calibration, BadFilesNameTheFileAndTheFault) {
   write(d / "size.yaml",
         "%YAML:1.0\nimage_width: 0\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
         "  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 4\n  dt: d\n  data: [0, 0, 0, 0]\n");
-  EXPECT_NE(error_of((d / "size.yaml").string()).find("positive"), std::string::npos);
+  EXPECT_NE(error_of((d / "size.yaml").string()).find("must be 1 to 16384 pixels"), std::string::npos);
+  write(d / "nan.yaml",
+        "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
+        "  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_coefficients: [ .nan, 0, 0, 0 ]\n");
+  EXPECT_NE(error_of((d / "nan.yaml").string()).find("'distortion_coefficients' holds a NaN"), std::string::npos);
 }
 
 TEST(Calibration, DistortionAsAPlainListOrNamedFault) {

@@ -173,7 +173,7 @@ TEST_F(PlyTest, MalformedFilesAreRefusedWithPathAndFault) {
 
 TEST_F(PlyTest, FailedWriteNamesTheFileAndLeavesNothing) {
   const std::string p = path("no/such/dir/out.ply");
-  expect_input_error([&] { write_ply(p, ball_mesh()); }, p, "cannot create file");
+  expect_input_error([&] { write_ply(p, ball_mesh()); }, p, "cannot write the mesh: its folder");
   EXPECT_FALSE(fs::exists(path("no")));
   // Overwriting replaces the old file whole.
   write_ply(path("m.ply"), ball_mesh());
@@ -209,7 +209,10 @@ TEST_F(CsvTest, BadFilesNameTheFileAndLine) {
       {"nan.csv", "id,x,y,z,vx,vy,vz\n0,1,2,3,0,0,0\n1,1,nan,3,0,0,0\n", "line 3: column y is nan"},
       {"inf.csv", "id,x,y,z,vx,vy,vz\n0,inf,2,3,0,0,0\n", "line 2: column x is inf"},
       {"big.csv", "id,x,y,z,vx,vy,vz\n0,1e300,2,3,0,0,0\n", "line 2: column x is 1e300"},
-      {"short.csv", "id,x,y,z,vx,vy,vz\n0,1,2,3,0,0,0\n1,1,2\n", "line 3: 3 fields, but column z is field 4"},
+      {"short.csv", "id,x,y,z,vx,vy,vz\n0,1,2,3,0,0,0\n1,1,2\n", "line 3: 3 fields, but the header has 7"},
+      {"long.csv", "id,x,y,z\n0,1,2,3\n1,1,2,3,4\n", "line 3: 5 fields, but the header has 4"},
+      {"dup.csv", "id,x,y,z,x\n0,1,2,3,4\n", "line 1: column 'x' appears twice in the header"},
+      {"noname.csv", "id,x,,y,z\n0,1,2,3,4\n", "line 1: header field 3 has no name"},
       {"word.csv", "id,x,y,z\n0,1,two,3\n", "line 2: column y: 'two' is not a number"},
       {"blank.csv", "id,x,y,z\n0,1,,3\n", "line 2: column y: '' is not a number"},
   };

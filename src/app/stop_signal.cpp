@@ -1,0 +1,54 @@
+#include "app/stop_signal.hpp"
+
+#include <signal.h>
+
+#include <atomic>
+
+#include "runtime/atomic_file.hpp"
+
+namespace arfluid::app {
+
+namespace {
+
+std::atomic<int> g_signal{0};
+std::atomic<int> g_polling{0};
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_polling.load() > 0 && g_signal.exchange(sig) == 0) return;
+  remove_temp_files_in_flight();
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigaction(sig, &dfl, nullptr);
+  raise(sig);
+}
+
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+}
+
+StopPolling::StopPolling() { g_polling.fetch_add(1); }
+StopPolling::~StopPolling() { g_polling.fetch_sub(1); }
+
+bool stop_requested() { return g_signal.load() != 0; }
+
+const char* stop_signal_name() {
+  switch (g_signal.load()) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "";
+  }
+}
+
+int stopped_exit_code() { return 128 + g_signal.load(); }
+
+}  // namespace arfluid::app
