@@ -41,11 +41,11 @@ struct TrackerParams {
     return p;
   }();
   double ambiguity_ratio = 3.0;
-  double min_sigma_px = 0.3;  // floor of the corners' pixel noise
+  double min_sigma_px = 0.1;  // floor of the corners' pixel noise
   int min_board_markers = 2;
   double exposure_s = 1.0 / 60.0;    // the camera's exposure, for the blur estimate (0: none)
   double blur_sigma_per_px = 0.2;    // corner noise per pixel of predicted blur
-  double min_blur_px = 2.0;          // below it the corners are taken as detected
+  double min_blur_px = 8.0;          // below it the corners are taken as detected
   double blur_widening_rate = 0.25;  // blur_correction.hpp
   bool region_search = true;         // search the predicted region again when the full frame misses the tool
   double region_margin_px = 24;      // around the predicted card and its blur

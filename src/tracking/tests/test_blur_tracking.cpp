@@ -60,8 +60,7 @@ TEST(BlurTracking, ABlurredMarkerIsFoundWhereItIsMidExposure) {
 
 TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
   SequenceOptions o;
-  o.input = "synthetic:far";
-  o.frames = 90;
+  o.input = "synthetic:far";  // the whole 5 s script
   const Sequence s = run_sequence(o);
   const int n = static_cast<int>(s.truth.size());
   const TrackScore raw = score(s.truth, s.raw, 0, n), filtered = score(s.truth, s.filtered, 0, n),
