@@ -7,3 +7,19 @@ target_link_libraries(arfluid_cuda PUBLIC CUDA::cudart_static)
 set_target_properties(arfluid_cuda PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
 
 arfluid_add_test(NAME cuda_device_test SOURCES tests/device_info_test.cu LIBS arfluid_cuda LABELS gpu)
+
+# The CUDA backend of the SPH solver: each kernel file mirrors the CPU file of
+# the same name in src/sim (clavet2005, contacts, neighbour_grid, wall_weight, solid).
+add_library(arfluid_cuda_sim
+  sim/clavet2005.cu
+  sim/contacts.cu
+  sim/cuda_backend.cpp
+  sim/neighbour_grid.cu
+)
+target_link_libraries(arfluid_cuda_sim PUBLIC arfluid_cuda arfluid_sim)
+set_target_properties(arfluid_cuda_sim PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
+
+arfluid_add_test(NAME cuda_sim_test SOURCES sim/tests/test_cuda_backend.cpp LIBS arfluid_cuda_sim arfluid_sim_backend LABELS gpu TIMEOUT 600)
+
+add_executable(arfluid_cuda_sim_bench sim/bench/cuda_sim_bench_main.cpp)
+target_link_libraries(arfluid_cuda_sim_bench PRIVATE arfluid_cuda_sim)

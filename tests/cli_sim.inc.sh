@@ -18,7 +18,7 @@ expect sim_dumps 0 "^particles_000000.csv particles_000003.csv particles_000006.
 expect sim_dump_header 0 "^id,x,y,z,vx,vy,vz$" -- head -1 "$sim_dir/out/particles_000006.csv"
 expect sim_dump_rows 0 "^121$" -- bash -c "wc -l <'$sim_dir/out/particles_000000.csv'"
 expect sim_backend_auto 0 "" -- "$ARFLUID" sim --scene "$sim_dir/good.yaml" --steps 1 --out "$sim_dir/auto" --backend auto
-expect sim_backend_cuda 2 "no CUDA backend in this build" -- "$ARFLUID" sim --scene "$sim_dir/good.yaml" --steps 1 --out "$sim_dir/cuda" --backend cuda
+expect sim_backend_cuda 2 "--backend cuda: no CUDA (backend in this build|device)" -- "$ARFLUID" sim --scene "$sim_dir/good.yaml" --steps 1 --out "$sim_dir/cuda" --backend cuda
 
 sim_scene nofluid "${sim_good//blocks:
   - \{ min: \[0, 0, 0\], max: \[0.08, 0.1, 0.12\] \}/blocks: []}"

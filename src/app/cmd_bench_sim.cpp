@@ -1,17 +1,19 @@
-// `arfluid bench sim`: CPU solver throughput at several particle counts.
+// `arfluid bench sim`: solver throughput at several particle counts.
 //
-//   arfluid bench sim [--particles 1000,10000,100000] [--seconds S]
+//   arfluid bench sim [--particles 1000,10000,100000] [--seconds S] [--backend cpu|cuda|auto]
 //
 // A "step" is ONE SOLVER SUBSTEP; the scene step of 1/rate s and its substep
 // count are printed beside it. The benchmark itself (scene, warm-up, batches,
 // medians) is sim/bench_scene.hpp. Threads: OpenMP's (OMP_NUM_THREADS; all
-// cores by default).
+// cores by default). The default backend is the CPU's; on CUDA each batch is
+// timed to its completion (the host waits for the GPU at the batch's end).
 #include <string>
 #include <vector>
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
 #include "runtime/errors.hpp"
+#include "sim/backend_choice.hpp"
 #include "sim/bench_scene.hpp"
 
 namespace arfluid::app {
@@ -21,12 +23,22 @@ namespace {
 struct BenchSimOptions {
   std::vector<long long> particles{1000, 10000, 100000};
   double seconds = 3.0;
+  std::string backend = "cpu";
 };
 
 int run_bench_sim(const BenchSimOptions& o) {
   if (o.particles.empty()) throw InputError("--particles", "needs at least one count");
+  const sim::BackendPick backend = sim::pick_backend(o.backend, sim::bench_scene(static_cast<size_t>(o.particles.front())));
+  if (!backend.note.empty()) std::fprintf(stderr, "arfluid: bench sim: %s\n", backend.note.c_str());
   sim::print_bench_header(stdout);
-  for (long long n : o.particles) sim::print_bench_row(stdout, sim::bench_substeps(static_cast<size_t>(n), o.seconds));
+  bool described = false;
+  for (long long n : o.particles) {
+    std::string line;
+    const sim::BenchResult r = sim::bench_substeps(static_cast<size_t>(n), o.seconds, backend.factory, &line);
+    if (!described) std::printf("bench sim: backend %s\n", line.c_str());
+    described = true;
+    sim::print_bench_row(stdout, r);
+  }
   return 0;
 }
 
@@ -34,10 +46,13 @@ int run_bench_sim(const BenchSimOptions& o) {
 
 void register_bench_sim(CLI::App& bench, CommandFn& run) {
   auto opts = std::make_shared<BenchSimOptions>();
-  CLI::App* cmd = bench.add_subcommand("sim", "CPU SPH solver: steps/s and ms/step at several particle counts");
+  CLI::App* cmd = bench.add_subcommand("sim", "SPH solver: steps/s and ms/step at several particle counts");
   cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',')->capture_default_str()
       ->check(integer_in(8, 20'000'000));
   cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str()->check(real_in(0, 3600, true));
+  cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cuda when built and a device is present)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   cmd->callback([opts, &run] { run = [opts] { return run_bench_sim(*opts); }; });
 }
 

@@ -35,6 +35,7 @@
 #include "render/window.hpp"
 #include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "sim/backend_choice.hpp"
 #include "sim/scene_file.hpp"
 
 namespace arfluid::app {
@@ -161,7 +162,6 @@ int run_live(const RunOptions& o) {
   if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
   if (!o.trace.empty()) check_output_path(o.trace, "the trace (--trace)");
   if (!o.profile.empty()) check_output_path(o.profile, "the profile (--profile)");
-  if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA simulation backend in this build (use cpu)");
 
   live::apply_thread_budget();
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
@@ -169,6 +169,9 @@ int run_live(const RunOptions& o) {
   lo.markers = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
   lo.scene = sim::load_scene(o.scene);
   lo.scene_name = o.scene;
+  lo.sim_backend = o.backend;
+  const sim::BackendPick backend = sim::pick_backend(o.backend, lo.scene);
+  if (!backend.note.empty()) std::fprintf(stderr, "arfluid: run: %s\n", backend.note.c_str());
   capture::SourceOptions so;
   so.spec = o.input;
   so.fps = o.fps;

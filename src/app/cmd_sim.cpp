@@ -27,6 +27,7 @@
 #include "mesh/ply.hpp"
 #include "mesh/surface_mesher.hpp"
 #include "runtime/errors.hpp"
+#include "sim/backend_choice.hpp"
 #include "sim/particles_csv.hpp"
 #include "sim/scene_file.hpp"
 #include "sim/simulation.hpp"
@@ -50,9 +51,10 @@ bool sim_owns(const std::string& name) {
 }
 
 int run_sim(const SimOptions& o) {
-  if (o.backend == "cuda") throw InputError("--backend cuda", "no CUDA backend in this build");
   const sim::SceneDesc scene = sim::load_scene(o.scene);
-  sim::Simulation simulation(scene, o.scene);
+  const sim::BackendPick backend = sim::pick_backend(o.backend, scene);
+  if (!backend.note.empty()) std::fprintf(stderr, "arfluid: sim: %s\n", backend.note.c_str());
+  sim::Simulation simulation(scene, o.scene, backend.factory);
   const int removed = prepare_out_dir(o.out, o.overwrite, sim_owns);
   if (removed > 0) std::printf("sim: --overwrite: removed %d files of an earlier run from %s\n", removed, o.out.c_str());
 
@@ -118,9 +120,9 @@ int run_sim(const SimOptions& o) {
 
   const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
   std::printf(
-      "sim: %lld steps (%lld substeps) of %zu particles, %.3f s simulated in %.2f s: %.1f steps/s (%.1f substeps/s)\n"
+      "sim: %lld steps (%lld substeps) of %zu particles on the %s backend, %.3f s simulated in %.2f s: %.1f steps/s (%.1f substeps/s)\n"
       "sim: max speed %.3f m/s; penetrations found %llu (contacts resolved %llu); %lld dumps in %s\n",
-      o.steps, substeps, simulation.particle_count(), simulation.time_s(), elapsed, o.steps / std::max(elapsed, 1e-9),
+      o.steps, substeps, simulation.particle_count(), simulation.backend().name(), simulation.time_s(), elapsed, o.steps / std::max(elapsed, 1e-9),
       substeps / std::max(elapsed, 1e-9), max_speed, static_cast<unsigned long long>(penetrations),
       static_cast<unsigned long long>(contacts), dumps, o.out.c_str());
   if (overflow > 0) std::printf("sim: warning: %llu neighbour pairs beyond the list capacity were dropped\n", static_cast<unsigned long long>(overflow));
@@ -148,7 +150,7 @@ void register_sim(CLI::App& app, CommandFn& run) {
       ->check(non_empty_path());
   cmd->add_flag("--overwrite", opts->overwrite,
                 "Use a non-empty --out: first remove the particles_*.csv and mesh_*.ply an earlier run left there");
-  cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cpu in this build)")
+  cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cuda when built, a device is present and the scene runs on it)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   cmd->add_flag("--mesh", opts->mesh, "Also write DIR/mesh_NNNNNN.ply, the liquid surface, beside every particle dump");

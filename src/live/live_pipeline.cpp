@@ -25,6 +25,7 @@
 #include "runtime/fixed_rate_loop.hpp"
 #include "runtime/mailbox.hpp"
 #include "runtime/pipeline.hpp"
+#include "sim/backend_choice.hpp"
 #include "sim/simulation.hpp"
 #include "tracking/tracker.hpp"
 
@@ -90,7 +91,11 @@ struct LivePipeline::Impl {
     renderer = std::make_unique<render::Renderer>(options.calib, options.renderer, options.window);
     scenes.emplace_back(options.scene, options.scene_name);
     for (const auto& more : options.more_scenes) scenes.push_back(more);
-    for (const auto& [desc, name] : scenes) sim::Simulation(live_scene(desc), name);  // every scene checked before start
+    // Every scene checked before start, its backend too (--backend cuda that cannot run is refused here).
+    for (const auto& [desc, name] : scenes) {
+      sim::pick_backend(options.sim_backend, desc);
+      sim::Simulation(live_scene(desc), name);
+    }
     load_scene(0, 0);
     frames.connect(&pose.doorbell());
     to_render.connect(&render.doorbell());
@@ -234,7 +239,10 @@ struct LivePipeline::Impl {
     sample.velocity = t.tool.velocity;
     sample.angular_velocity = t.tool.angular_velocity;
     if (!to_sim.try_push(sim_ends.producer(), std::move(sample))) ctx.count_dropped();
-    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kDetectDone, f.frame_id, out.detect_done_ns);
+    if (ctx.trace() != nullptr) {
+      ctx.trace()->point(TimingPoint::kDetectDone, f.frame_id, t.detect_done_ns);
+      ctx.trace()->point(TimingPoint::kFilterDone, f.frame_id, t.filter_done_ns);
+    }
     out.frame = std::move(f);
     if (to_render.try_push(render_ends.producer(), std::move(out))) ctx.count_out();
     else ctx.count_dropped();
@@ -380,7 +388,8 @@ struct LivePipeline::Impl {
   void load_scene(std::size_t index, std::int64_t start_ns) {
     scene_index = index;
     scene = scenes[index].first;
-    simulation = std::make_unique<sim::Simulation>(live_scene(scene), scenes[index].second);
+    simulation = std::make_unique<sim::Simulation>(live_scene(scene), scenes[index].second,
+                                                   sim::pick_backend(options.sim_backend, scene).factory);
     mesher = std::make_unique<mesh::SurfaceMesher>(mesh::SurfaceParams{scene.particle_spacing});
     tool_solids.clear();
     tool_offsets.assign(simulation->solid_count(), Pose::Identity());

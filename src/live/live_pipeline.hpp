@@ -107,6 +107,7 @@ struct LiveOptions {
   std::int64_t reconnect_wait_ns = 1'000'000'000;
   std::size_t frame_queue = 4;        // capture -> pose and pose -> render
   int sim_threads = 1;                // OpenMP team of the simulation
+  std::string sim_backend = "cpu";    // cpu, cuda or auto (sim/backend_choice.hpp), for every scene
   render::RendererConfig renderer;    // read_back is set from the sink
   render::Window* window = nullptr;   // on-screen output; null: offscreen
   bool overlay = false;               // status text in the frame

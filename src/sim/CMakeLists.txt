@@ -48,3 +48,12 @@ if(OpenCV_FOUND)
   arfluid_add_test(NAME sim_scene_file_test SOURCES tests/test_scene_file.cpp
     LIBS arfluid_scene LABELS "sim;sanitize" TIMEOUT 60)
 endif()
+
+# --backend cpu|cuda|auto: the CPU backend always, the CUDA one where this build has it
+# (arfluid_cuda_sim is defined in cuda/, added after this folder).
+add_library(arfluid_sim_backend backend_choice.cpp)
+target_link_libraries(arfluid_sim_backend PUBLIC arfluid_sim)
+target_compile_definitions(arfluid_sim_backend PRIVATE ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>)
+if(ARFLUID_HAVE_CUDA)
+  target_link_libraries(arfluid_sim_backend PRIVATE arfluid_cuda_sim)
+endif()

@@ -63,13 +63,15 @@ class WallWeight {
 
   float radius() const noexcept { return h_; }
   const std::vector<WallSample>& table() const noexcept { return table_; }
+  // The edge table: kEdgeSamples² samples over [0, h]², index a * kEdgeSamples + b.
+  static constexpr int kEdgeSamples = 48;
+  const std::vector<WallSample>& edge_table() const noexcept { return edge_; }
 
  private:
   float h_ = 0;
   float inv_step_ = 0;
   int samples_ = 0;
   std::vector<WallSample> table_;
-  static constexpr int kEdgeSamples = 48;
   float edge_inv_step_ = 0;
   std::vector<WallSample> edge_;  // kEdgeSamples² over [0, h]², index a * kEdgeSamples + b
 };

@@ -1,0 +1,33 @@
+// Clavet, Beaudoin, Poulin 2005 on the device: the GPU twins of the passes of
+// src/sim/clavet2005.hpp, one thread per particle in gather form (particle i
+// reads the others and writes only its own result), so a run gives the same
+// bits every time. The neighbours are searched on the cell grid built at the
+// substep's start positions x (neighbour_grid.hpp); the passes at the
+// predicted positions widen their reach by the prediction's largest drift,
+// read on the device, so every pair within h is seen without a list, a
+// rebuild test or a round trip to the host.
+#pragma once
+
+#include <cuda_runtime_api.h>
+
+#include "cuda/sim/device_scene.hpp"
+
+namespace arfluid::cuda::sim {
+
+// Alg. 1 lines 2-8: v += Δt g − ½ Σ_j Δt (1 − q)(σ u + β u²) r̂ over approaching
+// pairs (u = (v_i − v_j)·r̂ > 0), x_pred = x + Δt v; drift2 ← max |x_pred − x|².
+void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
+                           DeviceTotals* totals, cudaStream_t stream);
+
+// Alg. 2, first loop, at x_pred: ρ = Σ (1 − q)² + Z_wall, ρ_near = Σ (1 − q)³ + Z_wall_near,
+// P = k (ρ − ρ0), P_near = k_near ρ_near.
+void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
+               const DeviceTotals* totals, cudaStream_t stream);
+
+// Alg. 2, second loop: x_relaxed = x_pred
+//   − ½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
+//   + Δt² Σ_walls [P_i G_wall + P_near_i G_wall_near] n_wall.
+void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                              const DeviceBoundaries& b, float dt, const DeviceTotals* totals, cudaStream_t stream);
+
+}  // namespace arfluid::cuda::sim

@@ -1,0 +1,101 @@
+// The CUDA backend of the substep sequence (src/sim/solver_backend.hpp): the
+// particles live on the GPU, each pass is a kernel of cuda/sim/ (the twin of
+// the CPU file of the same name), all enqueued on one stream.
+//
+// Neighbour search: the grid is rebuilt (sorted by cell) at the start of every
+// substep, and the passes walk its cells; no lists, no rebuild test, so no
+// substep waits for the host. The host waits once per scene step, for the
+// step's totals (contacts, penetrations, top speed, the first non-finite id),
+// and when it reads the particles (download). Device memory is allocated once,
+// for the scene's particles and grid; every CUDA call and launch is checked
+// (CudaError names the call). Results are the same bits on every run: sums are
+// gathers in the sorted order, reductions are integer atomics.
+//
+// Scenes it does not run (`unsupported_reason`): viscoelastic springs, more
+// than kMaxSolids solids.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <cuda_runtime_api.h>
+
+#include "cuda/sim/device_scene.hpp"
+#include "cuda/sim/neighbour_grid.hpp"
+#include "sim/scene.hpp"
+#include "sim/solver_backend.hpp"
+
+namespace arfluid::cuda::sim {
+
+// Why this backend cannot run the scene, or empty when it can.
+std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
+
+class CudaBackend final : public arfluid::sim::SolverBackend {
+ public:
+  // Uploads the particles and tables and computes the initial densities.
+  // Throws CudaError (no device, out of memory) or std::invalid_argument for a
+  // scene it does not run.
+  explicit CudaBackend(const arfluid::sim::SolverSetup& setup);
+  ~CudaBackend() override;
+  CudaBackend(const CudaBackend&) = delete;
+  CudaBackend& operator=(const CudaBackend&) = delete;
+
+  const char* name() const override { return "cuda"; }
+  std::string describe() const override { return description_; }
+
+  void begin_step() override;
+  void begin_substep(std::span<const arfluid::sim::Solid> solids) override;
+  void run(const std::function<void()>& passes) override;
+  void viscosity_and_predict(float dt) override;
+  void springs(float dt) override;
+  void densities() override;
+  void relaxation_displacements(float dt) override;
+  void velocities_and_contacts(float dt) override;
+  bool failed_mid_step() const override { return false; }  // known at end_step()
+  arfluid::sim::StepTotals end_step() override;
+
+  void download(arfluid::sim::FluidState& state) override;
+  void wait() override;
+  uint64_t list_builds() const override { return grid_builds_; }
+  float list_skin() const override { return 0.0f; }  // no lists: the grid is rebuilt every substep
+  void set_pair_pass_observer(arfluid::sim::PairPassObserver f) override;
+
+  // The stream every pass is enqueued on (benchmarks record events on it).
+  cudaStream_t stream() const { return stream_; }
+
+ private:
+  // Device (and pinned host) memory, freed when the backend goes, also when
+  // its constructor throws half-way.
+  struct Allocations {
+    std::vector<void*> device, pinned;
+    ~Allocations();
+    template <class T>
+    T* device_array(size_t count);
+    template <class T>
+    T* pinned_array(size_t count);
+  };
+  void reset_totals_field(size_t offset, size_t bytes, int value);
+
+  Allocations memory_;
+  cudaStream_t stream_ = nullptr;
+  std::string description_;
+  DeviceParticles particles_;
+  GridBuffers grid_buffers_;
+  DeviceGrid grid_{};
+  DeviceParams params_{};
+  DeviceBoundaries boundaries_{};
+  DeviceTotals* totals_ = nullptr;       // device
+  DeviceTotals* totals_host_ = nullptr;  // pinned
+  // Pinned staging of the particles copied back.
+  float4* x_host_ = nullptr;
+  float4* v_host_ = nullptr;
+  uint32_t* id_host_ = nullptr;
+  float* density_host_ = nullptr;
+  uint64_t grid_builds_ = 0;
+};
+
+std::unique_ptr<arfluid::sim::SolverBackend> make_cuda_backend(const arfluid::sim::SolverSetup& setup);
+
+}  // namespace arfluid::cuda::sim

@@ -1,0 +1,87 @@
+// What the CUDA sim kernels are given, as plain structs (no Eigen): the
+// particle arrays on the device, the grid, the boundaries and the liquid's
+// parameters. Shared by the host side (cuda_backend.cpp, compiled by the C++
+// compiler) and the kernels (*.cu), so both agree on one layout.
+//
+// Particles are kept sorted by grid cell, re-sorted at the start of every
+// substep (neighbour_grid.cu); positions and velocities are float4 records
+// (x, y, z, 0) so a neighbour is one 16-byte load.
+#pragma once
+
+#include <cstdint>
+
+#include <vector_types.h>
+
+namespace arfluid::cuda::sim {
+
+// Solids a kernel can see at once; a scene with more runs on the CPU.
+inline constexpr int kMaxSolids = 16;
+
+// A rigid solid as sim::Solid (solid.hpp): shape in its own frame, pose, motion.
+struct DeviceSolid {
+  int type = 0;  // sim::SolidType: 0 sphere, 1 box, 2 capsule
+  float radius = 0;
+  float half_extents[3] = {0, 0, 0};
+  float half_length = 0;
+  float bounding_radius = 0;
+  float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // R_world_solid, row-major
+  float t[3] = {0, 0, 0};                    // t_world_solid
+  float linear_velocity[3] = {0, 0, 0};
+  float angular_velocity[3] = {0, 0, 0};
+};
+
+// The container and the solids, with the Harada 2007 wall-weight tables
+// (wall_weight.hpp: float4 = density, near density, push, near push).
+struct DeviceBoundaries {
+  float lo[3], hi[3];  // container
+  int solid_count = 0;
+  DeviceSolid solids[kMaxSolids];
+  const float4* wall_table = nullptr;  // `wall_samples` over d in [0, h]
+  int wall_samples = 0;
+  const float4* edge_table = nullptr;  // edge_samples² over [0, h]², index a * edge_samples + b
+  int edge_samples = 0;
+};
+
+// The uniform grid: cell c of the sorted particles is [cell_start[c], cell_start[c + 1]).
+struct DeviceGrid {
+  float origin[3];
+  float inv_cell_size;
+  int dims[3];
+  const uint32_t* cell_start = nullptr;  // dims product + 1 entries
+};
+
+struct DeviceParams {
+  float h, inv_h;
+  float rest_density, stiffness, near_stiffness;
+  float viscosity_linear, viscosity_quadratic;
+  float friction, restitution, max_speed;
+  float spacing;
+  float gravity[3];
+};
+
+// Reductions of a substep or step, integer atomics only (maxima of
+// non-negative floats as their bit patterns), so they are the same every run.
+struct DeviceTotals {
+  unsigned long long contacts;
+  unsigned long long penetrations;
+  uint32_t speed2_bits;   // max |v|² at the end of the last substep
+  uint32_t drift2_bits;   // max |x_pred − x|² of this substep's prediction
+  uint32_t first_bad_id;  // lowest id gone non-finite (0xffffffff: none)
+  uint32_t pad;
+};
+
+// The particle arrays (device pointers), in sorted order.
+struct DeviceParticles {
+  int n = 0;
+  float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next
+  float4* v = nullptr;     // velocities at the substep's start
+  float4* x_pred = nullptr;   // predicted positions (viscosity + prediction)
+  float4* x_relaxed = nullptr;  // after the relaxation displacement
+  uint32_t* id = nullptr;
+  float* density = nullptr;
+  float* near_density = nullptr;
+  float* pressure = nullptr;
+  float* near_pressure = nullptr;
+};
+
+}  // namespace arfluid::cuda::sim

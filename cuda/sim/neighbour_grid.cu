@@ -1,0 +1,78 @@
+// Cell index, CUB radix sort, cell starts and re-order (see neighbour_grid.hpp).
+#include "cuda/sim/neighbour_grid.hpp"
+
+#include <utility>
+
+#include <cub/device/device_radix_sort.cuh>
+
+#include "cuda/cuda_check.hpp"
+#include "cuda/sim/grid_search.cuh"
+
+namespace arfluid::cuda::sim {
+
+namespace {
+
+constexpr int kBlock = 256;
+
+int blocks(int n) { return (n + kBlock - 1) / kBlock; }
+
+__global__ void cell_index_kernel(const float4* x, int n, DeviceGrid g, uint32_t* keys, uint32_t* order) {
+  const int i = blockIdx.x * blockDim.x + threadIdx.x;
+  if (i >= n) return;
+  keys[i] = linear_cell(g, xyz(x[i]));
+  order[i] = static_cast<uint32_t>(i);
+}
+
+// cell_start[c] = the first sorted index whose cell is c or more (lower bound).
+__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
+  const int c = blockIdx.x * blockDim.x + threadIdx.x;
+  if (c > cells) return;
+  int lo = 0, hi = n;
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (sorted_keys[mid] < static_cast<uint32_t>(c)) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  cell_start[c] = static_cast<uint32_t>(lo);
+}
+
+__global__ void reorder_kernel(const uint32_t* order, int n, const float4* x, const float4* v, const uint32_t* id,
+                               float4* x_out, float4* v_out, uint32_t* id_out) {
+  const int k = blockIdx.x * blockDim.x + threadIdx.x;
+  if (k >= n) return;
+  const uint32_t from = order[k];
+  x_out[k] = x[from];
+  v_out[k] = v[from];
+  id_out[k] = id[from];
+}
+
+}  // namespace
+
+size_t sort_temp_bytes(int n, int key_bits) {
+  size_t bytes = 0;
+  ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(nullptr, bytes, static_cast<const uint32_t*>(nullptr),
+                                                     static_cast<uint32_t*>(nullptr), static_cast<const uint32_t*>(nullptr),
+                                                     static_cast<uint32_t*>(nullptr), n, 0, key_bits));
+  return bytes;
+}
+
+void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, cudaStream_t stream) {
+  const int n = p.n;
+  cell_index_kernel<<<blocks(n), kBlock, 0, stream>>>(p.x, n, grid, b.keys, b.order);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  size_t temp_bytes = b.sort_temp_bytes;
+  ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(b.sort_temp, temp_bytes, b.keys, b.keys_sorted, b.order,
+                                                     b.order_sorted, n, 0, b.key_bits, stream));
+  cell_start_kernel<<<blocks(b.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, b.cells, b.cell_start);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  reorder_kernel<<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, n, p.x, p.v, p.id, b.x_alt, b.v_alt, b.id_alt);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  std::swap(p.x, b.x_alt);
+  std::swap(p.v, b.v_alt);
+  std::swap(p.id, b.id_alt);
+}
+
+}  // namespace arfluid::cuda::sim

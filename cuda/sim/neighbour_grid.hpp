@@ -1,0 +1,44 @@
+// The uniform grid on the device: the GPU twin of sim::NeighbourGrid
+// (src/sim/neighbour_grid.hpp), rebuilt at the start of every substep.
+//
+// Cell index of every particle, a stable CUB radix sort of (cell, index)
+// pairs, each cell's first sorted index (a binary search per cell, so an empty
+// region costs one thread per cell, not one thread looping over it), then the
+// particle arrays re-ordered by cell for coalesced neighbour reads. Within a
+// cell particles keep their previous order, so the layout, and every sum over
+// it, is the same on every run.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <cuda_runtime_api.h>
+
+#include "cuda/sim/device_scene.hpp"
+
+namespace arfluid::cuda::sim {
+
+// Device scratch of the sort, sized once for n particles and the grid's cells.
+struct GridBuffers {
+  int cells = 0;
+  int key_bits = 0;  // bits of the largest cell index: the radix sort sorts no more
+  uint32_t* keys = nullptr;
+  uint32_t* keys_sorted = nullptr;
+  uint32_t* order = nullptr;
+  uint32_t* order_sorted = nullptr;
+  uint32_t* cell_start = nullptr;  // cells + 1 entries
+  void* sort_temp = nullptr;
+  size_t sort_temp_bytes = 0;
+  float4* x_alt = nullptr;  // re-order targets, swapped with the particles' arrays
+  float4* v_alt = nullptr;
+  uint32_t* id_alt = nullptr;
+};
+
+// Bytes of CUB scratch the sort of n keys of `key_bits` bits needs.
+size_t sort_temp_bytes(int n, int key_bits);
+
+// Bins p.x into the grid's cells, sorts by cell and re-orders x, v and id
+// (p's pointers trade places with the buffers' alternates). Enqueued on `stream`.
+void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, cudaStream_t stream);
+
+}  // namespace arfluid::cuda::sim

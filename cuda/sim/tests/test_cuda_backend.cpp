@@ -1,0 +1,277 @@
+// The CUDA backend against the CPU one and against itself, on the GPU machine:
+// the same scenes agree (positions over the first steps, bulk figures after
+// many), a run is bit-identical to the next, no particle ends inside a solid.
+// Where there is no usable device every GPU test is skipped with CUDA's reason
+// (and says so), and --backend picks the CPU for auto and refuses cuda.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "cuda/device_info.hpp"
+#include "cuda/sim/cuda_backend.hpp"
+#include "runtime/errors.hpp"
+#include "sim/backend_choice.hpp"
+#include "sim/simulation.hpp"
+
+using namespace arfluid::sim;
+using Eigen::Vector3f;
+
+namespace {
+
+// Empty when a device is usable, else CUDA's reason.
+std::string why_no_gpu() {
+  const arfluid::cuda::Devices d = arfluid::cuda::cuda_devices();
+  return d.devices.empty() ? d.why_none : "";
+}
+
+#define REQUIRE_GPU()                                                                  \
+  do {                                                                                 \
+    const std::string why = why_no_gpu();                                              \
+    if (!why.empty()) GTEST_SKIP() << "NO GPU: " << why << " — this GPU test did not run here"; \
+  } while (0)
+
+SceneDesc dam_break() {
+  const float a = 0.1f;
+  SceneDesc s;
+  s.particle_spacing = 0.01f;
+  s.rate = 240;
+  s.container = {Vector3f(0, 0, 0), Vector3f(6 * a, 0.04f, 3 * a)};
+  s.blocks = {{Vector3f(0, 0, 0), Vector3f(a, 0.04f, 2 * a)}};
+  return s;
+}
+
+SceneDesc tank() {
+  SceneDesc s;
+  s.particle_spacing = 0.01f;
+  s.container = {Vector3f(0, 0, 0), Vector3f(0.2f, 0.1f, 0.2f)};
+  s.blocks = {{Vector3f(0, 0, 0), Vector3f(0.2f, 0.1f, 0.1f)}};
+  return s;
+}
+
+SceneDesc tank_with_driven_ball() {
+  SceneDesc s = tank();
+  SolidDesc ball;
+  ball.type = SolidType::sphere;
+  ball.radius = 0.03f;
+  ball.path = {{0.0, Vector3f(0.05f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()},
+               {0.1, Vector3f(0.15f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()},
+               {0.2, Vector3f(0.05f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()}};
+  ball.position = ball.path[0].position;
+  s.solids = {ball};
+  return s;
+}
+
+// A turning box as well: the solids' rotation and rigid velocity on the device.
+SceneDesc dam_break_with_turning_box() {
+  SceneDesc s = dam_break();
+  SolidDesc box;
+  box.type = SolidType::box;
+  box.half_extents = Vector3f(0.03f, 0.01f, 0.03f);
+  box.path = {{0.0, Vector3f(0.3f, 0.02f, 0.04f), Eigen::Quaternionf::Identity()},
+              {0.2, Vector3f(0.2f, 0.02f, 0.05f), Eigen::Quaternionf(Eigen::AngleAxisf(0.8f, Vector3f::UnitY()))}};
+  box.position = box.path[0].position;
+  s.solids = {box};
+  return s;
+}
+
+void run_steps(Simulation& sim, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    sim.drive_solids_by_path();
+    ASSERT_TRUE(sim.step()) << sim.backend().name() << ": NaN at step " << k + 1;
+  }
+}
+
+// Positions and velocities by stable id.
+struct ById {
+  std::vector<Vector3f> x, v;
+  std::vector<float> density;
+};
+
+ById by_id(const Simulation& sim) {
+  ById out;
+  for (uint32_t id = 0; id < sim.particle_count(); ++id) {
+    const uint32_t i = sim.index_of_id(id);
+    out.x.push_back(sim.positions()[i]);
+    out.v.push_back(sim.velocities()[i]);
+    out.density.push_back(sim.densities()[i]);
+  }
+  return out;
+}
+
+struct Bulk {
+  double mean_density = 0, kinetic_energy = 0, front = 0;
+  Vector3f centre = Vector3f::Zero();
+};
+
+Bulk bulk(const Simulation& sim) {
+  Bulk b;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < sim.particle_count(); ++i) {
+    b.mean_density += sim.densities()[i];
+    b.kinetic_energy += 0.5 * sim.velocities()[i].squaredNorm();
+    b.front = std::max(b.front, static_cast<double>(sim.positions()[i].x()));
+    c += sim.positions()[i].cast<double>();
+  }
+  b.mean_density /= sim.particle_count();
+  b.centre = (c / sim.particle_count()).cast<float>();
+  return b;
+}
+
+}  // namespace
+
+// Over the first steps the two backends integrate the same equations and
+// differ only in the order their sums are added: positions agree to far
+// below a spacing.
+TEST(CudaSim, FirstStepsAgreeWithCpu) {
+  REQUIRE_GPU();
+  for (const SceneDesc& scene : {dam_break(), dam_break_with_turning_box()}) {
+    Simulation cpu(scene, "cpu");
+    Simulation gpu(scene, "gpu", arfluid::cuda::sim::make_cuda_backend);
+    ASSERT_EQ(cpu.particle_count(), gpu.particle_count());
+    const ById a0 = by_id(cpu), b0 = by_id(gpu);
+    float density0 = 0;
+    for (size_t i = 0; i < a0.density.size(); ++i) density0 = std::max(density0, std::abs(a0.density[i] - b0.density[i]));
+    EXPECT_LT(density0, 1e-4f * cpu.parameters().rest_density) << "initial densities";
+    run_steps(cpu, 6);
+    run_steps(gpu, 6);
+    EXPECT_EQ(cpu.last_step().substeps, gpu.last_step().substeps);
+    const ById a = by_id(cpu), b = by_id(gpu);
+    float worst = 0, moved = 0;
+    for (size_t i = 0; i < a.x.size(); ++i) {
+      worst = std::max(worst, (a.x[i] - b.x[i]).norm());
+      moved = std::max(moved, (a.x[i] - a0.x[i]).norm());
+    }
+    std::printf("first 6 steps (%zu particles, %zu solids): largest CPU-GPU position difference %.3g m, largest motion %.3g m\n",
+                a.x.size(), scene.solids.size(), worst, moved);
+    EXPECT_GT(moved, 0.1f * scene.particle_spacing) << "nothing moved: the comparison would prove nothing";
+    EXPECT_LT(worst, 1e-3f * scene.particle_spacing);
+  }
+}
+
+// After a second of a dam break (240 steps) the flows have parted at the
+// level of single particles (rounding grows in a splash), but the bulk agrees.
+TEST(CudaSim, DamBreakBulkAgreesWithCpu) {
+  REQUIRE_GPU();
+  Simulation cpu(dam_break(), "cpu");
+  Simulation gpu(dam_break(), "gpu", arfluid::cuda::sim::make_cuda_backend);
+  run_steps(cpu, 240);
+  run_steps(gpu, 240);
+  const Bulk a = bulk(cpu), b = bulk(gpu);
+  std::printf("dam break at 1 s: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g; front cpu %.4f gpu %.4f; "
+              "centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
+              a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, a.front, b.front, a.centre.x(),
+              a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
+  EXPECT_NEAR(b.mean_density, a.mean_density, 0.01 * a.mean_density);
+  EXPECT_LT((a.centre - b.centre).norm(), 0.01f * 0.6f) << "centre of mass, against the tank's length";
+  EXPECT_NEAR(b.front, a.front, 0.02 * a.front);
+  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, 0.1 * a.kinetic_energy);
+}
+
+// The CPU's tank-at-rest validation on the GPU: it settles, the interior sits
+// at rest density, nothing leaves the tank.
+TEST(CudaSim, TankAtRestSettles) {
+  REQUIRE_GPU();
+  Simulation gpu(tank(), "gpu", arfluid::cuda::sim::make_cuda_backend);
+  const SimParameters& p = gpu.parameters();
+  constexpr int kWindow = 30, kWindows = 16;
+  std::vector<double> ke(kWindows, 0.0);
+  for (int step = 1; step <= kWindow * kWindows; ++step) {
+    ASSERT_TRUE(gpu.step());
+    ASSERT_EQ(gpu.last_step().penetrations, 0u) << "step " << step;
+    double e = 0;
+    for (const Vector3f& v : gpu.velocities()) e += 0.5 * v.squaredNorm();
+    ke[(step - 1) / kWindow] += e / kWindow;
+  }
+  ASSERT_EQ(gpu.penetrations(), 0u);
+  const double first = ke.front() / gpu.particle_count();
+  const double settled = (ke[12] + ke[13] + ke[14] + ke[15]) / 4 / gpu.particle_count();
+  double sum = 0;
+  int count = 0;
+  float worst = 0;
+  for (size_t i = 0; i < gpu.particle_count(); ++i) {
+    const Vector3f x = gpu.positions()[i];
+    if (x.x() < p.h || x.x() > 0.2f - p.h || x.y() < p.h || x.y() > 0.1f - p.h || x.z() < p.h || x.z() > 0.1f - 2 * p.h) continue;
+    const float rel = gpu.densities()[i] / p.rest_density - 1.0f;
+    sum += rel;
+    worst = std::max(worst, std::abs(rel));
+    ++count;
+  }
+  std::printf("tank at rest on the GPU: KE first window %.3g, last second %.3g J/kg; interior density mean %+.4f worst %.4f (%d particles)\n",
+              first, settled, sum / count, worst, count);
+  EXPECT_LT(settled, first / 10);
+  EXPECT_LT(settled, 2e-4);
+  ASSERT_GT(count, 50);
+  EXPECT_LT(std::abs(sum / count), 0.03);
+  EXPECT_LT(worst, 0.03);
+}
+
+// Gathers in a sorted order and integer reductions: the same bits every run.
+TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
+  REQUIRE_GPU();
+  auto run = [] {
+    Simulation gpu(dam_break_with_turning_box(), "gpu", arfluid::cuda::sim::make_cuda_backend);
+    run_steps(gpu, 40);
+    return by_id(gpu);
+  };
+  const ById a = run(), b = run();
+  ASSERT_EQ(a.x.size(), b.x.size());
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
+  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
+  EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0) << "densities";
+}
+
+// The ball driven through the tank at 1 m/s and back: no particle is ever
+// inside it or outside the tank, and the liquid is stirred.
+TEST(CudaSim, BallDrivenThroughTankNeverPenetrated) {
+  REQUIRE_GPU();
+  const SceneDesc s = tank_with_driven_ball();
+  Simulation gpu(s, "gpu", arfluid::cuda::sim::make_cuda_backend);
+  uint64_t contacts = 0;
+  float peak_speed = 0;
+  for (int step = 1; step <= 36; ++step) {
+    gpu.drive_solids_by_path();
+    ASSERT_TRUE(gpu.step()) << "NaN at step " << step;
+    const Vector3f centre = gpu.solid(0).t_world_solid;
+    ASSERT_EQ(gpu.last_step().penetrations, 0u) << "step " << step;
+    for (const Vector3f& x : gpu.positions()) {
+      ASSERT_GE((x - centre).norm(), 0.03f) << "inside the ball at step " << step;
+      ASSERT_TRUE((x.array() >= s.container.min.array()).all() && (x.array() <= s.container.max.array()).all())
+          << "outside the tank at step " << step;
+    }
+    contacts += gpu.last_step().contacts;
+    peak_speed = std::max(peak_speed, gpu.last_step().max_speed);
+  }
+  EXPECT_GT(contacts, 100u) << "the ball should have pushed liquid";
+  EXPECT_GT(peak_speed, 0.5f) << "the liquid should have been stirred";
+}
+
+// --backend: auto takes the GPU where there is one; without, auto says why
+// and takes the CPU, and cuda is refused naming the option.
+TEST(CudaSim, BackendChoiceFollowsTheDevice) {
+  const std::string why = why_no_gpu();
+  const BackendPick automatic = pick_backend("auto", tank());
+  EXPECT_EQ(pick_backend("cpu", tank()).name, "cpu");
+  if (why.empty()) {
+    EXPECT_EQ(automatic.name, "cuda");
+    EXPECT_EQ(pick_backend("cuda", tank()).name, "cuda");
+    SceneDesc springs = tank();
+    springs.fluid.springs = true;
+    EXPECT_EQ(pick_backend("auto", springs).name, "cpu");
+    EXPECT_NE(pick_backend("auto", springs).note.find("springs"), std::string::npos);
+  } else {
+    std::printf("NO GPU: %s — auto picks the CPU\n", why.c_str());
+    EXPECT_EQ(automatic.name, "cpu");
+    EXPECT_NE(automatic.note.find("no CUDA device"), std::string::npos) << automatic.note;
+    try {
+      pick_backend("cuda", tank());
+      ADD_FAILURE() << "--backend cuda without a device should be refused";
+    } catch (const arfluid::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--backend cuda: no CUDA device"), std::string::npos) << e.what();
+    }
+  }
+}
