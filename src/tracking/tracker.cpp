@@ -118,6 +118,7 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
       out.tool_from_region = out.tool_from_region && tool.has_value();
     }
   }
+  out.detect_done_ns = now_ns();
   if (tool) {
     int pick = 0;
     Pose candidate[2];
@@ -141,6 +142,7 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
     }
   }
   out.tool = tool_filter_.predict(t_ns);
+  out.filter_done_ns = now_ns();
   return out;
 }
 

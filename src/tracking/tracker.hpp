@@ -70,6 +70,8 @@ struct TrackedFrame {
   double tool_blur_px = 0;                   // the blur the filter predicted for this exposure
   UpdateResult tool_update = UpdateResult::Rejected;
 
+  std::int64_t detect_done_ns = 0;  // steady clock: detection and measurement done (filters not yet updated)
+  std::int64_t filter_done_ns = 0;  // steady clock: both filters updated
   PosePrediction camera;  // filtered T_world_camera at t_ns
   PosePrediction tool;    // filtered T_world_tool at t_ns
 };
