@@ -139,6 +139,10 @@ expect sim_out_not_empty 2 "busy: --out is not empty \(2 entries, e\.g\. .*\); p
 expect sim_overwrite 0 "removed 1 files of an earlier run" -- "$ARFLUID" sim --scene "$B/good.yaml" --steps 1 --out "$B/busy" --overwrite
 expect sim_overwrite_keeps_others 0 "^notes.txt particles_000000.csv particles_000001.csv $" -- bash -c "ls -A '$B/busy' | tr '\n' ' '"
 expect run_out_not_empty 2 "busy: --out is not empty .*--overwrite" -- "$ARFLUID" run --headless --out "$B/busy" --duration 0.1
+mkdir "$B/vid" && ln -s ../t/real "$B/vid/run.mp4"
+expect run_video_link 2 "run.mp4: cannot write the video: is a symbolic link" -- \
+  "$ARFLUID" run --headless --out "$B/vid" --overwrite --duration 0.1 --width 640 --height 480
+expect run_video_link_nothing_left 0 "^run.mp4 $" -- bash -c "ls -A '$B/vid' | tr '\n' ' '"
 
 # Strict numbers: NaN, infinity, overflow, a negative count, a fraction for a count,
 # junk after the number, out of range; each named with the value as typed.
@@ -245,6 +249,9 @@ sed 's/data: \[ 0., 0., 0., 0., 0. \]/data: [ .nan, 0., 0., 0., 0. ]/' "$cal" >"
 expect calib_nan_distortion 2 "cal_nan_dist.yaml: 'distortion_coefficients' holds a NaN" -- "$ARFLUID" track --calib "$B/cal_nan_dist.yaml" --frames 1 --out "$B/n.csv"
 sed 's/image_width: 1280/image_width: 1000000000/' "$cal" >"$B/cal_wide.yaml"
 expect calib_huge_width 2 "cal_wide.yaml: image_width and image_height must be 1 to 16384 pixels" -- "$ARFLUID" track --calib "$B/cal_wide.yaml" --frames 1 --out "$B/n.csv"
+echo "not a video" >"$B/bad.mp4"
+expect video_corrupt_one_line 2 "^arfluid: .*bad.mp4: cannot open video \(unknown format or corrupt\)$" -- bash -c \
+  "out=\$('$ARFLUID' track --input '$B/bad.mp4' --calib '$cal' --out '$B/n.csv' 2>&1); rc=\$?; echo \"\$out\"; test \$(wc -l <<<\"\$out\") -eq 1 && exit \$rc"
 expect calib_empty 2 "empty.yaml: the calibration file is empty" -- "$ARFLUID" track --calib "$B/empty.yaml" --frames 1 --out "$B/n.csv"
 expect calib_directory 2 ": is a directory, not a calibration file" -- "$ARFLUID" track --calib "$B/t/dir" --frames 1 --out "$B/n.csv"
 sed 's/marker_length: 0.05/marker_length: .nan/' "$ROOT/calib/markers.yaml" >"$B/m_nan.yaml"

@@ -3,6 +3,7 @@
 // Exit codes: 0 success, 1 a runtime failure, 2 bad input (unknown command or
 // option, a missing or malformed value, a bad file or device).
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <new>
 #include <string>
@@ -45,6 +46,10 @@ std::string unknown_command(CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Library chatter stays off stderr (one line per fault, ours): FFmpeg's
+  // "moov atom not found" and OpenCV's own warnings, unless the user asks for them.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET
+  setenv("OPENCV_LOG_LEVEL", "ERROR", 0);
   using namespace arfluid::app;
   CLI::App app{"arfluid: real-time augmented-reality fluid simulation", "arfluid"};
   app.set_version_flag("--version", arfluid::app::version_string());

@@ -19,8 +19,10 @@ bool ends_with(const std::string& s, const std::string& end) {
   return s.size() >= end.size() && s.compare(s.size() - end.size(), end.size(), end) == 0;
 }
 
-// A temporary file of runtime/atomic_file.cpp: ".NAME.PID.N.tmp".
-bool temp_name(const std::string& name) { return name.size() > 5 && name[0] == '.' && ends_with(name, ".tmp"); }
+// A temporary file of runtime/atomic_file.cpp: ".NAME.PID.N.tmp" or ".NAME.PID.N.tmp.EXT".
+bool temp_name(const std::string& name) {
+  return name.size() > 5 && name[0] == '.' && (ends_with(name, ".tmp") || name.find(".tmp.") != std::string::npos);
+}
 
 }  // namespace
 
@@ -47,7 +49,7 @@ int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<
   std::string example;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    const bool ours = e.is_regular_file(ec) && (owns(name) || temp_name(name));
+    const bool ours = fs::is_regular_file(e.symlink_status(ec)) && (owns(name) || temp_name(name));  // never a link
     if (overwrite && ours) {
       if (!fs::remove(e.path(), ec)) throw InputError(e.path().string(), "cannot remove it (" + ec.message() + ")");
       ++removed;

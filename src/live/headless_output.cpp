@@ -8,9 +8,10 @@ HeadlessOutput::HeadlessOutput(const std::string& directory, cv::Size size, doub
     : directory_(directory) {
   pngs_ = std::make_unique<render::PngSequenceWriter>(directory);  // creates the folder
   if (!write_pngs) pngs_.reset();
+  // The video first: refused, it leaves nothing (a refused CSV removes the video's temporary file).
+  if (video_fps > 0) video_ = std::make_unique<render::VideoFileWriter>(directory_ + "/run.mp4", video_fps, size);
   csv_ = std::make_unique<StreamedFile>(directory_ + "/frames.csv", "frames.csv");
   csv_->append(std::string(kFramesCsvHeader) + "\n");
-  if (video_fps > 0) video_ = std::make_unique<render::VideoFileWriter>(directory_ + "/run.mp4", video_fps, size);
 }
 
 HeadlessOutput::~HeadlessOutput() { video_.reset(); }  // csv_ commits itself, never throwing

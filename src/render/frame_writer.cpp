@@ -54,12 +54,19 @@ VideoFileWriter::VideoFileWriter(std::string path, double fps, cv::Size size) : 
   const int fourcc = (ext == ".mp4" || ext == ".mov") ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
                                                       : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
   if (!(fps > 0)) throw InputError(path_, "video needs a frame rate > 0");
-  check_output_path(path_, "the video");
-  if (!writer_.open(path_, fourcc, fps, size_, true))
-    throw InputError(path_, "video file cannot be opened for writing (folder missing, or no encoder for " + ext + ")");
+  tmp_ = std::make_unique<TempFile>(path_, "the video");
+  if (!writer_.open(tmp_->name(), fourcc, fps, size_, true))
+    throw InputError(path_, "video file cannot be opened for writing (no encoder for " + ext + ")");
 }
 
-VideoFileWriter::~VideoFileWriter() { writer_.release(); }
+VideoFileWriter::~VideoFileWriter() {
+  writer_.release();
+  try {
+    tmp_->commit();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "arfluid: %s\n", e.what());
+  }
+}
 
 void VideoFileWriter::write(const cv::Mat& bgr, FrameId) {
   if (bgr.size() != size_ || bgr.type() != CV_8UC3) throw InputError(path_, "frame size changed during the video");

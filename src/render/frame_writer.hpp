@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "runtime/atomic_file.hpp"
 #include "runtime/time.hpp"
 
 namespace arfluid::render {
@@ -44,13 +45,14 @@ class PngSequenceWriter final : public FrameWriter {
 class VideoFileWriter final : public FrameWriter {
  public:
   VideoFileWriter(std::string path, double fps, cv::Size size);  // InputError when it cannot be opened
-  ~VideoFileWriter() override;
+  ~VideoFileWriter() override;  // closes the video and renames it into place
   void write(const cv::Mat& bgr, FrameId frame_id) override;
   std::string describe() const override { return "video " + path_; }
 
  private:
   std::string path_;
   cv::Size size_;
+  std::unique_ptr<TempFile> tmp_;  // written under its name, renamed over path_ when closed
   cv::VideoWriter writer_;
 };
 

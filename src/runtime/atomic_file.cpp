@@ -59,12 +59,12 @@ const char* kind_of(mode_t mode) {
 }
 
 // Creates a new temporary file beside `path` (O_EXCL: never an existing file or link).
-int create_temp(const std::string& path, const std::string& what, std::string& tmp) {
+int create_temp(const std::string& path, const std::string& what, std::string& tmp, const std::string& ext = "") {
   const std::filesystem::path p(path);
   const std::string dir = p.parent_path().empty() ? std::string(".") : p.parent_path().string();
   for (int attempt = 0; attempt < 100; ++attempt) {
     tmp = dir + "/." + p.filename().string() + "." + std::to_string(::getpid()) + "." +
-          std::to_string(g_counter.fetch_add(1)) + ".tmp";
+          std::to_string(g_counter.fetch_add(1)) + ".tmp" + ext;
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
     if (errno != EEXIST) fail(path, what, std::strerror(errno));
@@ -163,6 +163,28 @@ void StreamedFile::close_and_rename(bool keep) {
   retire_temp(slot_);
   slot_ = -1;
   if (keep && err != 0) fail(path_, what_, std::strerror(err));
+}
+
+TempFile::TempFile(std::string path, const char* what) : path_(std::move(path)), what_(what) {
+  check_output_path(path_, what);
+  const int fd = create_temp(path_, what_, tmp_, std::filesystem::path(path_).extension().string());
+  ::close(fd);
+  slot_ = publish_temp(tmp_);
+}
+
+TempFile::~TempFile() {
+  if (slot_ == -2) return;
+  ::unlink(tmp_.c_str());
+  retire_temp(slot_);
+}
+
+void TempFile::commit() {
+  if (slot_ == -2) return;
+  const int err = ::rename(tmp_.c_str(), path_.c_str()) == 0 ? 0 : errno;
+  if (err != 0) ::unlink(tmp_.c_str());
+  retire_temp(slot_);
+  slot_ = -2;  // done
+  if (err != 0) fail(path_, what_, std::strerror(err));
 }
 
 void remove_temp_files_in_flight() noexcept {

@@ -54,6 +54,25 @@ class StreamedFile {
   long long size_ = 0, records_ = 0;
 };
 
+// A temporary file beside `path` for a writer that opens a file by name
+// itself (OpenCV's VideoWriter): created empty and listed like the others,
+// named `.NAME.PID.N.tmp.EXT` (such writers go by the extension), renamed
+// over `path` by commit() and removed by the destructor when not committed.
+class TempFile {
+ public:
+  TempFile(std::string path, const char* what);  // checks the target
+  ~TempFile();
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& name() const { return tmp_; }
+  // Renames into place; throws InputError when that fails (the file is then removed).
+  void commit();
+
+ private:
+  std::string path_, tmp_, what_;
+  int slot_ = -1;
+};
+
 // Unlinks every temporary file being written now. Async-signal-safe: for a
 // SIGINT/SIGTERM handler that then lets the signal end the process.
 void remove_temp_files_in_flight() noexcept;

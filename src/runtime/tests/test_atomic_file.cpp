@@ -1,4 +1,4 @@
-// write_file_atomically and StreamedFile: only regular files are replaced, a
+// write_file_atomically, StreamedFile and TempFile: only regular files are replaced, a
 // failed write (a file-size limit standing in for a full disk) leaves the old
 // file and no temporary file, a streamed file keeps whole records only, and a
 // signal handler can remove the temporary files in flight.
@@ -154,6 +154,19 @@ TEST_F(AtomicFile, TemporaryFilesInFlightCanBeRemovedBySignalHandler) {
   ASSERT_EQ(listing().find(".rows.csv."), 0u) << listing();
   remove_temp_files_in_flight();
   EXPECT_EQ(listing(), "");
+}
+
+TEST_F(AtomicFile, ATempFileKeepsTheExtensionAndIsRenamedOrRemoved) {
+  {
+    TempFile t(path("run.mp4"), "the video");
+    EXPECT_EQ(fs::path(t.name()).extension(), ".mp4");
+    std::ofstream(t.name()) << "frames";
+    t.commit();
+  }
+  EXPECT_EQ(read(path("run.mp4")), "frames");
+  { TempFile t(path("other.mp4"), "the video"); }
+  EXPECT_EQ(listing(), "run.mp4");
+  EXPECT_NE(fault_of([&] { TempFile t("/dev/full", "the video"); }).find("is a character device"), std::string::npos);
 }
 
 }  // namespace
