@@ -6,7 +6,9 @@ T=$(mktemp -d)
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 expect track_synthetic 0 "10 frames from synthetic camera" -- "$ARFLUID" track --input synthetic --frames 10 --out "$T/p.csv"
-expect track_synthetic_fast_blurred 0 "5 frames from synthetic camera .*tool in 5" -- "$ARFLUID" track --input synthetic:fast --frames 5 --noise 2 --blur 0.8 --out "$T/f.csv"
+expect track_synthetic_blurred 0 "5 frames from synthetic camera .*tool in 5" -- "$ARFLUID" track --input synthetic --frames 5 --noise 2 --blur 0.8 --out "$T/f.csv"
+# The stirring script through 1/60 s exposures: the board is found in every frame.
+expect track_synthetic_stir 0 "20 frames from synthetic camera .*world board in 20" -- "$ARFLUID" track --input synthetic:stir --frames 20 --out "$T/s.csv"
 expect track_csv_header 0 "^frame,t,world_found,tool_found,cam_tx,cam_ty,cam_tz,cam_qw,cam_qx,cam_qy,cam_qz,raw_tx,raw_ty,raw_tz,raw_qw,raw_qx,raw_qy,raw_qz,tool_tx,tool_ty,tool_tz,tool_qw,tool_qx,tool_qy,tool_qz$" -- head -n 1 "$T/p.csv"
 expect track_csv_rows 0 "^11$" -- bash -c "wc -l < '$T/p.csv'"
 expect track_csv_found 0 "^9,0.300000,1,1,[-0-9.]+(,[-0-9.]+){20}$" -- tail -n 1 "$T/p.csv"

@@ -471,7 +471,17 @@ struct LivePipeline::Impl {
     renderer->render(in);
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kRenderSubmit, f.frame.frame_id, now_ns());
     const bool want_image = options.renderer.read_back;
-    if (want_image) renderer->read_frame(rendered);
+    if (want_image) {
+      renderer->read_frame(rendered);
+      // Complete now: its GPU time by the device's timestamp queries, drawn
+      // in the trace from its submission (where the GPU start is unknown).
+      const render::FrameTiming timing = renderer->last_timing();
+      if (timing.gpu_ns >= 0) {
+        t_render_gpu.record(timing.gpu_ns);
+        if (ctx.trace() != nullptr)
+          ctx.trace()->slice("gpu", f.frame.frame_id, timing.submit_ns, timing.submit_ns + timing.gpu_ns);
+      }
+    }
     const std::int64_t done_ns = now_ns();
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kPresent, f.frame.frame_id, done_ns);
     grab_to_render.record(done_ns - f.frame.grab_ns);
@@ -602,7 +612,7 @@ struct LivePipeline::Impl {
   std::atomic<pid_t> sim_tid{0};
   std::atomic<int> tool_phase{0};
   LatencyHistogram grab_to_render, pose_age;
-  LatencyHistogram t_capture, t_wait_pose, t_pose, t_wait_render, t_render, t_sim_step, t_mesh;
+  LatencyHistogram t_capture, t_wait_pose, t_pose, t_wait_render, t_render, t_render_gpu, t_sim_step, t_mesh;
   LatencyHistogram t_camera_um, t_camera_mdeg, t_tool_um;
   // controls
   std::atomic<bool> paused{false}, reset_requested{false}, next_scene_requested{false}, wireframe{false},
@@ -688,7 +698,7 @@ LiveReport LivePipeline::report() const {
   r.grab_to_render = m.grab_to_render.snapshot();
   r.pose_age = m.pose_age.snapshot();
   r.stages = {m.t_capture.snapshot(),   m.t_wait_pose.snapshot(), m.t_pose.snapshot(),
-              m.t_wait_render.snapshot(), m.t_render.snapshot(),  m.t_sim_step.snapshot(),
+              m.t_wait_render.snapshot(), m.t_render.snapshot(),  m.t_render_gpu.snapshot(), m.t_sim_step.snapshot(),
               m.t_mesh.snapshot(),      m.t_camera_um.snapshot(), m.t_camera_mdeg.snapshot(),
               m.t_tool_um.snapshot()};
   return r;

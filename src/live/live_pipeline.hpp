@@ -123,6 +123,7 @@ struct StageTimes {
   LatencyHistogram::Snapshot pose;          // detection, flip, filters
   LatencyHistogram::Snapshot wait_render;   // queued pose -> render
   LatencyHistogram::Snapshot render;        // draw, and read back or present
+  LatencyHistogram::Snapshot render_gpu;    // the frame's command buffer on the GPU (timestamp queries; read-back runs)
   LatencyHistogram::Snapshot sim_step;      // one scene step, all substeps
   LatencyHistogram::Snapshot mesh;          // one surface
   LatencyHistogram::Snapshot camera_error_um;    // |t_world_camera drawn - true|

@@ -37,7 +37,8 @@ std::vector<Row> latency_rows(const LiveReport& r) {
   const double ms = 1e-6;
   return {{"capture", &r.stages.capture, ms},         {"queue capture->pose", &r.stages.wait_pose, ms},
           {"pose", &r.stages.pose, ms},               {"queue pose->render", &r.stages.wait_render, ms},
-          {"render", &r.stages.render, ms},           {"end to end (capture->render)", &r.grab_to_render, ms},
+          {"render", &r.stages.render, ms},           {"render GPU", &r.stages.render_gpu, ms},
+          {"end to end (capture->render)", &r.grab_to_render, ms},
           {"sim step", &r.stages.sim_step, ms},       {"mesh", &r.stages.mesh, ms},
           {"pose age at render", &r.pose_age, ms}};
 }

@@ -137,6 +137,7 @@ struct Renderer::Impl {
     UniqueFramebuffer framebuffer;
     GrowableBuffer positions, normals, indices;
     VkDescriptorSet set = VK_NULL_HANDLE;
+    UniqueQueryPool timestamps;  // 2 queries: top and bottom of the command buffer (when the device has them)
     bool in_flight = false;
     std::int64_t submit_ns = 0;
     FrameTiming timing;
@@ -179,6 +180,9 @@ struct Renderer::Impl {
 
   cv::Mat undistort_map1, undistort_map2, undistorted;
   FrameTiming last;
+  bool gpu_timestamps = false;   // the queue writes timestamps (timestampValidBits > 0, graphics and compute)
+  double timestamp_period_ns = 1.0;
+  std::uint64_t timestamp_mask = ~0ull;
   RendererStats counters;
   bool swapchain_stale = false;
 };
@@ -239,9 +243,28 @@ Renderer::Impl::Impl(const capture::CameraCalibration& calib_in, const RendererC
     (filter == VK_FILTER_LINEAR ? linear_sampler : nearest_sampler) = UniqueSampler(dev, s);
   }
 
+  {
+    std::uint32_t families = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_device(), &families, nullptr);
+    std::vector<VkQueueFamilyProperties> props(families);
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx->physical_device(), &families, props.data());
+    const std::uint32_t bits = ctx->queue_family() < families ? props[ctx->queue_family()].timestampValidBits : 0;
+    gpu_timestamps = bits > 0 && ctx->properties().limits.timestampComputeAndGraphics == VK_TRUE;
+    timestamp_period_ns = ctx->properties().limits.timestampPeriod;
+    timestamp_mask = bits >= 64 ? ~0ull : (1ull << bits) - 1;
+  }
+
   const VkDeviceSize image_bytes = VkDeviceSize{width} * height * 4;
   slots.resize(n);
   for (Slot& s : slots) {
+    if (gpu_timestamps) {
+      VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      qi.queryCount = 2;
+      VkQueryPool pool = VK_NULL_HANDLE;
+      vk_check(vkCreateQueryPool(dev, &qi, nullptr, &pool), "vkCreateQueryPool");
+      s.timestamps = UniqueQueryPool(dev, pool);
+    }
     VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     cai.commandPool = command_pool;
     cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
@@ -333,6 +356,16 @@ void Renderer::Impl::wait_slot(Slot& s) {
   vk_check(vkWaitForFences(ctx->device(), 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
   if (s.in_flight) {
     s.timing.submit_to_present_ns = now_ns() - s.submit_ns;
+    s.timing.submit_ns = s.submit_ns;
+    s.timing.gpu_ns = -1;
+    if (gpu_timestamps) {
+      std::uint64_t t[2] = {0, 0};
+      vk_check(vkGetQueryPoolResults(ctx->device(), s.timestamps.get(), 0, 2, sizeof t, t, sizeof t[0],
+                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+               "vkGetQueryPoolResults");
+      const std::uint64_t ticks = ((t[1] & timestamp_mask) - (t[0] & timestamp_mask)) & timestamp_mask;
+      s.timing.gpu_ns = static_cast<std::int64_t>(static_cast<double>(ticks) * timestamp_period_ns);
+    }
     s.in_flight = false;
     last = s.timing;
   }
@@ -498,6 +531,10 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
   VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   vk_check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+  if (gpu_timestamps) {
+    vkCmdResetQueryPool(cmd, s.timestamps.get(), 0, 2);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, s.timestamps.get(), 0);
+  }
 
   // Camera image and overlay: staging -> sampled images, and the camera image
   // also straight into the colour target as the frame's background (a copy,
@@ -647,6 +684,7 @@ void Renderer::Impl::record(Slot& s, const FrameInputs& in, std::optional<std::u
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, nullptr, 0,
                          nullptr, 1, &to_present);
   }
+  if (gpu_timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, s.timestamps.get(), 1);
   vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 }
 

@@ -48,6 +48,10 @@ struct FrameTiming {
   std::int64_t draw_ns = 0;               // CPU: recording, submit and present calls
   std::int64_t submit_to_present_ns = 0;  // submit until the frame was complete (swapchain image or host copy
                                           // ready), seen when its fence was waited for: exact after finish()
+  std::int64_t submit_ns = 0;             // steady clock: when the frame was submitted
+  // GPU: from the top to the bottom of the frame's command buffer, by two
+  // timestamp queries; -1 where the device or its queue has no timestamps.
+  std::int64_t gpu_ns = -1;
 };
 
 struct RendererStats {

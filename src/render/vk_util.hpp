@@ -55,6 +55,7 @@ using UniqueImageView = DeviceObject<VkImageView, vkDestroyImageView>;
 using UniqueSampler = DeviceObject<VkSampler, vkDestroySampler>;
 using UniqueFence = DeviceObject<VkFence, vkDestroyFence>;
 using UniqueSemaphore = DeviceObject<VkSemaphore, vkDestroySemaphore>;
+using UniqueQueryPool = DeviceObject<VkQueryPool, vkDestroyQueryPool>;
 using UniqueCommandPool = DeviceObject<VkCommandPool, vkDestroyCommandPool>;
 using UniqueDescriptorPool = DeviceObject<VkDescriptorPool, vkDestroyDescriptorPool>;
 using UniqueDescriptorSetLayout = DeviceObject<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout>;
