@@ -23,3 +23,7 @@ arfluid_add_test(NAME cuda_sim_test SOURCES sim/tests/test_cuda_backend.cpp LIBS
 
 add_executable(arfluid_cuda_sim_bench sim/bench/cuda_sim_bench_main.cpp)
 target_link_libraries(arfluid_cuda_sim_bench PRIVATE arfluid_cuda_sim)
+
+# The device helpers against their CPU twins, on the host: runs without a GPU (CI).
+arfluid_add_test(NAME cuda_sim_twins_test SOURCES sim/tests/test_device_twins.cpp sim/tests/device_twins.cu
+  LIBS arfluid_cuda_sim LABELS "sim" TIMEOUT 60)

@@ -4,7 +4,7 @@
 # the GPU tests and the sim tests, compute-sanitizer memcheck and racecheck on
 # a small scene, and the CUDA benchmark (CUDA events) and the CPU one on the
 # same machine (benchmarks first, the sanitizers last). Logs go to ${OUT:-.}; the last lines are the tables.
-#   cuda/gpu-sim-check.sh [seconds-per-count]
+#   cuda/gpu-sim-check.sh [seconds-per-count]    (QUICK=1: no sim tests, no sanitizers)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-.}
@@ -22,7 +22,8 @@ test -x build-core/cuda/cuda_sim_test || { echo "build failed"; exit 1; }
 grep -E "^[0-9]+: (first|dam|tank|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[ )|tests passed|Failed|Test #" \
   "$OUT/gpu-tests-full.log" | tee "$OUT/gpu-tests.log"
 timeout 240 build-core/cuda/arfluid_cuda_sim_bench "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"
-OMP_NUM_THREADS=$(nproc) timeout 120 build-core/src/sim/arfluid_sim_bench 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
+OMP_NUM_THREADS=$(nproc) timeout 100 build-core/src/sim/arfluid_sim_bench 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
+[[ ${QUICK:-0} == 1 ]] && exit 0
 (cd build-core && ctest -j 8 --timeout 300 -R "sim_" 2>&1 | tail -8) | tee "$OUT/sim-tests.log"
 for tool in memcheck racecheck; do
   timeout 90 /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \

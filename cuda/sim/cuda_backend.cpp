@@ -23,22 +23,6 @@ namespace host = arfluid::sim;
 // past it the cells are enlarged, and the searches still visit every cell in reach.
 constexpr int64_t kMaxCells = int64_t{1} << 24;
 
-DeviceSolid device_solid(const host::Solid& s) {
-  DeviceSolid d;
-  d.type = static_cast<int>(s.type);
-  d.radius = s.radius;
-  d.half_length = s.half_length;
-  d.bounding_radius = s.bounding_radius();
-  for (int a = 0; a < 3; ++a) {
-    d.half_extents[a] = s.half_extents[a];
-    d.t[a] = s.t_world_solid[a];
-    d.linear_velocity[a] = s.linear_velocity[a];
-    d.angular_velocity[a] = s.angular_velocity[a];
-    for (int b = 0; b < 3; ++b) d.R[3 * a + b] = s.R_world_solid(a, b);
-  }
-  return d;
-}
-
 float4 record(const Eigen::Vector3f& x) { return make_float4(x.x(), x.y(), x.z(), 0.0f); }
 
 std::vector<float4> samples(const std::vector<host::WallSample>& table) {
@@ -61,6 +45,22 @@ std::string device_line() {
 }
 
 }  // namespace
+
+DeviceSolid device_solid(const host::Solid& s) {
+  DeviceSolid d;
+  d.type = static_cast<int>(s.type);
+  d.radius = s.radius;
+  d.half_length = s.half_length;
+  d.bounding_radius = s.bounding_radius();
+  for (int a = 0; a < 3; ++a) {
+    d.half_extents[a] = s.half_extents[a];
+    d.t[a] = s.t_world_solid[a];
+    d.linear_velocity[a] = s.linear_velocity[a];
+    d.angular_velocity[a] = s.angular_velocity[a];
+    for (int b = 0; b < 3; ++b) d.R[3 * a + b] = s.R_world_solid(a, b);
+  }
+  return d;
+}
 
 std::string unsupported_reason(const host::SceneDesc& scene) {
   if (scene.fluid.springs) return "viscoelastic springs (fluid.springs) are not in the CUDA backend";

@@ -25,9 +25,13 @@
 #include "cuda/sim/device_scene.hpp"
 #include "cuda/sim/neighbour_grid.hpp"
 #include "sim/scene.hpp"
+#include "sim/solid.hpp"
 #include "sim/solver_backend.hpp"
 
 namespace arfluid::cuda::sim {
+
+// The solid as the kernels take it (R row-major).
+DeviceSolid device_solid(const arfluid::sim::Solid& s);
 
 // Why this backend cannot run the scene, or empty when it can.
 std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);

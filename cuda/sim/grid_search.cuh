@@ -8,12 +8,12 @@
 namespace arfluid::cuda::sim {
 
 // The cell holding coordinate f along an axis, clamped into the grid (NaN goes to 0).
-__device__ inline int cell_along(float x, float origin, float inv_cell, int dims) {
+__host__ __device__ inline int cell_along(float x, float origin, float inv_cell, int dims) {
   const float f = (x - origin) * inv_cell;
   return f >= 0.0f ? (f < static_cast<float>(dims) ? static_cast<int>(f) : dims - 1) : 0;
 }
 
-__device__ inline uint32_t linear_cell(const DeviceGrid& g, float3 p) {
+__host__ __device__ inline uint32_t linear_cell(const DeviceGrid& g, float3 p) {
   const int i = cell_along(p.x, g.origin[0], g.inv_cell_size, g.dims[0]);
   const int j = cell_along(p.y, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int k = cell_along(p.z, g.origin[2], g.inv_cell_size, g.dims[2]);
@@ -34,7 +34,7 @@ __device__ inline void for_each_candidate(const DeviceGrid& g, float3 p, float r
   for (int k = k0; k <= k1; ++k) {
     for (int j = j0; j <= j1; ++j) {
       const int row = g.dims[0] * (j + g.dims[1] * k);
-      const uint32_t begin = __ldg(&g.cell_start[row + i0]), end = __ldg(&g.cell_start[row + i1 + 1]);
+      const uint32_t begin = load(&g.cell_start[row + i0]), end = load(&g.cell_start[row + i1 + 1]);
       for (uint32_t s = begin; s < end; ++s) f(s);
     }
   }

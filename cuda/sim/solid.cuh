@@ -12,14 +12,14 @@ struct Sdf {
   float3 normal;   // outward unit normal (world)
 };
 
-__device__ inline float sphere_sdf(float3 p, float r, float3& n) {
+__host__ __device__ inline float sphere_sdf(float3 p, float r, float3& n) {
   const float len = norm(p);
   // At the centre every direction is the nearest way out; pick +z.
   n = len > 1e-12f ? (1.0f / len) * p : make_float3(0.0f, 0.0f, 1.0f);
   return len - r;
 }
 
-__device__ inline float box_sdf(float3 p, const float b[3], float3& n) {
+__host__ __device__ inline float box_sdf(float3 p, const float b[3], float3& n) {
   const float q[3] = {fabsf(p.x) - b[0], fabsf(p.y) - b[1], fabsf(p.z) - b[2]};
   const float sign[3] = {p.x < 0.0f ? -1.0f : 1.0f, p.y < 0.0f ? -1.0f : 1.0f, p.z < 0.0f ? -1.0f : 1.0f};
   const float3 outside = make_float3(fmaxf(q[0], 0.0f), fmaxf(q[1], 0.0f), fmaxf(q[2], 0.0f));
@@ -36,7 +36,7 @@ __device__ inline float box_sdf(float3 p, const float b[3], float3& n) {
   return q[a];
 }
 
-__device__ inline Sdf sample(const DeviceSolid& s, float3 x) {
+__host__ __device__ inline Sdf sample(const DeviceSolid& s, float3 x) {
   const float3 d = x - make_float3(s.t[0], s.t[1], s.t[2]);
   // p = R^T (x − t)
   const float3 p = make_float3(s.R[0] * d.x + s.R[3] * d.y + s.R[6] * d.z, s.R[1] * d.x + s.R[4] * d.y + s.R[7] * d.z,
@@ -58,11 +58,11 @@ __device__ inline Sdf sample(const DeviceSolid& s, float3 x) {
 }
 
 // Distance from x to the solid's centre, less its bounding radius (cheap rejection).
-__device__ inline float bounding_gap(const DeviceSolid& s, float3 x) {
+__host__ __device__ inline float bounding_gap(const DeviceSolid& s, float3 x) {
   return norm(x - make_float3(s.t[0], s.t[1], s.t[2])) - s.bounding_radius;
 }
 
-__device__ inline float3 velocity_at(const DeviceSolid& s, float3 x) {
+__host__ __device__ inline float3 velocity_at(const DeviceSolid& s, float3 x) {
   const float3 w = make_float3(s.angular_velocity[0], s.angular_velocity[1], s.angular_velocity[2]);
   return make_float3(s.linear_velocity[0], s.linear_velocity[1], s.linear_velocity[2]) +
          cross(w, x - make_float3(s.t[0], s.t[1], s.t[2]));

@@ -10,21 +10,21 @@
 
 namespace arfluid::cuda::sim {
 
-__device__ inline float4 lerp4(float4 a, float4 b, float w) {
+__host__ __device__ inline float4 lerp4(float4 a, float4 b, float w) {
   return make_float4(a.x + w * (b.x - a.x), a.y + w * (b.y - a.y), a.z + w * (b.z - a.z), a.w + w * (b.w - a.w));
 }
 
 // Z_wall, Z_wall_near, G_wall, G_wall_near at distance d; zero from h on.
-__device__ inline float4 wall_at(const DeviceBoundaries& b, float h, float d) {
+__host__ __device__ inline float4 wall_at(const DeviceBoundaries& b, float h, float d) {
   if (d >= h) return make_float4(0.0f, 0.0f, 0.0f, 0.0f);
   const float f = fmaxf(d, 0.0f) * (static_cast<float>(b.wall_samples - 1) / h);
   const int i = min(static_cast<int>(f), b.wall_samples - 2);
   const float w = f - static_cast<float>(i);
-  return lerp4(__ldg(&b.wall_table[i]), __ldg(&b.wall_table[i + 1]), w);
+  return lerp4(load(&b.wall_table[i]), load(&b.wall_table[i + 1]), w);
 }
 
 // The sums over the lattice behind both of two perpendicular walls (push along wall a's normal).
-__device__ inline float4 edge_at(const DeviceBoundaries& b, float h, float d_a, float d_b) {
+__host__ __device__ inline float4 edge_at(const DeviceBoundaries& b, float h, float d_a, float d_b) {
   if (d_a >= h || d_b >= h) return make_float4(0.0f, 0.0f, 0.0f, 0.0f);
   const int m = b.edge_samples;
   const float inv_step = static_cast<float>(m - 1) / h;
@@ -32,8 +32,8 @@ __device__ inline float4 edge_at(const DeviceBoundaries& b, float h, float d_a, 
   const int ia = min(static_cast<int>(fa), m - 2), ib = min(static_cast<int>(fb), m - 2);
   const float wa = fa - static_cast<float>(ia), wb = fb - static_cast<float>(ib);
   const float4* e = b.edge_table;
-  const float4 lo = lerp4(__ldg(&e[ia * m + ib]), __ldg(&e[ia * m + ib + 1]), wb);
-  const float4 hi = lerp4(__ldg(&e[(ia + 1) * m + ib]), __ldg(&e[(ia + 1) * m + ib + 1]), wb);
+  const float4 lo = lerp4(load(&e[ia * m + ib]), load(&e[ia * m + ib + 1]), wb);
+  const float4 hi = lerp4(load(&e[(ia + 1) * m + ib]), load(&e[(ia + 1) * m + ib + 1]), wb);
   return make_float4((1 - wa) * lo.x + wa * hi.x, (1 - wa) * lo.y + wa * hi.y, (1 - wa) * lo.z + wa * hi.z,
                      (1 - wa) * lo.w + wa * hi.w);
 }
@@ -45,6 +45,8 @@ template <class F>
 __device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float h, F&& f) {
   float d[3], sign[3];
   bool near[3];
+  // Unrolled: the per-axis arrays stay in registers.
+#pragma unroll
   for (int a = 0; a < 3; ++a) {
     const float xa = component(x, a);
     const float d_lo = xa - b.lo[a];
@@ -56,7 +58,9 @@ __device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float 
     if (d_lo < h) f(wall_at(b, h, d_lo), unit(a, 1.0f));
     if (d_hi < h) f(wall_at(b, h, d_hi), unit(a, -1.0f));
   }
+#pragma unroll
   for (int a = 0; a < 3; ++a) {
+#pragma unroll
     for (int c = a + 1; c < 3; ++c) {
       if (!near[a] || !near[c]) continue;
       const float4 ea = edge_at(b, h, d[a], d[c]), ec = edge_at(b, h, d[c], d[a]);

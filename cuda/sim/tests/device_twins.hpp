@@ -1,0 +1,24 @@
+// The device helpers of cuda/sim (solid.cuh, wall_weight.cuh, grid_search.cuh)
+// called on the host, so tests can hold them against their CPU twins without a GPU.
+#pragma once
+
+#include <cstdint>
+
+#include <vector_types.h>
+
+#include "cuda/sim/device_scene.hpp"
+
+namespace arfluid::cuda::sim::twins {
+
+struct SdfResult {
+  float distance;
+  float normal[3];
+  float velocity[3];  // the solid's material velocity at the point
+};
+
+SdfResult sample_solid(const DeviceSolid& s, float x, float y, float z);
+float4 wall_sums(const DeviceBoundaries& b, float h, float d);
+float4 edge_sums(const DeviceBoundaries& b, float h, float d_a, float d_b);
+uint32_t cell_index(const DeviceGrid& g, float x, float y, float z);
+
+}  // namespace arfluid::cuda::sim::twins

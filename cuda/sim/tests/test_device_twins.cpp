@@ -1,0 +1,115 @@
+// The GPU twins of the CPU's formulas, called on the host (no GPU needed, so
+// this runs in CI too): signed distances, normals and rigid velocities of
+// every solid type at random poses, the Harada wall-weight and edge tables,
+// and the grid's cell index, against sim::Solid, sim::WallWeight and
+// sim::NeighbourGrid.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "cuda/sim/cuda_backend.hpp"
+#include "cuda/sim/tests/device_twins.hpp"
+#include "sim/neighbour_grid.hpp"
+#include "sim/solid.hpp"
+#include "sim/wall_weight.hpp"
+
+using namespace arfluid;
+using Eigen::Vector3f;
+
+namespace {
+
+std::vector<float4> as_float4(const std::vector<sim::WallSample>& table) {
+  std::vector<float4> out;
+  for (const sim::WallSample& s : table) out.push_back(float4{s.density, s.near_density, s.push, s.near_push});
+  return out;
+}
+
+}  // namespace
+
+TEST(CudaTwins, SolidsMatchTheCpu) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int checked = 0, inside = 0;
+  for (const sim::SolidType type : {sim::SolidType::sphere, sim::SolidType::box, sim::SolidType::capsule}) {
+    for (int pose = 0; pose < 20; ++pose) {
+      sim::Solid s;
+      s.type = type;
+      s.radius = 0.03f;
+      s.half_extents = Vector3f(0.04f, 0.02f, 0.03f);
+      s.half_length = 0.05f;
+      s.R_world_solid = Eigen::Quaternionf(Eigen::Vector4f(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+      s.t_world_solid = 0.1f * Vector3f(u(rng), u(rng), u(rng));
+      s.linear_velocity = Vector3f(u(rng), u(rng), u(rng));
+      s.angular_velocity = 5.0f * Vector3f(u(rng), u(rng), u(rng));
+      const cuda::sim::DeviceSolid d = cuda::sim::device_solid(s);
+      EXPECT_FLOAT_EQ(d.bounding_radius, s.bounding_radius());
+      for (int k = 0; k < 200; ++k) {
+        const Vector3f x = s.t_world_solid + 0.06f * Vector3f(u(rng), u(rng), u(rng));
+        const sim::SdfSample cpu = s.sample(x);
+        const Vector3f v_cpu = s.velocity_at(x);
+        const cuda::sim::twins::SdfResult gpu = cuda::sim::twins::sample_solid(d, x.x(), x.y(), x.z());
+        ASSERT_NEAR(gpu.distance, cpu.distance, 1e-6f) << "type " << int(type) << " at " << x.transpose();
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_NEAR(gpu.normal[a], cpu.normal[a], 1e-5f) << "type " << int(type) << " axis " << a;
+          ASSERT_NEAR(gpu.velocity[a], v_cpu[a], 1e-5f) << "type " << int(type) << " axis " << a;
+        }
+        inside += cpu.distance < 0;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(inside, checked / 20) << "too few points inside the solids to test both branches";
+}
+
+TEST(CudaTwins, WallWeightTablesMatchTheCpu) {
+  const float s = 0.01f, h = 0.02f;
+  const sim::WallWeight ww(s, h);
+  const std::vector<float4> table = as_float4(ww.table()), edge = as_float4(ww.edge_table());
+  cuda::sim::DeviceBoundaries b;
+  b.wall_table = table.data();
+  b.wall_samples = static_cast<int>(table.size());
+  b.edge_table = edge.data();
+  b.edge_samples = sim::WallWeight::kEdgeSamples;
+  for (int k = -5; k <= 260; ++k) {
+    const float d = h * static_cast<float>(k) / 250.0f;
+    const sim::WallSample cpu = ww.at(d);
+    const float4 gpu = cuda::sim::twins::wall_sums(b, h, d);
+    ASSERT_NEAR(gpu.x, cpu.density, 1e-6f) << "d = " << d;
+    ASSERT_NEAR(gpu.y, cpu.near_density, 1e-6f) << "d = " << d;
+    ASSERT_NEAR(gpu.z, cpu.push, 1e-6f) << "d = " << d;
+    ASSERT_NEAR(gpu.w, cpu.near_push, 1e-6f) << "d = " << d;
+    for (int m = -2; m <= 52; m += 3) {
+      const float e = h * static_cast<float>(m) / 50.0f;
+      const sim::WallSample ce = ww.edge(d, e);
+      const float4 ge = cuda::sim::twins::edge_sums(b, h, d, e);
+      ASSERT_NEAR(ge.x, ce.density, 1e-5f) << d << ", " << e;
+      ASSERT_NEAR(ge.z, ce.push, 1e-5f) << d << ", " << e;
+      ASSERT_NEAR(ge.w, ce.near_push, 1e-5f) << d << ", " << e;
+    }
+  }
+  EXPECT_GT(ww.at(0.0f).density, 0.1f) << "the table should not be empty";
+}
+
+TEST(CudaTwins, CellIndexMatchesTheCpuGrid) {
+  const Vector3f lo(-0.02f, -0.02f, -0.02f), hi(0.32f, 0.12f, 0.22f);
+  std::vector<Vector3f> none;
+  sim::NeighbourGrid cpu;
+  cpu.build(none, 0.02f, lo, hi);
+  cuda::sim::DeviceGrid gpu{};
+  for (int a = 0; a < 3; ++a) {
+    gpu.origin[a] = cpu.origin[a];
+    gpu.dims[a] = cpu.dims[a];
+  }
+  gpu.inv_cell_size = 1.0f / cpu.cell_size;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.1f, 0.4f);  // some outside: clamped into the border cells
+  for (int k = 0; k < 20000; ++k) {
+    const Vector3f p(u(rng), u(rng), u(rng));
+    const Eigen::Vector3i c = cpu.cell_of(p);
+    ASSERT_EQ(cuda::sim::twins::cell_index(gpu, p.x(), p.y(), p.z()), cpu.linear(c.x(), c.y(), c.z())) << p.transpose();
+  }
+  const Vector3f nan = Vector3f::Constant(std::nanf(""));
+  EXPECT_EQ(cuda::sim::twins::cell_index(gpu, nan.x(), nan.y(), nan.z()), 0u);
+}
