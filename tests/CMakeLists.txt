@@ -5,6 +5,8 @@ if(NOT ARFLUID_TESTS)
 endif()
 add_test(NAME cli_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:arfluid>)
 set_tests_properties(cli_contract PROPERTIES TIMEOUT 300 LABELS "cli")
+add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:arfluid>)
+set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 300 LABELS "cli")
 
 # The live demo in a window: under a private Xvfb (with_xvfb.sh) on whatever
 # Vulkan device presents there (lavapipe in CI). It must open the window (not

@@ -1,10 +1,14 @@
-# Bad input for every command, by class (sourced by cli_contract.sh; uses expect
-# and $ARFLUID): output targets that are not regular files, a full disk,
-# SIGINT/SIGTERM mid-run, a non-empty --out, strict numbers in every numeric
-# option, and nonsense in every file format. Each bad input must give one line
-# naming the option or file and the fault, exit 2 (128 + the signal for a
-# stopped batch command), and leave what was there before untouched: no
-# temporary file, no half file, a device still a device.
+#!/usr/bin/env bash
+# Bad input for every command, by class: output targets that are not regular
+# files, a full disk, SIGINT/SIGTERM mid-run, a non-empty --out, strict numbers
+# in every numeric option, and nonsense in every file format. Each bad input
+# must give one line naming the option or file and the fault, exit 2 (128 +
+# the signal for a stopped batch command), and leave what was there before
+# untouched: no temporary file, no half file, a device still a device.
+# Usage: cli_bad_input.sh path/to/arfluid (a test of its own beside cli_contract).
+set -u
+ARFLUID=$1
+source "$(dirname "$0")/expect.sh"
 B=$(mktemp -d)
 ARFLUID=$(cd "$(dirname "$ARFLUID")" && pwd)/$(basename "$ARFLUID")  # the subshells below change folder
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -208,6 +212,13 @@ expect render_frames_needs_window 2 "--frames requires --window" -- \
   "$ARFLUID" render --mesh x.ply --calib x.yaml --cam-pose 0,0,0,1,0,0,0 --background synthetic --out "$B/n.png" --frames 3
 expect render_vsync_needs_window 2 "--vsync requires --window" -- \
   "$ARFLUID" render --mesh x.ply --calib x.yaml --cam-pose 0,0,0,1,0,0,0 --background synthetic --out "$B/n.png" --vsync off
+expect run_frames_not_synthetic 2 "^arfluid: --frames: applies only to the synthetic source" -- \
+  "$ARFLUID" run --input "$B/none/%04d.png" --calib "$ROOT/calib/synthetic_1280x720.yaml" --frames 10 --headless --out "$B/n"
+expect run_frames_and_duration 2 "^arfluid: --frames: and --duration both set the run's length" -- \
+  "$ARFLUID" run --frames 10 --duration 1 --headless --out "$B/n"
+expect track_noise_not_synthetic 2 "^arfluid: --noise: applies only to the synthetic source" -- \
+  "$ARFLUID" track --input "$B/none.mp4" --calib "$ROOT/calib/synthetic_1280x720.yaml" --noise 2 --out "$B/n.csv"
+expect track_frames_and_duration 2 "^arfluid: --frames: and --duration both" -- "$ARFLUID" track --frames 10 --duration 1 --out "$B/n.csv"
 expect demo_trace_empty 2 "^arfluid: --trace: an empty name" -- "$ARFLUID" demo --trace ""
 expect sim_out_empty 2 "^arfluid: --out: an empty name" -- "$ARFLUID" sim --scene "$B/good.yaml" --steps 1 --out ""
 expect unknown_command_named 2 "^arfluid: unknown command 'frob'$" -- "$ARFLUID" frob a b
@@ -242,6 +253,12 @@ expect scene_binary 2 "binary.yaml: malformed scene file: " -- "$ARFLUID" sim --
 expect scene_directory 2 "$B: is a directory, not a scene file" -- "$ARFLUID" sim --scene "$B" --steps 1 --out "$B/n"
 expect scene_device 2 "/dev/null: is not a regular file" -- "$ARFLUID" mesh --particles "$B/p.csv" --out "$B/n.ply" --scene /dev/null
 expect scene_bad_nothing_written 0 "" -- test ! -e "$B/n"
+# Any other input given a folder or a device: named as such, not as what a parser made of it.
+expect csv_directory 2 "$B/t/dir: is a directory, not a particles CSV" -- "$ARFLUID" mesh --particles "$B/t/dir" --out "$B/n.ply"
+expect ply_device 2 "/dev/zero: is not a regular file" -- \
+  "$ARFLUID" render --mesh /dev/zero --calib "$ROOT/calib/synthetic_1280x720.yaml" --cam-pose 0,0,0.5,1,0,0,0 --background synthetic --out "$B/n.png"
+expect background_directory 2 "$B/t/dir: is a directory, not a background image" -- \
+  "$ARFLUID" render --mesh x.ply --calib "$ROOT/calib/synthetic_1280x720.yaml" --cam-pose 0,0,0.5,1,0,0,0 --background "$B/t/dir" --out "$B/n.png"
 
 # Calibration and markers files: NaN, absurd sizes, empty, a directory.
 cal="$ROOT/calib/synthetic_1280x720.yaml"
@@ -272,3 +289,6 @@ printf 'id,x,y,z\n0,0,0,1e999\n' >"$B/overflow.csv"
 expect csv_overflow 2 "overflow.csv: line 2: column z" -- "$ARFLUID" mesh --particles "$B/overflow.csv" --out "$B/n.ply"
 expect csv_bad_nothing_written 0 "" -- test ! -e "$B/n.ply"
 rm -rf "$B"
+
+echo "$passes passed, $fails failed"
+[[ $fails -eq 0 ]]

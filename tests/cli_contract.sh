@@ -3,26 +3,7 @@
 # and one-line messages for bad input. Usage: cli_contract.sh path/to/arfluid
 set -u
 ARFLUID=$1
-fails=0
-passes=0
-
-expect() {  # expect NAME EXPECTED_RC GREP_PATTERN -- command...
-  local name=$1 want=$2 pattern=$3
-  shift 4
-  local out rc
-  out=$("$@" 2>&1)
-  rc=$?
-  if [[ $rc -ne $want ]]; then
-    echo "FAIL $name: exit $rc, wanted $want; output: $out"
-    fails=$((fails + 1))
-  elif [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL $name: output lacks /$pattern/: $out"
-    fails=$((fails + 1))
-  else
-    echo "ok   $name"
-    passes=$((passes + 1))
-  fi
-}
+source "$(dirname "$0")/expect.sh"
 
 expect help 0 "Usage" -- "$ARFLUID" --help
 expect version 0 "^arfluid [0-9]+\.[0-9]+\.[0-9]+" -- "$ARFLUID" --version

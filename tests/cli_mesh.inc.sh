@@ -29,7 +29,7 @@ expect mesh_options 0 "block3.ply: .* 1 components" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/block.csv" --out "$mesh_dir/block3.ply" --spacing 0.01 \
   --taubin-steps 3 --min-component-triangles 10 --cell-size 0.004 --kernel-radius 0.025 --iso 0.4
 cp "$mesh_dir/block.ply" "$mesh_dir/block.ply.orig"
-expect mesh_missing_file 2 "nope.csv: cannot open file" -- \
+expect mesh_missing_file 2 "nope.csv: no such particles CSV" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/nope.csv" --out "$mesh_dir/block.ply"
 expect mesh_missing_column 2 "nocol.csv: line 1: the header lacks column z" -- \
   "$ARFLUID" mesh --particles "$mesh_dir/nocol.csv" --out "$mesh_dir/block.ply"

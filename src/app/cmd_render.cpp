@@ -34,6 +34,7 @@
 #include "render/renderer.hpp"
 #include "render/window.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 #include "runtime/pose.hpp"
 #include "runtime/time.hpp"
 
@@ -87,6 +88,7 @@ int run_render(const RenderOptions& o) {
     background = camera.render(T_world_camera, nullptr, 0);
   } else {
     if (!o.markers.empty()) throw InputError("--markers", "applies only to --background synthetic");
+    check_input_file(o.background, "background image");
     background = cv::imread(o.background, cv::IMREAD_COLOR);
     if (background.empty()) throw InputError(o.background, "missing or not a readable image");
     capture::check_image_size(calib, background.cols, background.rows, o.background);

@@ -50,6 +50,7 @@ struct RunOptions {
   int width = 0, height = 0, sim_threads = 1;
   long long synthetic_frames = 300;  // synthetic source without --duration (< 0: endless)
   bool window_realtime = false;      // the demo in a window runs in real time
+  bool frames_given = false;         // --frames on the command line
 };
 
 struct RunControls {
@@ -179,6 +180,8 @@ int run_live(const RunOptions& o) {
   so.height = o.height;
   so.markers = lo.markers;
   const double source_fps = o.fps > 0 ? o.fps : 30.0;
+  if (o.frames_given && !synthetic) throw InputError("--frames", "applies only to the synthetic source (use --duration)");
+  if (o.frames_given && o.duration_s > 0) throw InputError("--frames", "and --duration both set the run's length; give one");
   if (synthetic) so.frames = o.duration_s > 0 ? std::llround(o.duration_s * source_fps) : o.synthetic_frames;
   if (o.calib.empty() && !synthetic)
     throw InputError("--calib", "a calibration file is needed for " + o.input + " (see calib/ or `arfluid calibrate`)");
@@ -321,7 +324,8 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
       ->check(real_in(0, 1e7));
   cmd.add_option("--frames", o.synthetic_frames, "Synthetic source: frames to show without --duration (-1: endless)")
       ->capture_default_str()
-      ->check(integer_in(-1, 1'000'000'000));
+      ->check(integer_in(-1, 1'000'000'000))
+      ->each([&o](const std::string&) { o.frames_given = true; });
   cmd.add_option("--trace", o.trace, "Write a Chrome Trace Event JSON file (Perfetto, chrome://tracing)")
       ->check(non_empty_path());
   cmd.add_option("--profile", o.profile, "Print the latency profile at the end and write it as JSON (profiling/report.py)")

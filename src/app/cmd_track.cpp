@@ -35,6 +35,9 @@ struct TrackOptions {
 int run_track(const TrackOptions& o) {
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
   capture::MarkerLayout layout = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
+  if (!synthetic && (o.noise >= 0 || o.blur > 0))
+    throw InputError(o.noise >= 0 ? "--noise" : "--blur", "applies only to the synthetic source, not " + o.input);
+  if (o.frames >= 0 && o.duration_s > 0) throw InputError("--frames", "and --duration both set the run's length; give one");
   if (o.calib.empty() && !synthetic)
     throw InputError("--calib", "a calibration file is needed for " + o.input + " (see calib/ or `arfluid calibrate`)");
 

@@ -6,6 +6,7 @@
 
 #include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 #include "runtime/file_storage_error.hpp"
 
 namespace arfluid::capture {
@@ -13,10 +14,7 @@ namespace arfluid::capture {
 namespace {
 
 cv::FileStorage open_for_reading(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, "calibration file not found");
-  if (std::filesystem::is_directory(path)) throw InputError(path, "is a directory, not a calibration file");
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path, "the calibration file is empty");
+  check_input_file(path, "calibration file");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open calibration file");

@@ -7,6 +7,7 @@
 
 #include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 #include "runtime/file_storage_error.hpp"
 
 namespace arfluid::capture {
@@ -89,10 +90,7 @@ MarkerLayout default_marker_layout() {
 }
 
 MarkerLayout load_markers(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, "markers file not found");
-  if (std::filesystem::is_directory(path)) throw InputError(path, "is a directory, not a markers file");
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path, "the markers file is empty");
+  check_input_file(path, "markers file");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open markers file");

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 
 namespace arfluid::mesh {
 
@@ -35,6 +36,7 @@ void split(std::string_view line, std::vector<std::string_view>& fields) {
 }  // namespace
 
 std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
+  check_input_file(path, "particles CSV");
   std::ifstream f(path);
   if (!f) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
   auto fail = [&](size_t line, const std::string& fault) {

@@ -16,6 +16,7 @@
 #include "mesh/taubin_smoothing.hpp"
 #include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 
 namespace arfluid::mesh {
 
@@ -172,6 +173,7 @@ class Cursor {
 }  // namespace
 
 Mesh read_ply(const std::string& path) {
+  check_input_file(path, "PLY file");
   std::string data;
   {
     std::ifstream f(path, std::ios::binary);

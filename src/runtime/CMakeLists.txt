@@ -2,6 +2,7 @@
 # mailboxes, stage threads, the fixed-rate loop and per-frame tracing.
 add_library(arfluid_runtime STATIC
   atomic_file.cpp
+  input_file.cpp
   stage.cpp
   trace.cpp
 )

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "runtime/errors.hpp"
+#include "runtime/input_file.hpp"
 #include "runtime/file_storage_error.hpp"
 #include "sim/parameters.hpp"
 
@@ -247,12 +248,7 @@ void check_physics(const SceneDesc& s, const Reader& r) {
 }  // namespace
 
 SceneDesc load_scene(const std::string& path) {
-  namespace fs_ = std::filesystem;
-  std::error_code ec;
-  if (fs_::is_directory(path, ec)) throw InputError(path, "is a directory, not a scene file");
-  if (!fs_::exists(path, ec)) throw InputError(path, "no such scene file");
-  if (!fs_::is_regular_file(path, ec)) throw InputError(path, "is not a regular file (a device or a FIFO?)");
-  if (fs_::file_size(path, ec) == 0) throw InputError(path, "the scene file is empty");
+  check_input_file(path, "scene file");
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open or parse the scene file");

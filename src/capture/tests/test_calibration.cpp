@@ -62,7 +62,7 @@ TEST(Calibration, ShippedFilesLoad) {
 
 TEST(Calibration, BadFilesNameTheFileAndTheFault) {
   const auto d = temp_dir();
-  EXPECT_NE(error_of((d / "missing.yaml").string()).find("not found"), std::string::npos);
+  EXPECT_NE(error_of((d / "missing.yaml").string()).find("no such calibration file"), std::string::npos);
   write(d / "garbage.yaml", "%YAML:1.0\n: : [ unclosed\n");
   EXPECT_NE(error_of((d / "garbage.yaml").string()).find("garbage.yaml"), std::string::npos);
   write(d / "nokey.yaml", "%YAML:1.0\nimage_width: 640\nimage_height: 480\n");

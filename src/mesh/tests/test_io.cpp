@@ -168,7 +168,7 @@ TEST_F(PlyTest, MalformedFilesAreRefusedWithPathAndFault) {
     const std::string p = write(c.name, c.text);
     expect_input_error([&] { read_ply(p); }, p, c.fault);
   }
-  expect_input_error([&] { read_ply(path("missing.ply")); }, path("missing.ply"), "cannot open file");
+  expect_input_error([&] { read_ply(path("missing.ply")); }, path("missing.ply"), "no such PLY file");
 }
 
 TEST_F(PlyTest, FailedWriteNamesTheFileAndLeavesNothing) {
@@ -203,7 +203,8 @@ TEST_F(CsvTest, BadFilesNameTheFileAndLine) {
     const char* text;
     const char* fault;
   } cases[] = {
-      {"empty.csv", "", "line 1: no header line"},
+      {"empty.csv", "", "the particles CSV is empty"},
+      {"newline.csv", "\n", "line 1: no header line"},
       {"cols.csv", "id,x,vx\n0,1,2\n", "line 1: the header lacks column y, z"},
       {"rows.csv", "id,x,y,z,vx,vy,vz\n\n", "no particle rows"},
       {"nan.csv", "id,x,y,z,vx,vy,vz\n0,1,2,3,0,0,0\n1,1,nan,3,0,0,0\n", "line 3: column y is nan"},
@@ -220,7 +221,7 @@ TEST_F(CsvTest, BadFilesNameTheFileAndLine) {
     const std::string p = write(c.name, c.text);
     expect_input_error([&] { read_particles_csv(p); }, p, c.fault);
   }
-  expect_input_error([&] { read_particles_csv(path("missing.csv")); }, path("missing.csv"), "cannot open file");
+  expect_input_error([&] { read_particles_csv(path("missing.csv")); }, path("missing.csv"), "no such particles CSV");
 }
 
 TEST(SpacingEstimate, RecoversTheLatticeSpacing) {

@@ -109,7 +109,10 @@ blocks: [ { min: [0, 0, 0], max: [0.2, 0.2, 0.2] } ]
 }
 
 TEST(SceneFile, RejectsBadInputNamingTheKey) {
-  expect_rejected("particle_spacing: 0.01", "particle_spacing: -0.01", {"particle_spacing", "positive"});
+  expect_rejected("particle_spacing: 0.01", "particle_spacing: -0.01", {"particle_spacing", "outside the sane range 0.0001 to 1 m"});
+  expect_rejected("rate: 240", "rate: 240\nrate: 120", {"rate", "given twice"});
+  expect_rejected("  stiffness: 1500", "  stiffness: 1.0e30", {"fluid.stiffness", "outside the sane range", "times the default"});
+  expect_rejected("particle_spacing: 0.01", "particle_spacing: 0.0001", {"blocks", "particles", "GB"});
   expect_rejected("type: sphere", "type: torus", {"solids[0].type", "torus"});
   expect_rejected("rate: 240", "rate: 240\nviscosity: 3", {"viscosity", "unknown key"});
   expect_rejected("  stiffness: 1500", "  stiffnes: 1500", {"fluid.stiffnes", "unknown key"});
