@@ -44,7 +44,7 @@ CLI::Validator real_in(double lo, double hi, bool lo_open) {
         if (v < lo || (lo_open && v == lo) || v > hi) return as_typed(input) + " is out of range; wanted " + range;
         return {};
       },
-      "REAL in " + std::string(lo_open ? "(" : "[") + format(lo) + ", " + format(hi) + "]");
+      std::string(lo_open ? "(" : "[") + format(lo) + ", " + format(hi) + "]");
 }
 
 CLI::Validator integer_in(long long lo, long long hi) {
@@ -63,13 +63,13 @@ CLI::Validator integer_in(long long lo, long long hi) {
         input = std::to_string(v);  // CLI11 converts what was checked, nothing else
         return {};
       },
-      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
 CLI::Validator non_empty_path() {
   return CLI::Validator(
       [](std::string& input) -> std::string { return input.empty() ? "an empty name; give a file or folder" : ""; },
-      "PATH");
+      "NOT EMPTY");
 }
 
 }  // namespace arfluid::app
