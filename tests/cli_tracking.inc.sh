@@ -9,6 +9,10 @@ expect track_synthetic 0 "10 frames from synthetic camera" -- "$ARFLUID" track -
 expect track_synthetic_blurred 0 "5 frames from synthetic camera .*tool in 5" -- "$ARFLUID" track --input synthetic --frames 5 --noise 2 --blur 0.8 --out "$T/f.csv"
 # The stirring script through 1/60 s exposures: the board is found in every frame.
 expect track_synthetic_stir 0 "20 frames from synthetic camera .*world board in 20" -- "$ARFLUID" track --input synthetic:stir --frames 20 --out "$T/s.csv"
+# Through a lens with distortion (the synthetic camera films through --calib), and without motion blur.
+expect track_synthetic_distorted 0 "30 frames from synthetic camera .*world board in 30, tool in 30" -- "$ARFLUID" track --input synthetic --frames 30 --calib "$ROOT/calib/synthetic_1280x720_distorted.yaml" --out "$T/d.csv"
+expect track_synthetic_no_exposure 0 "10 frames from synthetic camera .*tool in 10" -- "$ARFLUID" track --input synthetic:stir --frames 10 --exposure 0 --out "$T/e.csv"
+expect track_exposure_not_synthetic 2 "--exposure: applies only to the synthetic source" -- "$ARFLUID" track --input 0 --exposure 0.01 --calib "$ROOT/calib/webcam_640x480.yaml" --out "$T/e2.csv"
 expect track_csv_header 0 "^frame,t,world_found,tool_found,cam_tx,cam_ty,cam_tz,cam_qw,cam_qx,cam_qy,cam_qz,raw_tx,raw_ty,raw_tz,raw_qw,raw_qx,raw_qy,raw_qz,tool_tx,tool_ty,tool_tz,tool_qw,tool_qx,tool_qy,tool_qz$" -- head -n 1 "$T/p.csv"
 expect track_csv_rows 0 "^11$" -- bash -c "wc -l < '$T/p.csv'"
 expect track_csv_found 0 "^9,0.300000,1,1,[-0-9.]+(,[-0-9.]+){20}$" -- tail -n 1 "$T/p.csv"

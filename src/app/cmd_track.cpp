@@ -29,14 +29,15 @@ struct TrackOptions {
   double fps = 0, duration_s = 0;
   long long frames = -1;
   int width = 0, height = 0;
-  double noise = -1, blur = 0;
+  double noise = -1, blur = 0, exposure_s = -1;
 };
 
 int run_track(const TrackOptions& o) {
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
   capture::MarkerLayout layout = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
-  if (!synthetic && (o.noise >= 0 || o.blur > 0))
-    throw InputError(o.noise >= 0 ? "--noise" : "--blur", "applies only to the synthetic source, not " + o.input);
+  if (!synthetic && (o.noise >= 0 || o.blur > 0 || o.exposure_s >= 0))
+    throw InputError(o.noise >= 0 ? "--noise" : o.blur > 0 ? "--blur" : "--exposure",
+                     "applies only to the synthetic source, not " + o.input);
   if (o.frames >= 0 && o.duration_s > 0) throw InputError("--frames", "and --duration both set the run's length; give one");
   if (o.calib.empty() && !synthetic)
     throw InputError("--calib", "a calibration file is needed for " + o.input + " (see calib/ or `arfluid calibrate`)");
@@ -48,7 +49,15 @@ int run_track(const TrackOptions& o) {
   so.height = o.height;
   so.noise_sigma = o.noise;
   so.blur_sigma = o.blur;
+  so.exposure_s = o.exposure_s;
   so.markers = layout;
+  // The synthetic camera films through a given calibration of its size, distortion
+  // included (one of another size is refused below, as for any source).
+  if (synthetic && !o.calib.empty()) {
+    capture::CameraCalibration c = capture::load_calibration(o.calib);
+    if (c.image_width == (o.width > 0 ? o.width : 1280) && c.image_height == (o.height > 0 ? o.height : 720))
+      so.calibration = std::move(c);
+  }
   if (synthetic) {
     const double fps = o.fps > 0 ? o.fps : 30.0;
     so.frames = o.frames >= 0 ? o.frames : o.duration_s > 0 ? static_cast<long long>(std::lround(o.duration_s * fps)) : 300;
@@ -62,7 +71,9 @@ int run_track(const TrackOptions& o) {
   capture::check_image_size(calib, source->frame_size().width, source->frame_size().height,
                             calib_name + " (for " + source->name() + ")");
 
-  tracking::Tracker tracker(calib, layout);
+  tracking::TrackerParams params;
+  if (o.exposure_s >= 0) params.exposure_s = o.exposure_s;  // the tracker's blur estimate knows the exposure
+  tracking::Tracker tracker(calib, layout, params);
   tracking::PosesCsvWriter csv(o.out);
   long long limit = !synthetic && o.frames >= 0 ? o.frames : -1;
   if (!synthetic && o.duration_s > 0) limit = static_cast<long long>(std::lround(o.duration_s * source->fps()));
@@ -116,6 +127,8 @@ void register_track(CLI::App& app, CommandFn& run) {
   cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(real_in(0, 255));
   cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (0: none)")->capture_default_str()
       ->check(real_in(0, 50));
+  cmd->add_option("--exposure", o->exposure_s, "synthetic exposure time, s: motion blur (default 1/60; 0: none)")
+      ->check(real_in(0, 1));
   cmd->callback([o, &run] { run = [o] { return run_track(*o); }; });
 }
 
