@@ -239,6 +239,8 @@ scene_bad substeps_huge "fluid.max_substeps: 1e\+05 is outside the sane range 1 
 scene_bad rate_huge "rate: 1e\+300 is outside the sane range 1 to 1e\+05 steps per second" "rate: 1.0e300"
 scene_bad rate_nan "rate: expected a finite number" "rate: .nan"
 scene_bad gravity_huge "gravity: 1e\+05 is outside the sane range 0 to 1000" "gravity: [0, 0, -1.0e5]"
+scene_bad position_far "solids\[0\].position\[0\]: 1e\+30 is outside the sane range -1e\+04 to 1e\+04 m" "solids:
+  - { type: sphere, radius: 0.01, position: [1.0e30, 0, 0] }"
 scene_bad radius_huge "solids\[0\].radius: 1e\+09 is outside the sane range 0 to 100 m" "solids:
   - { type: sphere, radius: 1.0e9 }"
 printf '%%YAML:1.0\n---\nparticle_spacing: 0.0001\ncontainer: { min: [0, 0, 0], max: [1, 1, 1] }\nblocks:\n  - { min: [0, 0, 0], max: [1, 1, 1] }\n' >"$B/huge.yaml"

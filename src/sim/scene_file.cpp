@@ -27,6 +27,7 @@ namespace arfluid::sim {
 namespace {
 
 constexpr double kMaxSizeM = 100;          // a solid or a box side, m
+constexpr double kMaxCoordinateM = 1e4;    // a box corner or a solid's position, m
 constexpr double kMaxParticles = 50e6;     // beyond any machine we run on
 constexpr double kBytesPerParticle = 1500; // state, neighbour lists, grid: the order of it
 
@@ -99,6 +100,13 @@ struct Reader {
     return v;
   }
 
+  // A point in the world: each coordinate within kMaxCoordinateM of the origin.
+  Eigen::Vector3f position(const cv::FileNode& n, const std::string& key) const {
+    const Eigen::Vector3f v = vec3(n, key);
+    for (int i = 0; i < 3; ++i) in_range(v[i], key + "[" + std::to_string(i) + "]", -kMaxCoordinateM, kMaxCoordinateM, "m");
+    return v;
+  }
+
   Eigen::Quaternionf quat(const cv::FileNode& n, const std::string& key) const {
     if (!n.isSeq() || n.size() != 4) fail(key, "expected a unit quaternion [qw, qx, qy, qz]");
     double q[4];
@@ -118,7 +126,7 @@ struct Reader {
     only_keys(n, key, {"min", "max"});
     if (n["min"].empty()) fail(key + ".min", "missing");
     if (n["max"].empty()) fail(key + ".max", "missing");
-    return Aabb{vec3(n["min"], key + ".min"), vec3(n["max"], key + ".max")};
+    return Aabb{position(n["min"], key + ".min"), position(n["max"], key + ".max")};
   }
 
   SolidDesc solid(const cv::FileNode& n, const std::string& key) const {
@@ -159,7 +167,7 @@ struct Reader {
         fail(key + ".attach", "unknown attachment '" + a + "' (known: world, tool)");
       }
     }
-    if (!n["position"].empty()) d.position = vec3(n["position"], key + ".position");
+    if (!n["position"].empty()) d.position = position(n["position"], key + ".position");
     if (!n["rotation"].empty()) d.rotation = quat(n["rotation"], key + ".rotation");
     const cv::FileNode path = n["path"];
     if (!path.empty()) {
