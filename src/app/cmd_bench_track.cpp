@@ -14,6 +14,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "app/commands.hpp"
+#include "app/number_options.hpp"
 #include "runtime/errors.hpp"
 #include "runtime/machine.hpp"
 #include "tracking/bench/sequence_bench.hpp"
@@ -51,9 +52,9 @@ void register_bench_track(CLI::App& bench, CommandFn& run) {
   CLI::App* cmd = bench.add_subcommand("track", "Tracking on hard synthetic sequences against truth, beside plain OpenCV aruco");
   cmd->add_option("--input", o->inputs, "synthetic:PRESET, repeatable (default: stir, still and far)");
   cmd->add_option("--frames", o->sequence.frames, "frames per sequence (default: the whole script: stir 6.5 s, still 3 s, others 5 s)")
-      ->check(CLI::Range(1LL, 100000LL));
-  cmd->add_option("--noise", o->sequence.noise, "sensor noise, grey levels")->capture_default_str()->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--exposure", o->sequence.exposure_s, "exposure time, s (0: no motion blur)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->check(integer_in(1, 100000));
+  cmd->add_option("--noise", o->sequence.noise, "sensor noise, grey levels")->capture_default_str()->check(real_in(0, 100));
+  cmd->add_option("--exposure", o->sequence.exposure_s, "exposure time, s (0: no motion blur)")->capture_default_str()->check(real_in(0, 1));
   cmd->add_option("--calib", o->sequence.calib, "calibration the synthetic camera films through (its distortion too); default its exact one");
   cmd->add_option("--save-frames", o->sequence.save_frames, "write every frame as PNG into this folder");
   cmd->callback([o, &run] { run = [o] { return run_bench_track(*o); }; });

@@ -91,8 +91,11 @@ void print_sequence_report(const SequenceOptions& o, const Sequence& s) {
     std::printf(" stirring only (%.1f-%.1f s):\n", s.script.stir_from_s, s.script.stir_to_s);
     print_scores(s, a, b);
   }
-  std::printf(" filtered / raw mean error, worst 1 s window: %.2f (target <= 1)\n",
-              worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps)));
+  if (n >= static_cast<int>(s.fps))
+    std::printf(" filtered / raw mean error, worst 1 s window: %.2f (target <= 1)\n",
+                worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps)));
+  else
+    std::printf(" filtered / raw mean error, worst 1 s window: n/a (the sequence is shorter than 1 s)\n");
   for (int i = 1; i < n; ++i)
     if (s.truth[i].tool_visible && !s.truth[i - 1].tool_visible)
       std::printf(" back in view at frame %d: reacquired after %d frames (filtered), %d (raw), %d (plain OpenCV)\n", i,
