@@ -9,9 +9,7 @@
 
 namespace arfluid::tracking {
 
-namespace {
-
-Pose pose_from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
+Pose pose_from_rodrigues(const cv::Mat& rvec, const cv::Mat& tvec) {
   cv::Mat Rm;
   cv::Rodrigues(rvec, Rm);
   Pose T = Pose::Identity();
@@ -21,6 +19,8 @@ Pose pose_from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
   }
   return T;
 }
+
+namespace {
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
@@ -36,6 +36,13 @@ double sigma_from_rms(double rms_px, int points, double floor_px) {
 
 }  // namespace
 
+void set_subpixel_corners(cv::aruco::DetectorParameters& p) {
+  p.cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  p.cornerRefinementWinSize = 4;
+  p.cornerRefinementMaxIterations = 30;
+  p.cornerRefinementMinAccuracy = 0.01;
+}
+
 cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters() {
   auto p = cv::aruco::DetectorParameters::create();
   p->useAruco3Detection = true;
@@ -48,10 +55,7 @@ cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters() {
   p->adaptiveThreshWinSizeMin = 5;
   p->adaptiveThreshWinSizeMax = 25;
   p->adaptiveThreshWinSizeStep = 10;
-  p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  p->cornerRefinementWinSize = 4;
-  p->cornerRefinementMaxIterations = 30;
-  p->cornerRefinementMinAccuracy = 0.01;
+  set_subpixel_corners(*p);
   return p;
 }
 
@@ -68,10 +72,7 @@ cv::Ptr<cv::aruco::DetectorParameters> blur_detector_parameters() {
   p->maxErroneousBitsInBorderRate = 0.7;
   p->errorCorrectionRate = 1.0;
   p->minOtsuStdDev = 2.0;
-  p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-  p->cornerRefinementWinSize = 4;
-  p->cornerRefinementMaxIterations = 30;
-  p->cornerRefinementMinAccuracy = 0.01;
+  set_subpixel_corners(*p);
   return p;
 }
 
@@ -146,7 +147,7 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
     sum2 += r.dot(r);
   }
   PoseMeasurement m;
-  m.T_camera_body = pose_from_cv(rvec, tvec);
+  m.T_camera_body = pose_from_rodrigues(rvec, tvec);
   m.markers = markers;
   m.rms_px = std::sqrt(sum2 / (2.0 * img.size()));
   m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj,
@@ -172,7 +173,7 @@ std::optional<ToolCandidates> MarkerDetector::tool_from_corners(const std::vecto
   out.count = std::min(n, 2);
   for (int i = 0; i < out.count; ++i) {
     PoseMeasurement& m = out.solution[i];
-    m.T_camera_body = pose_from_cv(rvecs[i], tvecs[i]);
+    m.T_camera_body = pose_from_rodrigues(rvecs[i], tvecs[i]);
     std::vector<cv::Point2f> proj;
     cv::projectPoints(obj, rvecs[i], tvecs[i], calib_.camera_matrix, calib_.distortion, proj);
     double sum2 = 0;

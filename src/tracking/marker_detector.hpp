@@ -44,6 +44,10 @@ cv::Ptr<cv::aruco::DetectorParameters> tuned_detector_parameters();
 cv::Ptr<cv::aruco::DetectorParameters> blur_detector_parameters();
 
 cv::Mat to_grey(const cv::Mat& image);  // BGR or grey in, grey out (no copy when grey)
+// Sub-pixel corner refinement as both our parameter sets use it (window 4, 30 iterations, 0.01 px).
+void set_subpixel_corners(cv::aruco::DetectorParameters& p);
+// T_camera_body from OpenCV's rotation (Rodrigues) and translation vectors.
+Pose pose_from_rodrigues(const cv::Mat& rvec, const cv::Mat& tvec);
 
 struct Detections {
   std::vector<int> ids;

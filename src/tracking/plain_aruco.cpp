@@ -3,22 +3,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tracking/marker_detector.hpp"
+
 namespace arfluid::tracking {
-
-namespace {
-
-Pose pose_from(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
-  cv::Matx33d R;
-  cv::Rodrigues(rvec, R);
-  Pose T = Pose::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) T.linear()(r, c) = R(r, c);
-    T.translation()[r] = tvec[r];
-  }
-  return T;
-}
-
-}  // namespace
 
 PlainAruco::PlainAruco(capture::CameraCalibration calib, capture::MarkerLayout layout)
     : calib_(std::move(calib)), layout_(std::move(layout)), params_(cv::aruco::DetectorParameters::create()) {
@@ -43,7 +30,7 @@ PlainAruco::Result PlainAruco::process(const cv::Mat& bgr) {
   cv::Vec3d rvec, tvec;
   if (!ids.empty() && cv::aruco::estimatePoseBoard(corners, ids, board_, calib_.camera_matrix, calib_.distortion, rvec,
                                                    tvec) > 0) {
-    out.T_world_camera = pose_from(rvec, tvec).inverse();
+    out.T_world_camera = pose_from_rodrigues(cv::Mat(rvec), cv::Mat(tvec)).inverse();
     last_camera_ = out.T_world_camera;
   }
   for (size_t i = 0; i < ids.size(); ++i) {
@@ -52,7 +39,7 @@ PlainAruco::Result PlainAruco::process(const cv::Mat& bgr) {
     cv::aruco::estimatePoseSingleMarkers(std::vector<std::vector<cv::Point2f>>{corners[i]},
                                          static_cast<float>(layout_.tool.marker_length), calib_.camera_matrix,
                                          calib_.distortion, rvecs, tvecs);
-    out.T_world_tool = *last_camera_ * pose_from(rvecs[0], tvecs[0]);
+    out.T_world_tool = *last_camera_ * pose_from_rodrigues(cv::Mat(rvecs[0]), cv::Mat(tvecs[0]));
   }
   return out;
 }
