@@ -304,7 +304,7 @@ int run_live(const RunOptions& o) {
 // The options of `run`, also taken by `demo` (which starts from other defaults).
 void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--input", o.input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
-                                       "or synthetic[:default|still|fast|hidden]")
+                                       "or synthetic[:default|still|fast|hidden|stir|far]")
       ->capture_default_str();
   cmd.add_option("--calib", o.calib, "Camera calibration (YAML/JSON); default for synthetic: its exact one")
       ->check(non_empty_path());

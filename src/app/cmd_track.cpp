@@ -109,7 +109,7 @@ void register_track(CLI::App& app, CommandFn& run) {
   auto o = std::make_shared<TrackOptions>();
   CLI::App* cmd = app.add_subcommand("track", "Track the world board and the tool; write the poses CSV");
   cmd->add_option("--input", o->input, "SRC: camera index, video file, image pattern (frames/%04d.png), folder, "
-                                       "or synthetic[:default|still|fast|hidden|charuco]")
+                                       "or synthetic[:default|still|fast|hidden|stir|far|charuco]")
       ->capture_default_str();
   cmd->add_option("--calib", o->calib, "camera calibration (YAML/JSON); default for synthetic: its exact one");
   cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
