@@ -97,11 +97,16 @@ SyntheticCamera::SyntheticCamera(CameraCalibration calib, MarkerLayout layout, S
 // Sub-exposure instant k of n about t: evenly spaced over [t - e/2, t + e/2].
 static double sub_instant(double t, double e, int k, int n) { return t + e * ((k + 0.5) / n - 0.5); }
 
+std::vector<ConvexPiece> SyntheticCamera::hand(double thumb_reach) const {
+  const double L = layout_.tool.marker_length;
+  return hand_pieces(L, 0.5 * L + kCardMarginM, thumb_reach);
+}
+
 std::vector<Eigen::Vector3d> SyntheticCamera::tool_points(double thumb_reach) const {
-  const double L = layout_.tool.marker_length, c = 0.5 * L + kCardMarginM;
+  const double c = 0.5 * layout_.tool.marker_length + kCardMarginM;
   std::vector<Eigen::Vector3d> pts = {{-c, -c, 0}, {c, -c, 0}, {c, c, 0}, {-c, c, 0}};
   if (script_.hand)
-    for (const ConvexPiece& piece : hand_pieces(L, c, thumb_reach)) pts.insert(pts.end(), piece.begin(), piece.end());
+    for (const ConvexPiece& piece : hand(thumb_reach)) pts.insert(pts.end(), piece.begin(), piece.end());
   return pts;
 }
 
@@ -142,8 +147,7 @@ void SyntheticCamera::draw_tool(cv::Mat& hi, const Eigen::Matrix3d& K, const Pos
   draw_plane(hi, K, T_camera_tool, card_);
   draw_plane(hi, K, T_camera_tool, tool_marker_);
   if (script_.hand)
-    draw_pieces(hi, K, T_camera_tool, hand_pieces(layout_.tool.marker_length, 0.5 * layout_.tool.marker_length + kCardMarginM, reach),
-                kSkinGrey);
+    draw_pieces(hi, K, T_camera_tool, hand(reach), kSkinGrey);
 }
 
 cv::Mat SyntheticCamera::downsample(const cv::Mat& hi, cv::Size size) const {
@@ -282,11 +286,8 @@ double SyntheticCamera::tool_visible_fraction(double t) const {
   };
   cv::Mat mask(box.size(), CV_8UC1, cv::Scalar(0));
   fill(mask, quad, 255);
-  if (script_.hand) {
-    const double L = layout_.tool.marker_length;
-    for (const auto& outline : project_pieces(K, T, hand_pieces(L, 0.5 * L + kCardMarginM, script_.thumb_reach(t))))
-      fill(mask, outline, 0);
-  }
+  if (script_.hand)
+    for (const auto& outline : project_pieces(K, T, hand(script_.thumb_reach(t)))) fill(mask, outline, 0);
   return std::min(1.0, cv::countNonZero(mask) / area);
 }
 

@@ -31,6 +31,7 @@
 
 #include "capture/calibration.hpp"
 #include "capture/frame_source.hpp"
+#include "capture/hand_occluder.hpp"
 #include "capture/markers.hpp"
 #include "capture/plane_renderer.hpp"
 #include "capture/synthetic_script.hpp"
@@ -94,6 +95,7 @@ class SyntheticCamera final : public FrameSource {
   // Draws the tool over `board` (CV_32F, output size) as the mean of n
   // sub-exposures spread over `span` seconds about t, within the tool's region.
   void composite_tool(cv::Mat& board, double t, double span, int n) const;
+  std::vector<ConvexPiece> hand(double thumb_reach) const;             // hand_occluder.hpp, for this card
   std::vector<Eigen::Vector3d> tool_points(double thumb_reach) const;  // what bounds the tool and hand, tool frame
 };
 
