@@ -18,7 +18,7 @@ SECONDS_PER_COUNT=${1:-2}
   time cmake --build build-core -j "$(nproc)" 2>&1 | grep -E "error|warning|Error" ; true
 } 2>&1 | tee "$OUT/build.log"
 test -x build-core/cuda/cuda_sim_test || { echo "build failed"; exit 1; }
-(cd build-core && ctest -j 4 --timeout 300 -L gpu -V >"$OUT/gpu-tests-full.log" 2>&1)
+(cd build-core && ctest -j 4 --timeout 240 -L gpu -V >"$OUT/gpu-tests-full.log" 2>&1)
 grep -E "^[0-9]+: (first|dam|tank|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[ )|tests passed|Failed|Test #" \
   "$OUT/gpu-tests-full.log" | tee "$OUT/gpu-tests.log"
 timeout 240 build-core/cuda/arfluid_cuda_sim_bench "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"

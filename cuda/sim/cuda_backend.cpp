@@ -134,25 +134,18 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup) {
 
   const int n = static_cast<int>(setup.state.size());
   particles_.n = n;
-  particles_.x = memory_.device_array<float4>(n);
-  particles_.v = memory_.device_array<float4>(n);
-  particles_.x_pred = memory_.device_array<float4>(n);
-  particles_.x_relaxed = memory_.device_array<float4>(n);
-  particles_.id = memory_.device_array<uint32_t>(n);
-  particles_.density = memory_.device_array<float>(n);
-  particles_.near_density = memory_.device_array<float>(n);
-  particles_.pressure = memory_.device_array<float>(n);
-  particles_.near_pressure = memory_.device_array<float>(n);
-  g.keys = memory_.device_array<uint32_t>(n);
-  g.keys_sorted = memory_.device_array<uint32_t>(n);
-  g.order = memory_.device_array<uint32_t>(n);
-  g.order_sorted = memory_.device_array<uint32_t>(n);
+  for (float4** a : {&particles_.x, &particles_.v, &particles_.x_pred, &particles_.x_relaxed, &g.x_alt, &g.v_alt}) {
+    *a = memory_.device_array<float4>(n);
+  }
+  for (float** a : {&particles_.density, &particles_.near_density, &particles_.pressure, &particles_.near_pressure}) {
+    *a = memory_.device_array<float>(n);
+  }
+  for (uint32_t** a : {&particles_.id, &g.id_alt, &g.keys, &g.keys_sorted, &g.order, &g.order_sorted}) {
+    *a = memory_.device_array<uint32_t>(n);
+  }
   g.cell_start = memory_.device_array<uint32_t>(static_cast<size_t>(g.cells) + 1);
   g.sort_temp_bytes = sort_temp_bytes(n, g.key_bits);
   g.sort_temp = memory_.device_array<unsigned char>(g.sort_temp_bytes);
-  g.x_alt = memory_.device_array<float4>(n);
-  g.v_alt = memory_.device_array<float4>(n);
-  g.id_alt = memory_.device_array<uint32_t>(n);
   grid_.cell_start = g.cell_start;
   totals_ = memory_.device_array<DeviceTotals>(1);
   totals_host_ = memory_.pinned_array<DeviceTotals>(1);

@@ -7,6 +7,13 @@
 // median batch gives ms per substep. Whole scene steps (all their CFL
 // substeps and the one wait for the step's totals) are timed the same way.
 // Defaults: 3 s, 100000 1000000.
+//
+// Beside the times: the pairs each substep evaluates (counted on the host on
+// the state after the warm-up, with the CPU's grid in cells of h, as the GPU
+// searches: candidates in the 27 cells, and those within h; three pair passes
+// a substep), and a bandwidth roofline: the bytes a substep must move through
+// device memory (the floor model in profiling/cuda.md, 300 B a particle) over
+// the card's device-to-device copy rate, measured here first.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +26,7 @@
 #include "cuda/device_info.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 #include "sim/bench_scene.hpp"
+#include "sim/neighbour_grid.hpp"
 #include "sim/simulation.hpp"
 
 namespace {
@@ -48,13 +56,60 @@ double event_ms(cudaStream_t stream, F&& f) {
   return ms;
 }
 
-void bench(size_t count, double seconds) {
+// Bytes a substep must move per particle (profiling/cuda.md, "The floor of one substep").
+constexpr double kFloorBytesPerParticle = 300;
+constexpr int kPairPasses = 3;  // viscosity, densities, displacements
+
+// Device-to-device copy rate (bytes read + written per second) over 1 GiB, median of 10.
+double copy_rate() {
+  const size_t bytes = size_t{1} << 30;
+  void *a = nullptr, *b = nullptr;
+  ARFLUID_CUDA_CHECK(cudaMalloc(&a, bytes));
+  ARFLUID_CUDA_CHECK(cudaMalloc(&b, bytes));
+  ARFLUID_CUDA_CHECK(cudaMemset(a, 1, bytes));
+  std::vector<double> ms;
+  for (int k = 0; k < 11; ++k) {
+    const double t = event_ms(nullptr, [&] { ARFLUID_CUDA_CHECK(cudaMemcpyAsync(b, a, bytes, cudaMemcpyDeviceToDevice)); });
+    if (k > 0) ms.push_back(t);
+  }
+  ARFLUID_CUDA_CHECK(cudaFree(a));
+  ARFLUID_CUDA_CHECK(cudaFree(b));
+  return 2.0 * static_cast<double>(bytes) / (median(ms) * 1e-3);
+}
+
+struct PairCounts {
+  double candidates = 0, within_h = 0;  // per particle
+};
+
+// Candidates in the cells of h around each particle, and those within h (itself excluded).
+PairCounts count_pairs(const Simulation& sim) {
+  const auto x = sim.positions();
+  const float h = sim.parameters().h;
+  Eigen::Vector3f lo = x[0], hi = x[0];
+  for (const Eigen::Vector3f& p : x) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  arfluid::sim::NeighbourGrid grid;
+  grid.build(x, h, lo, hi);
+  uint64_t candidates = 0, within = 0;
+  const int n = static_cast<int>(x.size());
+#pragma omp parallel for reduction(+ : candidates, within)
+  for (int i = 0; i < n; ++i) {
+    grid.for_each_near(x[i], h, [&](uint32_t j) {
+      if (j == static_cast<uint32_t>(i)) return;
+      ++candidates;
+      within += (x[j] - x[i]).squaredNorm() < h * h;
+    });
+  }
+  return {static_cast<double>(candidates) / n, static_cast<double>(within) / n};
+}
+
+void bench(size_t count, double seconds, double copy_bytes_per_s) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
   Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
   const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
   for (int k = 0; k < warm_steps; ++k) sim.step();
   const int substeps = sim.last_step().substeps;
+  const PairCounts pairs = count_pairs(sim);
   const float dt = static_cast<float>(1.0 / scene.rate / substeps);
   const double probe = event_ms(stream, [&] { sim.substep(dt); });
   const int per_batch = std::max(1, static_cast<int>(20.0 / std::max(probe, 1e-4)));
@@ -75,9 +130,13 @@ void bench(size_t count, double seconds) {
     spent += ms;
   }
   const double ms = median(substep_ms);
-  std::printf("%10zu %12.4f %12.1f %16.1f %10d %14.4f %15.1f %8zu\n", sim.particle_count(), ms, 1e3 / ms,
-              1e-6 * static_cast<double>(sim.particle_count()) / (ms * 1e-3), sim.last_step().substeps, median(step_ms),
-              1e3 / median(step_ms), substep_ms.size());
+  const double n = static_cast<double>(sim.particle_count());
+  const double floor_ms = 1e3 * kFloorBytesPerParticle * n / copy_bytes_per_s;
+  std::printf("%10zu %12.4f %12.1f %16.1f %10d %14.4f %15.1f %8zu %11.0f %9.1f %12.1f %12.1f %10.4f %8.2f\n",
+              sim.particle_count(), ms, 1e3 / ms, 1e-6 * n / (ms * 1e-3), sim.last_step().substeps, median(step_ms),
+              1e3 / median(step_ms), substep_ms.size(), pairs.candidates, pairs.within_h,
+              1e-9 * kPairPasses * pairs.candidates * n / (ms * 1e-3), 1e-9 * kPairPasses * pairs.within_h * n / (ms * 1e-3),
+              floor_ms, floor_ms / ms);
   std::fflush(stdout);
 }
 
@@ -99,10 +158,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("bench cuda sim: substep = one grid sort + every pass; CUDA events on the backend's stream; medians\n");
-  std::printf("%10s %12s %12s %16s %10s %14s %15s %8s\n", "particles", "ms/substep", "substeps/s", "M particle-sub/s",
-              "sub/scene", "ms/scene-step", "scene steps/s", "batches");
   try {
-    for (size_t n : counts) bench(n, seconds);
+    const double rate = copy_rate();
+    std::printf("bench cuda sim: device-to-device copy %.2f TB/s (read + write, 1 GiB, median of 10); roofline = %.0f B a "
+                "particle at that rate\n",
+                1e-12 * rate, kFloorBytesPerParticle);
+    std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
+                "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
+                "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");
+    for (size_t n : counts) bench(n, seconds, rate);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());
     return 1;

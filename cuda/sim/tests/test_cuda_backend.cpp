@@ -17,8 +17,10 @@
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tests/validation.hpp"
 
 using namespace arfluid::sim;
+using namespace arfluid::sim::validation;
 using Eigen::Vector3f;
 
 namespace {
@@ -34,50 +36,6 @@ std::string why_no_gpu() {
     const std::string why = why_no_gpu();                                              \
     if (!why.empty()) GTEST_SKIP() << "NO GPU: " << why << " — this GPU test did not run here"; \
   } while (0)
-
-SceneDesc dam_break() {
-  const float a = 0.1f;
-  SceneDesc s;
-  s.particle_spacing = 0.01f;
-  s.rate = 240;
-  s.container = {Vector3f(0, 0, 0), Vector3f(6 * a, 0.04f, 3 * a)};
-  s.blocks = {{Vector3f(0, 0, 0), Vector3f(a, 0.04f, 2 * a)}};
-  return s;
-}
-
-SceneDesc tank() {
-  SceneDesc s;
-  s.particle_spacing = 0.01f;
-  s.container = {Vector3f(0, 0, 0), Vector3f(0.2f, 0.1f, 0.2f)};
-  s.blocks = {{Vector3f(0, 0, 0), Vector3f(0.2f, 0.1f, 0.1f)}};
-  return s;
-}
-
-SceneDesc tank_with_driven_ball() {
-  SceneDesc s = tank();
-  SolidDesc ball;
-  ball.type = SolidType::sphere;
-  ball.radius = 0.03f;
-  ball.path = {{0.0, Vector3f(0.05f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()},
-               {0.1, Vector3f(0.15f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()},
-               {0.2, Vector3f(0.05f, 0.05f, 0.05f), Eigen::Quaternionf::Identity()}};
-  ball.position = ball.path[0].position;
-  s.solids = {ball};
-  return s;
-}
-
-// A turning box as well: the solids' rotation and rigid velocity on the device.
-SceneDesc dam_break_with_turning_box() {
-  SceneDesc s = dam_break();
-  SolidDesc box;
-  box.type = SolidType::box;
-  box.half_extents = Vector3f(0.03f, 0.01f, 0.03f);
-  box.path = {{0.0, Vector3f(0.3f, 0.02f, 0.04f), Eigen::Quaternionf::Identity()},
-              {0.2, Vector3f(0.2f, 0.02f, 0.05f), Eigen::Quaternionf(Eigen::AngleAxisf(0.8f, Vector3f::UnitY()))}};
-  box.position = box.path[0].position;
-  s.solids = {box};
-  return s;
-}
 
 void run_steps(Simulation& sim, int steps) {
   for (int k = 0; k < steps; ++k) {
@@ -172,42 +130,22 @@ TEST(CudaSim, DamBreakBulkAgreesWithCpu) {
   EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, 0.1 * a.kinetic_energy);
 }
 
-// The CPU's tank-at-rest validation on the GPU: it settles, the interior sits
-// at rest density, nothing leaves the tank.
+// The CPU's validation checks (sim/tests/validation.hpp) on the GPU.
+TEST(CudaSim, DamBreakFrontMatchesMartinMoyce1952) {
+  REQUIRE_GPU();
+  dam_break_front_matches_martin_moyce_1952(arfluid::cuda::sim::make_cuda_backend);
+}
 TEST(CudaSim, TankAtRestSettles) {
   REQUIRE_GPU();
-  Simulation gpu(tank(), "gpu", arfluid::cuda::sim::make_cuda_backend);
-  const SimParameters& p = gpu.parameters();
-  constexpr int kWindow = 30, kWindows = 16;
-  std::vector<double> ke(kWindows, 0.0);
-  for (int step = 1; step <= kWindow * kWindows; ++step) {
-    ASSERT_TRUE(gpu.step());
-    ASSERT_EQ(gpu.last_step().penetrations, 0u) << "step " << step;
-    double e = 0;
-    for (const Vector3f& v : gpu.velocities()) e += 0.5 * v.squaredNorm();
-    ke[(step - 1) / kWindow] += e / kWindow;
-  }
-  ASSERT_EQ(gpu.penetrations(), 0u);
-  const double first = ke.front() / gpu.particle_count();
-  const double settled = (ke[12] + ke[13] + ke[14] + ke[15]) / 4 / gpu.particle_count();
-  double sum = 0;
-  int count = 0;
-  float worst = 0;
-  for (size_t i = 0; i < gpu.particle_count(); ++i) {
-    const Vector3f x = gpu.positions()[i];
-    if (x.x() < p.h || x.x() > 0.2f - p.h || x.y() < p.h || x.y() > 0.1f - p.h || x.z() < p.h || x.z() > 0.1f - 2 * p.h) continue;
-    const float rel = gpu.densities()[i] / p.rest_density - 1.0f;
-    sum += rel;
-    worst = std::max(worst, std::abs(rel));
-    ++count;
-  }
-  std::printf("tank at rest on the GPU: KE first window %.3g, last second %.3g J/kg; interior density mean %+.4f worst %.4f (%d particles)\n",
-              first, settled, sum / count, worst, count);
-  EXPECT_LT(settled, first / 10);
-  EXPECT_LT(settled, 2e-4);
-  ASSERT_GT(count, 50);
-  EXPECT_LT(std::abs(sum / count), 0.03);
-  EXPECT_LT(worst, 0.03);
+  tank_at_rest_settles(arfluid::cuda::sim::make_cuda_backend);
+}
+TEST(CudaSim, DropCubeRelaxesTowardsASphere) {
+  REQUIRE_GPU();
+  drop_cube_relaxes_towards_a_sphere(arfluid::cuda::sim::make_cuda_backend);
+}
+TEST(CudaSim, BallDrivenThroughTankNeverPenetrated) {
+  REQUIRE_GPU();
+  ball_driven_through_tank_never_penetrated(arfluid::cuda::sim::make_cuda_backend);
 }
 
 // Gathers in a sorted order and integer reductions: the same bits every run.
@@ -223,31 +161,6 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
   EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
   EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
   EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0) << "densities";
-}
-
-// The ball driven through the tank at 1 m/s and back: no particle is ever
-// inside it or outside the tank, and the liquid is stirred.
-TEST(CudaSim, BallDrivenThroughTankNeverPenetrated) {
-  REQUIRE_GPU();
-  const SceneDesc s = tank_with_driven_ball();
-  Simulation gpu(s, "gpu", arfluid::cuda::sim::make_cuda_backend);
-  uint64_t contacts = 0;
-  float peak_speed = 0;
-  for (int step = 1; step <= 36; ++step) {
-    gpu.drive_solids_by_path();
-    ASSERT_TRUE(gpu.step()) << "NaN at step " << step;
-    const Vector3f centre = gpu.solid(0).t_world_solid;
-    ASSERT_EQ(gpu.last_step().penetrations, 0u) << "step " << step;
-    for (const Vector3f& x : gpu.positions()) {
-      ASSERT_GE((x - centre).norm(), 0.03f) << "inside the ball at step " << step;
-      ASSERT_TRUE((x.array() >= s.container.min.array()).all() && (x.array() <= s.container.max.array()).all())
-          << "outside the tank at step " << step;
-    }
-    contacts += gpu.last_step().contacts;
-    peak_speed = std::max(peak_speed, gpu.last_step().max_speed);
-  }
-  EXPECT_GT(contacts, 100u) << "the ball should have pushed liquid";
-  EXPECT_GT(peak_speed, 0.5f) << "the liquid should have been stirred";
 }
 
 // --backend: auto takes the GPU where there is one; without, auto says why
