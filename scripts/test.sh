@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12: install what is missing, build, and run
 # every test: the full build's suite, then the sanitizer builds
-# (ThreadSanitizer on the pipeline runtime, AddressSanitizer + UBSan on the
-# runtime, simulation and meshing core). CI runs exactly this (.ci/run).
+# (ThreadSanitizer on the pipeline runtime and a short stress run of the live
+# pipeline, AddressSanitizer + UBSan on the runtime, simulation and meshing
+# core and the same stress run). CI runs exactly this (.ci/run).
 #
 #   bash scripts/test.sh
 #   ARFLUID_SKIP_SANITIZERS=1 bash scripts/test.sh   # quicker local loop
@@ -20,21 +21,28 @@ echo "== tests: full build"
 (cd build && ctest --output-on-failure -j "$JOBS" --timeout 600) || status=1
 
 if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
+  # Sanitizer builds at -O1 with line tables only (-g1): the sanitizers' own
+  # advice for speed, stack traces keep file and line, and the compile takes
+  # about 60 % of -O2 -g's time (measured on the live pipeline's largest file).
+  san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DARFLUID_BENCHMARKS=OFF)
   echo "== tests: ThreadSanitizer (runtime, and a short stress run of the live pipeline)"
-  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARFLUID_SANITIZE=thread \
-    "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" -DARFLUID_BENCHMARKS=OFF >/dev/null
+  cmake -S . -B build-tsan "${san_flags[@]}" -DARFLUID_SANITIZE=thread \
+    "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
   tsan_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
               runtime_basics_test runtime_trace_test live_stress_test)
   cmake --build build-tsan -j "$JOBS" --target "${tsan_tests[@]}"
   (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
     ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${tsan_tests[*]}"))\$" --timeout 900) || status=1
 
-  echo "== tests: AddressSanitizer + UBSan (runtime, sim, mesh)"
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARFLUID_SANITIZE=address \
-    "-DARFLUID_COMPONENTS=runtime;sim;mesh" -DARFLUID_BENCHMARKS=OFF >/dev/null
-  cmake --build build-asan -j "$JOBS"
+  echo "== tests: AddressSanitizer + UBSan (runtime, sim, mesh, the pose filter, and the short stress run)"
+  cmake -S . -B build-asan "${san_flags[@]}" -DARFLUID_SANITIZE=address \
+    "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
+  asan_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
+              runtime_basics_test runtime_trace_test sim_neighbour_grid_test sim_core_test sim_scene_file_test
+              mesh_marching_cubes_test mesh_surface_test mesh_io_test tracking_filter_test live_stress_test)
+  cmake --build build-asan -j "$JOBS" --target "${asan_tests[@]}"
   (cd build-asan && ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
-    ctest --output-on-failure -j "$JOBS" -L sanitize --timeout 900) || status=1
+    ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${asan_tests[*]}"))\$" --timeout 900) || status=1
 fi
 
 echo "== tests finished in $(($(date +%s) - start)) s, status $status"

@@ -1,5 +1,6 @@
-// ThreadSanitizer suppressions for the live pipeline's tests (TSan builds only).
+// Sanitizer settings for the live pipeline's tests (sanitizer builds only).
 //
+// ThreadSanitizer.
 // As the runtime's tests (src/runtime/tests/tsan_suppressions.cpp): moodycamel's
 // fence-based publication, which TSan does not model. And the libraries we do
 // not build with TSan: OpenCV (its own thread pool inside detectMarkers and
@@ -22,4 +23,21 @@ extern "C" const char* __tsan_default_suppressions() {
          // OpenCV's thread-local storage, freed by glibc as each stage thread ends.
          "mutex:__nptl_deallocate_tsd\n";
 }
+#endif
+
+// AddressSanitizer's leak check. Mesa's lavapipe keeps a few small blocks per
+// Vulkan instance (224 bytes over the stress run's two cycles) in the ICD's
+// own state, and the Vulkan loader unloads the ICD at vkDestroyInstance: the
+// blocks are then reachable from nowhere and LeakSanitizer reports them from
+// "<unknown module>", which no suppression can match. So the test process
+// loads the ICD first, never to be unloaded (RTLD_NODELETE); the loader's
+// dlopen gets that same copy, and the blocks stay reachable from its globals.
+// Every leak of ours, OpenCV's or the C++ library's is still reported. Without
+// lavapipe installed the dlopen fails and nothing changes.
+#if defined(ARFLUID_ASAN)
+#include <dlfcn.h>
+
+namespace {
+const bool lavapipe_kept_loaded = dlopen("libvulkan_lvp.so", RTLD_LAZY | RTLD_NODELETE) != nullptr;
+}  // namespace
 #endif

@@ -1,6 +1,6 @@
 # Filter and history: Eigen only, fast, also run under the sanitizers' labels.
 arfluid_add_test(NAME tracking_filter_test SOURCES test_pose_filter.cpp test_pose_history.cpp
-  LIBS arfluid_runtime LABELS "tracking" TIMEOUT 60)
+  LIBS arfluid_runtime LABELS "tracking;sanitize" TIMEOUT 60)
 # Synthetic camera at 1280x720 through the whole tracker, against its truth.
 arfluid_add_test(NAME tracking_synthetic_test SOURCES test_synthetic_tracking.cpp
   LIBS arfluid_tracking LABELS tracking TIMEOUT 300)
