@@ -218,6 +218,15 @@ expect run_frames_and_duration 2 "^arfluid: --frames: and --duration both set th
   "$ARFLUID" run --frames 10 --duration 1 --headless --out "$B/n"
 expect track_noise_not_synthetic 2 "^arfluid: --noise: applies only to the synthetic source" -- \
   "$ARFLUID" track --input "$B/none.mp4" --calib "$ROOT/calib/synthetic_1280x720.yaml" --noise 2 --out "$B/n.csv"
+# --width/--height/--fps that a file source cannot honour: refused, naming the source, before anything is written.
+expect run_width_video 2 "^arfluid: --width: applies only to a camera or the synthetic source; $B/clip.mp4 is a video and keeps its own frame size" -- \
+  "$ARFLUID" run --input "$B/clip.mp4" --calib "$ROOT/calib/synthetic_1280x720.yaml" --width 640 --headless --out "$B/n"
+expect run_fps_video 2 "^arfluid: --fps: applies only to a camera, an image sequence or the synthetic source; .*clip.mp4 is a video" -- \
+  "$ARFLUID" run --input "$B/clip.mp4" --calib "$ROOT/calib/synthetic_1280x720.yaml" --fps 10 --headless --out "$B/n"
+expect track_height_folder 2 "^arfluid: --height: applies only to a camera or the synthetic source; $B/t/dir is a folder of images" -- \
+  "$ARFLUID" track --input "$B/t/dir" --calib "$ROOT/calib/synthetic_1280x720.yaml" --height 480 --out "$B/n.csv"
+expect track_width_pattern 2 "^arfluid: --width: .* $B/none/%04d.png is an image sequence" -- \
+  "$ARFLUID" track --input "$B/none/%04d.png" --calib "$ROOT/calib/synthetic_1280x720.yaml" --width 640 --out "$B/n.csv"
 expect track_frames_and_duration 2 "^arfluid: --frames: and --duration both" -- "$ARFLUID" track --frames 10 --duration 1 --out "$B/n.csv"
 expect demo_trace_empty 2 "^arfluid: --trace: an empty name" -- "$ARFLUID" demo --trace ""
 expect sim_out_empty 2 "^arfluid: --out: an empty name" -- "$ARFLUID" sim --scene "$B/good.yaml" --steps 1 --out ""

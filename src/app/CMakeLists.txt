@@ -5,6 +5,7 @@ add_executable(arfluid
   progress.cpp
   stop_signal.cpp
   out_dir.cpp
+  source_requests.cpp
   version.cpp
   cmd_run.cpp
   cmd_stress.cpp

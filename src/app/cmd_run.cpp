@@ -26,6 +26,7 @@
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
 #include "app/out_dir.hpp"
+#include "app/source_requests.hpp"
 #include "app/stop_signal.hpp"
 #include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
@@ -163,6 +164,7 @@ int run_live(const RunOptions& o) {
   if (o.headless && o.out.empty()) throw InputError("--headless", "needs --out DIR for the frames");
   if (!o.trace.empty()) check_output_path(o.trace, "the trace (--trace)");
   if (!o.profile.empty()) check_output_path(o.profile, "the profile (--profile)");
+  check_source_requests(o.input, o.width, o.height, o.fps);
 
   live::apply_thread_budget();
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
@@ -333,11 +335,11 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--backend", o.backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
-  cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280)")
+  cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280; refused for files)")
       ->check(integer_in(64, 8192));
-  cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720)")
+  cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720; refused for files)")
       ->check(integer_in(64, 8192));
-  cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30)")
+  cmd.add_option("--fps", o.fps, "Camera request, image-sequence rate, synthetic rate (default 30); refused for a video")
       ->check(real_in(0, 1000, true));
   cmd.add_option("--sim-threads", o.sim_threads, "Threads of the simulation's team")->capture_default_str()
       ->check(integer_in(1, 64));

@@ -11,6 +11,7 @@
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
 #include "app/progress.hpp"
+#include "app/source_requests.hpp"
 #include "app/stop_signal.hpp"
 #include "capture/calibration.hpp"
 #include "capture/frame_source.hpp"
@@ -34,6 +35,7 @@ struct TrackOptions {
 
 int run_track(const TrackOptions& o) {
   const bool synthetic = o.input.rfind("synthetic", 0) == 0;
+  check_source_requests(o.input, o.width, o.height, o.fps);
   capture::MarkerLayout layout = o.markers.empty() ? capture::default_marker_layout() : capture::load_markers(o.markers);
   if (!synthetic && (o.noise >= 0 || o.blur > 0 || o.exposure_s >= 0))
     throw InputError(o.noise >= 0 ? "--noise" : o.blur > 0 ? "--blur" : "--exposure",
@@ -114,15 +116,15 @@ void register_track(CLI::App& app, CommandFn& run) {
   cmd->add_option("--calib", o->calib, "camera calibration (YAML/JSON); default for synthetic: its exact one");
   cmd->add_option("--markers", o->markers, "markers file (default: the layout of calib/markers.yaml)");
   cmd->add_option("--out", o->out, "poses CSV to write")->required()->check(non_empty_path());
-  cmd->add_option("--fps", o->fps, "frame rate of an image sequence (default 30), or requested of a camera")
+  cmd->add_option("--fps", o->fps, "frame rate of an image sequence (default 30), or requested of a camera; refused for a video")
       ->check(real_in(0, 1000, true));
   cmd->add_option("--frames", o->frames, "stop after N frames (default: all; synthetic: 300, i.e. 10 s at 30 fps)")
       ->check(integer_in(0, 1'000'000'000));
   cmd->add_option("--duration", o->duration_s, "stop after S seconds of input (default: at the source's end)")
       ->check(real_in(0, 1e7, true));
-  cmd->add_option("--width", o->width, "camera / synthetic width request (default: the camera's own; synthetic 1280)")
+  cmd->add_option("--width", o->width, "camera / synthetic width request (default: the camera's own; synthetic 1280); refused for files")
       ->check(integer_in(64, 8192));
-  cmd->add_option("--height", o->height, "camera / synthetic height request (default: the camera's own; synthetic 720)")
+  cmd->add_option("--height", o->height, "camera / synthetic height request (default: the camera's own; synthetic 720); refused for files")
       ->check(integer_in(64, 8192));
   cmd->add_option("--noise", o->noise, "synthetic image noise, grey levels (default 1)")->check(real_in(0, 255));
   cmd->add_option("--blur", o->blur, "synthetic Gaussian blur, pixels (0: none)")->capture_default_str()
