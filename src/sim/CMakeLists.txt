@@ -37,6 +37,8 @@ arfluid_add_test(NAME sim_core_test SOURCES tests/test_core.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
 arfluid_add_test(NAME sim_physics_test SOURCES tests/test_physics.cpp
   LIBS arfluid_sim LABELS "sim" TIMEOUT 300)
+arfluid_add_test(NAME sim_step_rule_test SOURCES tests/test_step_rule.cpp
+  LIBS arfluid_sim LABELS "sim" TIMEOUT 120)
 
 # The scene loader needs OpenCV's FileStorage; core-only builds have no OpenCV.
 if(NOT ARFLUID_CORE_ONLY AND NOT OpenCV_FOUND)
@@ -47,6 +49,9 @@ if(OpenCV_FOUND)
   target_link_libraries(arfluid_scene PUBLIC arfluid_sim opencv_core)
   arfluid_add_test(NAME sim_scene_file_test SOURCES tests/test_scene_file.cpp
     LIBS arfluid_scene LABELS "sim;sanitize" TIMEOUT 60)
+  # Wall time per simulated second and compression of a scene file (issue 18, profiling/sim.md).
+  add_executable(arfluid_scene_bench bench/scene_bench_main.cpp)
+  target_link_libraries(arfluid_scene_bench PRIVATE arfluid_scene)
 endif()
 
 # --backend cpu|cuda|auto: the CPU backend always, the CUDA one where this build has it

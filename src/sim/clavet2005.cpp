@@ -311,7 +311,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     });
     s.density[i] = rho;
     s.near_density[i] = rho_near;
-    s.pressure[i] = p.stiffness * (rho - p.rest_density);
+    s.pressure[i] = p.stiffness * (rho - p.pressure_density);
     s.near_pressure[i] = p.near_stiffness * rho_near;
   }
   s.shares.add_busy(now_ns() - busy_from);

@@ -50,23 +50,32 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.rest_near_density = static_cast<float>(lattice.near_density);
   const float g_ref = std::max(s.gravity.norm(), 9.81f);
   p.reference_speed = std::max(std::sqrt(2.0f * g_ref * fluid_height(s)), fastest_scripted_solid(s));
-  p.sound_speed = 7.0f * p.reference_speed;
+  // The liquid's compressibility: c = 4 v_ref, so a column of height H at rest
+  // is compressed g H / c² = 1/32 at its foot (README, "Time step").
+  p.sound_speed = 4.0f * p.reference_speed;
   p.stiffness = f.stiffness.value_or(
       static_cast<float>(6.0 * p.sound_speed * p.sound_speed / (lattice.first_moment * p.rest_density)));
   // Report the sound speed the stiffness really gives (it may be overridden).
   p.sound_speed = static_cast<float>(std::sqrt(p.stiffness * lattice.first_moment * p.rest_density / 6.0));
-  p.near_stiffness = f.near_stiffness.value_or(0.1f * p.stiffness);
-  p.viscosity_linear = f.viscosity_linear.value_or(0.2f * p.sound_speed / p.h);
+  // The other strengths are set by the motion's speed v_ref, not by c: the
+  // liquid keeps its viscosity, anti-clustering and springs whatever its
+  // compressibility (each is the value it had when c was 7 v_ref).
+  const double v2 = static_cast<double>(p.reference_speed) * p.reference_speed;
+  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(0.1 * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
+  // Zero stress at a free surface: k (ρ − ρ_P) S1 + k_near ρ_near S2 = 0 at ρ = ρ0 (README).
+  p.pressure_density = p.rest_density + static_cast<float>(p.near_stiffness / p.stiffness * lattice.near_density *
+                                                           lattice.second_moment / lattice.first_moment);
+  p.viscosity_linear = f.viscosity_linear.value_or(1.4f * p.reference_speed / p.h);
   p.viscosity_quadratic = f.viscosity_quadratic.value_or(0.5f / p.h);
   p.springs = f.springs.value_or(false);
-  // Springs as stiff as the pressure (same oscillation frequency c/h), so the CFL substep holds them.
-  p.spring_stiffness = f.spring_stiffness.value_or(0.1f * p.sound_speed * p.sound_speed / (p.h * p.h));
+  p.spring_stiffness = f.spring_stiffness.value_or(static_cast<float>(4.9 * v2 / (p.h * p.h)));
   p.plasticity = f.plasticity.value_or(1.0f);
   p.yield_ratio = f.yield_ratio.value_or(0.1f);
   p.friction = f.friction.value_or(0.0f);
   p.restitution = f.restitution.value_or(0.0f);
-  p.max_speed = f.max_speed.value_or(0.5f * p.sound_speed);
+  p.max_speed = f.max_speed.value_or(3.5f * p.reference_speed);
   p.cfl = f.cfl.value_or(0.4f);
+  p.relaxation_cfl = f.relaxation_cfl.value_or(0.45f);
   p.max_substeps = f.max_substeps.value_or(64);
   p.gravity = s.gravity;
   p.rate = s.rate;

@@ -3,10 +3,12 @@
 //   h      = 2 s                                  interaction radius
 //   ρ0     = Σ_lattice (1 − r/h)²                 interior of the initial lattice
 //   v_ref  = max(√(2 g H), fastest scripted solid) H: fluid height
-//   c      = 7 v_ref                              numerical sound speed (≈1% compression)
+//   c      = 4 v_ref                              sound speed: g H / c² = 3 % compression at the foot
 //   k      = 6 c² / (ρ0 Σ_lattice (1 − r/h) r)    from linearising the relaxation
-//   k_near = 0.1 k,  σ = 0.2 c/h,  β = 0.5/h
-// and the substep from the CFL limit Δt ≤ cfl · h / (c + |v|max).
+//   k_near = 0.1 k₇ (k₇: k at c = 7 v_ref),  σ = 1.4 v_ref/h,  β = 0.5/h
+//   ρ_P    = ρ0 + (k_near/k) ρ_near0 S2/S1        where P = 0: the interior rests at ρ0
+// and the substep from the motion and the relaxation's stability (simulation.hpp,
+// substep_limit): Δt ≤ cfl·h of travel and c Δt ≤ relaxation_cfl·h.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +22,7 @@ struct SimParameters {
   float h = 0;
   float rest_density = 0;
   float rest_near_density = 0;  // of the interior lattice, for reference
+  float pressure_density = 0;   // P = k (ρ − this): ρ0 plus the near pressure's share, so the interior rests at ρ0
   float stiffness = 0;
   float near_stiffness = 0;
   float viscosity_linear = 0;
@@ -32,6 +35,7 @@ struct SimParameters {
   float restitution = 0;
   float max_speed = 0;
   float cfl = 0;
+  float relaxation_cfl = 0;
   int max_substeps = 0;
   float sound_speed = 0;
   float reference_speed = 0;

@@ -84,6 +84,7 @@ void validate(const SceneDesc& s, const std::string& source) {
   if (f.rest_density) require_positive(*f.rest_density, "fluid.rest_density", source);
   if (f.stiffness) require_positive(*f.stiffness, "fluid.stiffness", source);
   if (f.cfl) require_positive(*f.cfl, "fluid.cfl", source);
+  if (f.relaxation_cfl) require_positive(*f.relaxation_cfl, "fluid.relaxation_cfl", source);
   if (f.max_speed) require_positive(*f.max_speed, "fluid.max_speed", source);
   require_non_negative(f.near_stiffness, "fluid.near_stiffness", source);
   require_non_negative(f.viscosity_linear, "fluid.viscosity_linear", source);

@@ -61,7 +61,8 @@ struct FluidOverrides {
   std::optional<float> friction;             // tangential velocity kept at contact: 1 - friction
   std::optional<float> restitution;          // normal velocity bounce at contact
   std::optional<float> max_speed;            // velocity cap (m/s)
-  std::optional<float> cfl;                  // CFL number
+  std::optional<float> cfl;                  // motion CFL number: a particle or solid moves at most cfl·h per substep
+  std::optional<float> relaxation_cfl;       // relaxation's limit: c·Δt ≤ relaxation_cfl·h
   std::optional<int> max_substeps;           // substeps per scene step, at most
 };
 

@@ -190,7 +190,7 @@ struct Reader {
     only_keys(n, "fluid",
               {"smoothing_radius", "rest_density", "stiffness", "near_stiffness", "viscosity_linear", "viscosity_quadratic",
                "springs", "spring_stiffness", "plasticity", "yield_ratio", "friction", "restitution", "max_speed", "cfl",
-               "max_substeps"});
+               "relaxation_cfl", "max_substeps"});
     const std::string p = "fluid.";
     FluidOverrides f;
     f.smoothing_radius = opt_float(n, "smoothing_radius", p);
@@ -207,6 +207,7 @@ struct Reader {
     f.restitution = opt_float(n, "restitution", p);
     f.max_speed = opt_float(n, "max_speed", p);
     f.cfl = opt_float(n, "cfl", p);
+    f.relaxation_cfl = opt_float(n, "relaxation_cfl", p);
     if (!n["max_substeps"].empty()) {
       if (!n["max_substeps"].isInt()) fail("fluid.max_substeps", "expected a whole number");
       f.max_substeps = static_cast<int>(n["max_substeps"]);
@@ -250,6 +251,7 @@ void check_physics(const SceneDesc& s, const Reader& r) {
   around(f.spring_stiffness, "spring_stiffness", d.spring_stiffness, 0, 1e3);
   around(f.max_speed, "max_speed", d.max_speed, 1e-3, 1e3);
   if (f.cfl) r.in_range(*f.cfl, "fluid.cfl", 1e-3, 1, "");
+  if (f.relaxation_cfl) r.in_range(*f.relaxation_cfl, "fluid.relaxation_cfl", 1e-3, 2, "");
   if (f.max_substeps) r.in_range(*f.max_substeps, "fluid.max_substeps", 1, 1000, "substeps");
 }
 

@@ -36,6 +36,21 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
 
 }  // namespace
 
+float substep_limit(const SimParameters& p, float particle_speed) {
+  // The motion: no particle moves more than cfl·h in a substep, at its speed
+  // now plus what gravity adds over the substep (v Δt + ½ g Δt² = cfl·h).
+  const float g = p.gravity.norm();
+  const float reach = p.cfl * p.h;
+  const float v = particle_speed;
+  // (The root of ½ g Δt² + v Δt = reach, written without cancellation.)
+  const float dt_motion = 2.0f * reach / (v + std::sqrt(v * v + 2.0f * g * reach) + 1e-12f);
+  // The relaxation: Δt² k enters each substep; it is stable while c Δt ≤ relaxation_cfl·h.
+  float dt = std::min(dt_motion, p.relaxation_cfl * p.h / p.sound_speed);
+  // Springs likewise (Δt² k_s), their wave speed h √(10 k_s) in the place of c.
+  if (p.springs && p.spring_stiffness > 0) dt = std::min(dt, p.relaxation_cfl / std::sqrt(10.0f * p.spring_stiffness));
+  return dt;
+}
+
 Simulation::Simulation(const SceneDesc& scene, const std::string& source, const BackendFactory& backend)
     : scene_(scene) {
   validate(scene_, source);
@@ -164,7 +179,7 @@ void Simulation::substep(float dt) {
 bool Simulation::step() {
   if (nan_) return false;
   const float dt_scene = static_cast<float>(1.0 / params_.rate);
-  const float dt_cfl = params_.cfl * params_.h / (params_.sound_speed + max_speed_);
+  const float dt_cfl = substep_limit(params_, max_speed_);
   float travel = 0;  // farthest any solid's surface moves over the step
   for (size_t i = 0; i < solids_.size(); ++i) {
     const Eigen::AngleAxisf turn(Eigen::Matrix3f(pose_end_[i].linear() * pose_start_[i].linear().transpose()));

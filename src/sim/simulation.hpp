@@ -1,9 +1,11 @@
 // One liquid in one scene, stepped at the scene's fixed rate on a backend
 // (solver_backend.hpp: the CPU's OpenMP passes, or CUDA kernels).
 //
-// A scene step of 1/rate seconds is split into CFL substeps (Δt ≤ cfl·h/(c+|v|max),
-// and enough that no solid moves more than kSolidTravelOverH·h in one; at most
-// max_substeps); each substep is Clavet 2005 Alg. 1 in gather form:
+// A scene step of 1/rate seconds is split into equal substeps, no longer than
+// `substep_limit` (the motion: no particle moves more than cfl·h in one; the
+// relaxation's and springs' stability: c·Δt ≤ relaxation_cfl·h), and enough
+// that no solid moves more than kSolidTravelOverH·h in one; at most
+// max_substeps. Each substep is Clavet 2005 Alg. 1 in gather form:
 // neighbour grid and lists, gravity + viscosity impulses, prediction, springs,
 // double density relaxation with Harada wall weights, velocity from
 // displacement (capped), contact projection, NaN check.
@@ -48,13 +50,18 @@ struct StepStats {
   uint64_t contacts = 0;           // particle projections, summed over substeps
   uint64_t penetrations = 0;       // particles left inside a solid or outside the container, summed over substeps
   uint64_t neighbour_overflow = 0; // neighbours beyond kMaxNeighbours, dropped
-  bool cfl_limited = false;        // max_substeps was too few for the CFL limit
+  bool cfl_limited = false;        // max_substeps was too few for substep_limit
 };
 
 struct NanReport {
   uint64_t step = 0;         // the scene step that produced it (1-based: step 1 goes from t=0 to 1/rate)
   uint32_t particle_id = 0;  // lowest id with a non-finite position or velocity
 };
+
+// The longest substep for particles whose top speed is `particle_speed` (m/s):
+// the least of cfl·h of travel (speed plus gravity's gain over the substep),
+// relaxation_cfl·h / c, and with springs relaxation_cfl / √(10 k_s) (README).
+float substep_limit(const SimParameters& p, float particle_speed);
 
 class Simulation {
  public:

@@ -77,6 +77,7 @@ LatticeDensity lattice_density(float spacing, float h) {
         out.density += w * w;
         out.near_density += w * w * w;
         out.first_moment += w * r;
+        out.second_moment += w * w * r;
       }
     }
   }

@@ -81,7 +81,8 @@ class WallWeight {
 struct LatticeDensity {
   double density = 0;
   double near_density = 0;
-  double first_moment = 0;  // Σ_j (1−r/h)·r: fixes the sound speed for a stiffness (parameters.cpp)
+  double first_moment = 0;   // Σ_j (1−r/h)·r: fixes the sound speed for a stiffness (parameters.cpp)
+  double second_moment = 0;  // Σ_j (1−r/h)²·r: the near pressure's share of the stress (parameters.cpp)
 };
 LatticeDensity lattice_density(float spacing, float h);
 

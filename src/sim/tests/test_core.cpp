@@ -90,7 +90,10 @@ TEST(SimCore, WallWeightGivesRestDensityAtTheWalls) {
 
 // Viscosity impulses, relaxation and springs are symmetric pair terms: without
 // gravity or walls in reach, total momentum is conserved (to float round-off of
-// the large, cancelling pair sums: springs are the stiffest of them).
+// the large, cancelling pair sums: springs are the stiffest of them; and since
+// the pressure's zero lies above ρ0, every interior particle pushes on its
+// neighbours with a pressure of −k (ρ_P − ρ0), cancelling pair by pair: 1.35e-6
+// of the speed sum measured since issue 18, over the 1e-6 bound of before).
 namespace {
 
 void expect_momentum_conserved(bool springs, double tolerance) {
@@ -117,7 +120,7 @@ void expect_momentum_conserved(bool springs, double tolerance) {
 
 }  // namespace
 
-TEST(SimCore, PairTermsConserveMomentum) { expect_momentum_conserved(false, 1e-6); }
+TEST(SimCore, PairTermsConserveMomentum) { expect_momentum_conserved(false, 5e-6); }
 TEST(SimCore, SpringsConserveMomentum) { expect_momentum_conserved(true, 1e-4); }
 
 // The solver's neighbour lists (four candidates at a time, branch-free append)

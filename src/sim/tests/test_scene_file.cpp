@@ -49,6 +49,7 @@ fluid:
   stiffness: 1500
   viscosity_linear: 0.5
   springs: 1
+  relaxation_cfl: 0.3
   max_substeps: 12
 )";
 
@@ -95,6 +96,7 @@ TEST(SceneFile, ReadsEveryKey) {
   EXPECT_EQ(s.fluid.viscosity_linear, 0.5f);
   EXPECT_EQ(s.fluid.springs, true);
   EXPECT_EQ(s.fluid.max_substeps, 12);
+  EXPECT_EQ(s.fluid.relaxation_cfl, 0.3f);
   EXPECT_FALSE(s.fluid.near_stiffness.has_value());
 }
 
@@ -112,6 +114,7 @@ TEST(SceneFile, RejectsBadInputNamingTheKey) {
   expect_rejected("particle_spacing: 0.01", "particle_spacing: -0.01", {"particle_spacing", "outside the sane range 0.0001 to 1 m"});
   expect_rejected("rate: 240", "rate: 240\nrate: 120", {"rate", "given twice"});
   expect_rejected("  stiffness: 1500", "  stiffness: 1.0e30", {"fluid.stiffness", "outside the sane range", "times the default"});
+  expect_rejected("  relaxation_cfl: 0.3", "  relaxation_cfl: 5", {"fluid.relaxation_cfl", "outside the sane range"});
   expect_rejected("particle_spacing: 0.01", "particle_spacing: 0.0001", {"blocks", "particles", "GB"});
   expect_rejected("type: sphere", "type: torus", {"solids[0].type", "torus"});
   expect_rejected("rate: 240", "rate: 240\nviscosity: 3", {"viscosity", "unknown key"});
@@ -149,7 +152,7 @@ TEST(SceneFile, ShippedScenesLoadAndStep) {
   const std::map<std::string, std::pair<size_t, size_t>> expected = {
       {"tank_ball.yaml", {700, 900}},    {"tank_ball_10k.yaml", {9000, 10500}}, {"tank_ball_20k.yaml", {18000, 22000}},
       {"drop_on_box.yaml", {400, 1000}},
-      {"dam_break.yaml", {1900, 2100}}, {"cream_pour.yaml", {500, 1000}}};
+      {"dam_break.yaml", {1900, 2100}}, {"cream_pour.yaml", {500, 1000}}, {"dam_break_1m.yaml", {6859, 6859}}};
   size_t found = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml") continue;
