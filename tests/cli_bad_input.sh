@@ -130,6 +130,39 @@ expect track_sigint_exit 0 "^exit 0$" -- tail -1 "$B/track_int.log"
 expect track_sigint_rows_whole 0 "" -- bash -c "n=\$(grep -o '[0-9]* frames' '$B/track_int.log' | head -1 | cut -d' ' -f1);
   test \$(wc -l <'$B/track_int.csv') -eq \$((n + 1)) && test \"\$(awk -F, '{print NF}' '$B/track_int.csv' | sort -u)\" = 25 &&
   ! ls -A '$B' | grep -q '\.tmp$'"
+# The benchmarks and the stress, stopped together (one wait for all): each prints what it
+# measured, says how far it got on stderr, exits 130; a trace it writes is whole. (bench
+# render, runtime, live and track stop the same way, app/stop_signal.hpp; left out here for time.)
+stop_together() {  # stop_together SECONDS NAME=COMMAND...: runs each NAME into $B/NAME.{out,err}, then SIGINT to all
+  local pids=() spec
+  for spec in "${@:2}"; do
+    bash -c "exec ${spec#*=}" >"$B/${spec%%=*}.out" 2>"$B/${spec%%=*}.err" &
+    pids+=($!)
+  done
+  sleep "$1"
+  kill -INT "${pids[@]}"
+  local i=0
+  for spec in "${@:2}"; do
+    wait "${pids[$i]}"
+    echo "exit $?" >>"$B/${spec%%=*}.err"
+    i=$((i + 1))
+  done
+}
+stop_together 4 "stress='$ARFLUID' stress --duration 60" "bmesh='$ARFLUID' bench mesh --repeats 100000" \
+  "bsim='$ARFLUID' bench sim --particles 1000,1000,1000,1000,1000,1000,1000,1000 --seconds 0.5" \
+  "bpipe='$ARFLUID' bench pipeline --duration 60 --trace '$B/bpipe.json'"
+expect stress_sigint 0 "^arfluid: stress: stopped by SIGINT after [1-9][0-9]* cycles, [0-9.]+ s of 60 s$" -- head -1 "$B/stress.err"
+expect stress_sigint_exit 0 "^exit 130$" -- tail -1 "$B/stress.err"
+expect stress_sigint_figures 0 "^figures: [1-9][0-9]* cycles; .*unaccounted 0; frame order broken 0 times" -- cat "$B/stress.out"
+expect bench_mesh_sigint 0 "^arfluid: bench mesh: stopped by SIGINT after 1 of 4 liquids \([1-9][0-9]* timed builds of the last\)$" -- cat "$B/bmesh.err"
+expect bench_mesh_sigint_row 0 "^block_10k .* ms \([1-9][0-9]* builds\)$" -- cat "$B/bmesh.out"
+expect bench_sim_sigint 0 "^arfluid: bench sim: stopped by SIGINT after [1-7] of 8 particle counts; the rows above are complete" -- cat "$B/bsim.err"
+expect bench_sim_sigint_rows 0 "^ +10[0-9][0-9] +[0-9.]+ " -- cat "$B/bsim.out"
+expect bench_pipeline_sigint 0 "^arfluid: bench pipeline: stopped by SIGINT after [0-9.]+ s of 60 s" -- cat "$B/bpipe.err"
+expect bench_pipeline_sigint_summary 0 "^summary: " -- cat "$B/bpipe.out"
+expect bench_pipeline_sigint_trace_whole 0 "" -- bash -c "head -c 60 '$B/bpipe.json' | grep -q traceEvents && test \"\$(tail -c 3 '$B/bpipe.json')\" = ']}' &&
+  ! ls -A '$B' | grep -q '\.tmp$'"
+expect benches_sigint_exit 0 "^130 130 130 $" -- bash -c "for f in bmesh bsim bpipe; do tail -1 '$B/'\$f.err | cut -d' ' -f2; done | tr '\n' ' '"
 # Progress on a terminal (a pseudo-terminal from script(1)): steps done, rate, time left.
 if command -v script >/dev/null; then
   expect sim_progress_on_terminal 124 "sim: step [0-9]+/1000000 \([0-9]+%\), [0-9.]+ steps/s, [0-9]+ s left" -- \

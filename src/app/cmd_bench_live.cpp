@@ -8,6 +8,9 @@
 // With no --scene it runs the three loads one after the other: the
 // paper's tank (~800 particles) at 640x480, the same at 1280x720, and ~10 000
 // particles at 640x480. Each prints one line; the machine and load come first.
+// SIGINT/SIGTERM stop it at once: the load in hand gets its line over the time
+// measured so far (none in its warm-up second), the exit is 128 + the signal.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -17,6 +20,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "live/thread_budget.hpp"
 #include "capture/synthetic_camera.hpp"
 #include "live/live_pipeline.hpp"
@@ -53,7 +57,19 @@ struct Load {
 // Capture-to-render latency of one run (after warm-up), and what it printed.
 struct LoadResult {
   LatencyHistogram::Snapshot latency;
+  bool measured = true;  // false: stopped in the warm-up, nothing printed
 };
+
+// Sleeps `ns`, or less when a stop is asked for; true when it slept it all.
+bool sleep_unless_stopped(std::int64_t ns) {
+  const std::int64_t end = now_ns() + ns;
+  while (!stop_requested()) {
+    const std::int64_t left = end - now_ns();
+    if (left <= 0) return true;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(left, 20'000'000)));
+  }
+  return false;
+}
 
 LoadResult run_load(const BenchLiveOptions& o, const Load& load, bool trace = false) {
   const capture::CameraCalibration calib = capture::synthetic_calibration(load.width, load.height);
@@ -76,16 +92,22 @@ LoadResult run_load(const BenchLiveOptions& o, const Load& load, bool trace = fa
   pipeline.start();
   if (o.favour_sim) live::favour_simulation(pipeline.sim_thread_id());
   // One second of warm-up (first frames fault in buffers, the filters settle), then the measured window.
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  if (!sleep_unless_stopped(1'000'000'000)) {
+    pipeline.stop();
+    pipeline.rethrow_if_failed();
+    return {{}, false};
+  }
   const live::LiveReport a = pipeline.report();
   const std::int64_t cpu0 = process_cpu_ns();
-  std::this_thread::sleep_for(std::chrono::nanoseconds(s_to_ns(o.duration_s)));
+  const bool whole = sleep_unless_stopped(s_to_ns(o.duration_s));
   const live::LiveReport b = pipeline.report();
   const std::int64_t cpu1 = process_cpu_ns();
   pipeline.stop();
   pipeline.rethrow_if_failed();
 
   const double dt = ns_to_s(b.t_ns - a.t_ns);
+  char cut[48] = "";
+  if (!whole) std::snprintf(cut, sizeof cut, " (stopped: %.1f s measured)", dt);
   const auto lat = b.grab_to_render - a.grab_to_render;
   const std::uint64_t steps = b.sim_steps - a.sim_steps, late = b.sim_late - a.sim_late,
                       skipped = b.sim_skipped - a.sim_skipped;
@@ -94,7 +116,7 @@ LoadResult run_load(const BenchLiveOptions& o, const Load& load, bool trace = fa
                                              : 0.0;
   std::printf(
       "%-28s %4dx%-4d %6zu particles | rendered %5.2f/s of %.0f | sim %6.1f steps/s, on time %6.2f%% (late %llu, "
-      "skipped %llu) | capture->render p50 %5.1f ms p99 %5.1f ms | dropped %llu | CPU %.2f cores\n",
+      "skipped %llu) | capture->render p50 %5.1f ms p99 %5.1f ms | dropped %llu | CPU %.2f cores%s\n",
       (load.scene.substr(load.scene.find_last_of('/') + 1) + (trace ? " +trace" : "")).c_str(), load.width, load.height,
       b.particles, static_cast<double>(b.rendered - a.rendered) / dt, o.fps,
       static_cast<double>(steps) / dt, on_time, static_cast<unsigned long long>(late),
@@ -102,27 +124,34 @@ LoadResult run_load(const BenchLiveOptions& o, const Load& load, bool trace = fa
       static_cast<double>(lat.quantile(0.99)) * 1e-6,
       static_cast<unsigned long long>(b.camera_dropped - a.camera_dropped + b.dropped_capture_pose -
                                       a.dropped_capture_pose + b.dropped_pose_render - a.dropped_pose_render),
-      static_cast<double>(cpu1 - cpu0) / static_cast<double>(b.t_ns - a.t_ns));
+      static_cast<double>(cpu1 - cpu0) / static_cast<double>(b.t_ns - a.t_ns),
+      cut);
   std::fflush(stdout);
-  return {lat};
+  return {lat, true};
 }
 
 // Tracing's cost: the paper's tank at 640x480 with tracing off and on, in
 // alternating rounds (so a change of load on the machine hits both alike).
 void compare_trace(const BenchLiveOptions& o, const Load& load) {
   std::vector<double> off, on;
-  for (int i = 0; i < o.rounds; ++i) {
-    off.push_back(static_cast<double>(run_load(o, load, false).latency.quantile(0.5)) * 1e-6);
-    on.push_back(static_cast<double>(run_load(o, load, true).latency.quantile(0.5)) * 1e-6);
+  for (int i = 0; i < o.rounds && !stop_requested(); ++i) {
+    const LoadResult a = run_load(o, load, false);
+    if (stop_requested()) break;  // a round is both halves, whole
+    const LoadResult b = run_load(o, load, true);
+    if (stop_requested()) break;
+    off.push_back(static_cast<double>(a.latency.quantile(0.5)) * 1e-6);
+    on.push_back(static_cast<double>(b.latency.quantile(0.5)) * 1e-6);
   }
+  const int rounds = static_cast<int>(off.size());
+  if (rounds == 0) return;
   double sum_off = 0, sum_on = 0;
-  for (int i = 0; i < o.rounds; ++i) {
+  for (int i = 0; i < rounds; ++i) {
     sum_off += off[static_cast<std::size_t>(i)];
     sum_on += on[static_cast<std::size_t>(i)];
   }
   std::printf("tracing: capture->render p50 over %d rounds: off %.2f ms, on %.2f ms (mean of the rounds' p50s): "
               "%+.1f %% with tracing (target under +2 %%)\n",
-              o.rounds, sum_off / o.rounds, sum_on / o.rounds, 100.0 * (sum_on - sum_off) / sum_off);
+              rounds, sum_off / rounds, sum_on / rounds, 100.0 * (sum_on - sum_off) / sum_off);
 }
 
 int run_bench_live(const BenchLiveOptions& o) {
@@ -143,11 +172,20 @@ int run_bench_live(const BenchLiveOptions& o) {
               "CPU simulation (%d thread%s), offscreen, %.0f s measured after 1 s\n",
               cpu_model().c_str(), load_average(), std::thread::hardware_concurrency(), o.fps, o.sim_threads,
               o.sim_threads == 1 ? "" : "s", o.duration_s);
+  std::fflush(stdout);
+  const StopPolling polling;
   if (o.compare_trace) {
     compare_trace(o, loads.front());
+    if (stop_requested()) return report_stopped("bench live", "the whole rounds above (a round cut short is left out)");
     return 0;
   }
-  for (const Load& l : loads) run_load(o, l);
+  size_t done = 0;
+  for (const Load& l : loads) {
+    if (stop_requested()) break;
+    if (run_load(o, l).measured) ++done;
+  }
+  if (stop_requested())
+    return report_stopped("bench live", std::to_string(done) + " of " + std::to_string(loads.size()) + " loads");
   return 0;
 }
 

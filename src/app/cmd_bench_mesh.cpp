@@ -3,6 +3,8 @@
 // 10k and 100k particles, and a thin sheet against a full block to show the
 // cost follows the surface and the particles, not the bounding box.
 // Prints the machine, then one row per liquid with the median and the spread.
+// SIGINT/SIGTERM stop it after the build in hand: the liquid in hand gets a
+// row of the builds timed so far, the exit is 128 + the signal.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,6 +19,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "mesh/bench_scenes.hpp"
 #include "mesh/surface_mesher.hpp"
 #include "runtime/machine.hpp"
@@ -43,6 +46,8 @@ int run_bench_mesh(const BenchMeshOptions& o) {
               o.repeats);
   std::printf("%-11s %9s %10s %11s %13s %9s %11s %9s %9s %11s\n", "liquid", "particles", "box nodes", "field nodes",
               "surface nodes", "triangles", "wall median", "min", "max", "cpu median");
+  std::fflush(stdout);
+  const StopPolling polling;
   for (int k = 0; k < mesh::kBenchSceneCount; ++k) {
     const mesh::BenchScene scene = mesh::make_bench_scene(static_cast<mesh::BenchSceneKind>(k));
     mesh::SurfaceParams params;
@@ -50,7 +55,7 @@ int run_bench_mesh(const BenchMeshOptions& o) {
     mesh::SurfaceMesher mesher(params);
     mesh::Mesh m;
     std::vector<double> ms, cpu;
-    for (int r = 0; r < o.repeats + 3; ++r) {
+    for (int r = 0; r < o.repeats + 3 && !stop_requested(); ++r) {
       const double c0 = process_cpu_ns() * 1e-6;
       const auto t0 = std::chrono::steady_clock::now();
       mesher.build(scene.positions, m);
@@ -60,15 +65,24 @@ int run_bench_mesh(const BenchMeshOptions& o) {
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       cpu.push_back(c1 - c0);
     }
+    if (ms.empty()) {  // stopped during the warm-ups
+      return report_stopped("bench mesh", std::to_string(k) + " of " + std::to_string(mesh::kBenchSceneCount) +
+                                              " liquids; the rows above are complete");
+    }
     std::sort(ms.begin(), ms.end());
     std::sort(cpu.begin(), cpu.end());
     const auto& st = mesher.last_stats();
     constexpr int64_t kNodes = mesh::BrickField::kBrickNodes;
-    std::printf("%-11s %9zu %10lld %11lld %13lld %9zu %8.2f ms %6.2f ms %6.2f ms %8.2f ms\n", scene.name.c_str(),
+    std::printf("%-11s %9zu %10lld %11lld %13lld %9zu %8.2f ms %6.2f ms %6.2f ms %8.2f ms%s\n", scene.name.c_str(),
                 scene.positions.size(), static_cast<long long>(st.box_nodes),
                 static_cast<long long>(st.field_bricks * kNodes), static_cast<long long>(st.surface_bricks * kNodes),
-                m.triangle_count(), ms[ms.size() / 2], ms.front(), ms.back(), cpu[cpu.size() / 2]);
+                m.triangle_count(), ms[ms.size() / 2], ms.front(), ms.back(), cpu[cpu.size() / 2],
+                static_cast<int>(ms.size()) < o.repeats ? (" (" + std::to_string(ms.size()) + " builds)").c_str() : "");
     std::fflush(stdout);
+    if (stop_requested()) {
+      return report_stopped("bench mesh", std::to_string(k + 1) + " of " + std::to_string(mesh::kBenchSceneCount) +
+                                              " liquids (" + std::to_string(ms.size()) + " timed builds of the last)");
+    }
   }
   std::printf("target: 10k particles under 8 ms per mesh (wall) on 2 cores (block_10k, ball_10k); cpu = all threads' "
               "CPU time, which a loaded machine inflates less than wall time\n");

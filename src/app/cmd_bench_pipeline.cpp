@@ -5,8 +5,9 @@
 // Runs the synthetic camera through the four real stage threads (capture ->
 // pose -> sim at a fixed rate -> render; runtime/bench/synthetic_pipeline.hpp),
 // prints per-stage rates, grab-to-render latency (p50/p99) and drop counts once
-// a second and a summary at the end. --duration 0 runs until Ctrl-C; Ctrl-C
-// always stops cleanly (the summary and the trace are still written).
+// a second and a summary at the end. --duration 0 runs until Ctrl-C (exit 0);
+// Ctrl-C always stops cleanly (the summary and the trace are still written),
+// and before a --duration is over it exits 128 + the signal, saying how far it got.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -123,6 +124,11 @@ int run_demo(const DemoArgs& a) {
     tracer.write_chrome_json(a.trace);
     std::printf("trace: %s (%llu events overwritten)\n", a.trace.c_str(),
                 static_cast<unsigned long long>(tracer.overwritten()));
+  }
+  if (stop_requested() && a.duration_s > 0) {
+    char how_far[64];
+    std::snprintf(how_far, sizeof how_far, "%.1f s of %s s", ns_to_s(stop_ns - start_ns), number(a.duration_s).c_str());
+    return report_stopped("bench pipeline", how_far);
   }
   return 0;
 }

@@ -7,6 +7,8 @@
 // time. Prints the machine and device, then per run the frames/s and the
 // medians of CPU upload, CPU draw (record + submit) and submit-to-present, the
 // process CPU time per frame (all threads, the driver's included) and page faults.
+// SIGINT/SIGTERM stop it after the frame in hand: the run in hand gets a row
+// of the frames timed so far, the exit is 128 + the signal.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,6 +19,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "render/bench_frame.hpp"
 #include "render/renderer.hpp"
 #include "runtime/machine.hpp"
@@ -36,12 +39,14 @@ double median(std::vector<double> v) {
 }
 
 // One run of `frames` timed frames after 5 warm-ups (buffers grown, pipelines
-// hot); returns the device's name.
-std::string run_frames(const render::BenchFrame& load, int frames, bool serial) {
+// hot), fewer when stopped (its row then says how many); returns the frames
+// timed and sets `device` to the device's name.
+int run_frames(const render::BenchFrame& load, int frames, bool serial, std::string& device) {
   render::RendererConfig cfg;
   cfg.validation = render::Validation::kOff;
   cfg.read_back = false;  // as in window mode: nothing comes back to the CPU
   render::Renderer renderer(load.calib, cfg);
+  device = renderer.context().properties().deviceName;
   const render::FrameInputs in = load.inputs();
   for (int i = 0; i < 5; ++i) renderer.render(in);
   renderer.finish();
@@ -49,7 +54,8 @@ std::string run_frames(const render::BenchFrame& load, int frames, bool serial) 
   std::vector<double> upload_ms, draw_ms, present_ms;
   const std::int64_t cpu0_ns = process_cpu_ns(), faults0 = process_page_faults();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < frames; ++i) {
+  int done = 0;
+  for (; done < frames && !stop_requested(); ++done) {
     renderer.render(in);
     // Pipelined, the timing is that of the newest completed frame (two back): one per frame all the same.
     const render::FrameTiming t = serial ? renderer.finish() : renderer.last_timing();
@@ -58,13 +64,13 @@ std::string run_frames(const render::BenchFrame& load, int frames, bool serial) 
     if (t.submit_to_present_ns > 0) present_ms.push_back(t.submit_to_present_ns * 1e-6);
   }
   renderer.finish();
+  if (done == 0) return 0;  // stopped in the warm-ups: no row
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%-9s %7d %8.1f %10.2f ms %8.2f ms %14.1f ms %12.1f ms %12.0f\n", serial ? "serial" : "pipelined",
-              frames, frames / wall_s, median(upload_ms), median(draw_ms), median(present_ms),
-              (process_cpu_ns() - cpu0_ns) * 1e-6 / frames,
-              static_cast<double>(process_page_faults() - faults0) / frames);
+              done, done / wall_s, median(upload_ms), median(draw_ms), median(present_ms),
+              (process_cpu_ns() - cpu0_ns) * 1e-6 / done, static_cast<double>(process_page_faults() - faults0) / done);
   std::fflush(stdout);
-  return renderer.context().properties().deviceName;
+  return done;
 }
 
 int run_bench_render(const BenchRenderOptions& o) {
@@ -75,9 +81,16 @@ int run_bench_render(const BenchRenderOptions& o) {
               load.calib.image_width, load.calib.image_height, load.liquid.indices.size() / 3);
   std::printf("%-9s %7s %8s %13s %11s %17s %15s %12s\n", "mode", "frames", "fps", "upload", "draw",
               "submit-to-present", "process cpu", "page faults");
-  run_frames(load, o.frames, false);
-  const std::string device = run_frames(load, o.frames, true);
+  std::fflush(stdout);
+  const StopPolling polling;
+  std::string device;
+  const int pipelined = run_frames(load, o.frames, false, device);
+  const int serial = stop_requested() ? 0 : run_frames(load, o.frames, true, device);
   std::printf("device: %s\n", device.c_str());
+  if (stop_requested()) {
+    return report_stopped("bench render", std::to_string(pipelined) + " of " + std::to_string(o.frames) +
+                                              " pipelined and " + std::to_string(serial) + " serial frames");
+  }
   std::printf("target: at least 30 fps pipelined on 2 cores (lavapipe); upload and draw are our CPU time, the rest of "
               "process cpu is the driver's\n");
   return 0;

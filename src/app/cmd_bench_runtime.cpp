@@ -13,7 +13,9 @@
 // which the host is noisy falls on all of them alike. Prints medians over the
 // repetitions of each run's p50 and p99, the share of hand-offs that had to
 // wake a sleeping consumer (they make the tail), the consumer thread's CPU
-// time, and the machine it ran on.
+// time, and the machine it ran on. SIGINT/SIGTERM stop it after the
+// measurement in hand: the rhythm in hand gets its rows over the repetitions
+// done, the exit is 128 + the signal.
 #include <algorithm>
 #include <cstdio>
 #include <string>
@@ -21,6 +23,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "runtime/bench/handoff.hpp"
 #include "runtime/errors.hpp"
 
@@ -41,6 +44,12 @@ double median(std::vector<double> v) {
 
 int run_bench(const BenchArgs& a) {
   std::printf("arfluid bench runtime on %s\n", bench::machine_description().c_str());
+  const StopPolling polling("arfluid: bench runtime: stopping after the measurement in hand (Ctrl-C again ends at once)\n");
+  int measured = 0;
+  auto stopped = [&measured] {
+    return report_stopped("bench runtime", std::to_string(measured) +
+                                               " measurements; a row marked (N runs) is the median of fewer than --repetitions");
+  };
   std::printf("hand-off latency, medians of %d runs of %d hand-offs (us):\n", a.repetitions, a.samples);
   std::printf("  %-22s %-8s %9s %9s %9s %8s %6s\n", "transport", "mode", "p50", "p99", "max", "woken %", "cpu %");
   // The rows of every rhythm; in periodic, the two lock-free hand-offs also
@@ -60,8 +69,8 @@ int run_bench(const BenchArgs& a) {
     }
     const int count = static_cast<int>(rows.size());
     std::vector<std::vector<double>> p50(count), p99(count), mx(count), woken(count), cpu(count);
-    for (int r = 0; r < a.repetitions; ++r) {
-      for (int k = 0; k < count; ++k) {
+    for (int r = 0; r < a.repetitions && !stop_requested(); ++r) {
+      for (int k = 0; k < count && !stop_requested(); ++k) {
         const int t = (r + k) % count;
         bench::HandoffOptions o = bench::options_for(pacing, a.samples);
         o.follow_cadence = rows[t].follow_cadence;
@@ -71,15 +80,22 @@ int run_bench(const BenchArgs& a) {
         mx[t].push_back(s.max_us);
         woken[t].push_back(s.woken_pct);
         cpu[t].push_back(s.consumer_cpu_pct);
+        ++measured;
       }
     }
     for (int t = 0; t < count; ++t) {
+      if (p50[t].empty()) continue;  // stopped before its first run
       char woken_text[16] = "-";
       if (median(woken[t]) >= 0) std::snprintf(woken_text, sizeof woken_text, "%.2f", median(woken[t]));
       const std::string name = std::string(bench::to_string(rows[t].handoff)) + (rows[t].follow_cadence ? " +cadence" : "");
-      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s %6.1f\n", name.c_str(), bench::to_string(pacing), median(p50[t]),
-                  median(p99[t]), median(mx[t]), woken_text, median(cpu[t]));
+      std::printf("  %-22s %-8s %9.2f %9.2f %9.1f %8s %6.1f%s\n", name.c_str(), bench::to_string(pacing), median(p50[t]),
+                  median(p99[t]), median(mx[t]), woken_text, median(cpu[t]),
+                  static_cast<int>(p50[t].size()) < a.repetitions ? (" (" + std::to_string(p50[t].size()) + " runs)").c_str() : "");
     }
+    const bool complete = std::all_of(p50.begin(), p50.end(), [&a](const std::vector<double>& v) {
+      return static_cast<int>(v.size()) == a.repetitions;
+    });
+    if (!complete) return stopped();  // no verdict on a rhythm half measured
     // The target: both lock-free hand-offs under 20 µs at p99, and below the
     // classic blocking queue's (mutex + deque + condition variable).
     const double lock_free = std::max(median(p99[0]), median(p99[1]));
@@ -89,11 +105,15 @@ int run_bench(const BenchArgs& a) {
     std::fflush(stdout);
   }
   std::vector<double> rates;
-  for (int r = 0; r < a.repetitions; ++r) {
+  for (int r = 0; r < a.repetitions && !stop_requested(); ++r) {
+    ++measured;
     rates.push_back(bench::measure_chain(static_cast<std::uint64_t>(a.items)).items_per_s);
   }
-  std::printf("4-stage chain of empty stages: %.2f M items/s (median of %d runs of %lld items)\n",
-              median(rates) * 1e-6, a.repetitions, a.items);
+  if (!rates.empty()) {
+    std::printf("4-stage chain of empty stages: %.2f M items/s (median of %zu runs of %lld items)\n",
+                median(rates) * 1e-6, rates.size(), a.items);
+  }
+  if (stop_requested()) return stopped();
   return 0;
 }
 

@@ -7,11 +7,14 @@
 // medians) is sim/bench_scene.hpp. Threads: OpenMP's (OMP_NUM_THREADS; all
 // cores by default). The default backend is the CPU's; on CUDA each batch is
 // timed to its completion (the host waits for the GPU at the batch's end).
+// SIGINT/SIGTERM stop it after the count in hand: the rows measured are
+// printed, the exit is 128 + the signal.
 #include <string>
 #include <vector>
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
 #include "sim/bench_scene.hpp"
@@ -31,14 +34,23 @@ int run_bench_sim(const BenchSimOptions& o) {
   const sim::BackendPick backend = sim::pick_backend(o.backend, sim::bench_scene(static_cast<size_t>(o.particles.front())));
   if (!backend.note.empty()) std::fprintf(stderr, "arfluid: bench sim: %s\n", backend.note.c_str());
   sim::print_bench_header(stdout);
+  std::fflush(stdout);
+  const StopPolling polling("arfluid: bench sim: stopping after the particle count in hand (Ctrl-C again ends at once)\n");
   bool described = false;
+  size_t done = 0;
   for (long long n : o.particles) {
+    if (stop_requested())
+      return report_stopped("bench sim", std::to_string(done) + " of " + std::to_string(o.particles.size()) +
+                                             " particle counts; the rows above are complete");
     std::string line;
     const sim::BenchResult r = sim::bench_substeps(static_cast<size_t>(n), o.seconds, backend.factory, &line);
     if (!described) std::printf("bench sim: backend %s\n", line.c_str());
     described = true;
     sim::print_bench_row(stdout, r);
+    std::fflush(stdout);
+    ++done;
   }
+  if (stop_requested()) return report_stopped("bench sim", "all " + std::to_string(done) + " particle counts");
   return 0;
 }
 

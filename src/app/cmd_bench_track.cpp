@@ -5,6 +5,9 @@
 //
 //   arfluid bench track [--input synthetic:PRESET]... [--frames N] [--noise G]
 //                       [--exposure S] [--calib F] [--save-frames DIR]
+//
+// SIGINT/SIGTERM stop it after the sequence in hand (its frames saved whole):
+// the reports measured are printed, the exit is 128 + the signal.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -15,6 +18,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "runtime/errors.hpp"
 #include "runtime/machine.hpp"
 #include "tracking/bench/sequence_bench.hpp"
@@ -37,11 +41,19 @@ int run_bench_track(const BenchTrackOptions& o) {
   for (const std::string& input : inputs)
     if (input.rfind("synthetic", 0) != 0 || input == "synthetic:charuco")
       throw InputError(input, "bench track needs a synthetic script with truth: synthetic[:default|still|fast|hidden|stir|far]");
+  std::fflush(stdout);
+  const StopPolling polling("arfluid: bench track: stopping after the sequence in hand (Ctrl-C again ends at once)\n");
+  size_t done = 0;
   for (const std::string& input : inputs) {
+    if (stop_requested()) break;
     tracking::SequenceOptions so = o.sequence;
     so.input = input;
     tracking::print_sequence_report(so, tracking::run_sequence(so));
+    std::fflush(stdout);
+    ++done;
   }
+  if (stop_requested())
+    return report_stopped("bench track", std::to_string(done) + " of " + std::to_string(inputs.size()) + " sequences");
   return 0;
 }
 

@@ -1,9 +1,12 @@
 // `arfluid stress`: the real pipeline under injected faults, its invariants
 // checked as it runs (src/live/stress.hpp says which). Prints a line per
 // start/stop cycle, the figures, and last a one-line verdict; exit 0 only when
-// every invariant held, 1 otherwise.
+// every invariant held, 1 otherwise. SIGINT/SIGTERM stop it after the cycle in
+// hand is stopped and checked: the figures so far are printed and the exit is
+// 128 + the signal (the verdict covers the cycles run).
 //
 //   arfluid stress [--duration S] [--seed N] [--width W --height H] [--scene F]
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -11,6 +14,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/stop_signal.hpp"
 #include "live/thread_budget.hpp"
 #include "live/stress.hpp"
 #include "runtime/errors.hpp"
@@ -19,8 +23,11 @@ namespace arfluid::app {
 
 namespace {
 
-int run_stress_command(const live::StressOptions& o) {
+int run_stress_command(live::StressOptions o) {
   live::apply_thread_budget();
+  const StopPolling polling;
+  o.stop = stop_requested;
+  const auto start = std::chrono::steady_clock::now();
   std::printf("arfluid stress: %.0f s of start/stop cycles, seed %llu, synthetic %dx%d in real time, CPU simulation, "
               "offscreen; stalls in every stage, a source that stops and restarts, a slow renderer\n",
               o.duration_s, static_cast<unsigned long long>(o.seed), o.width, o.height);
@@ -41,6 +48,13 @@ int run_stress_command(const live::StressOptions& o) {
               static_cast<unsigned long long>(r.sim_late), static_cast<unsigned long long>(r.sim_skipped),
               r.rss_warm_kib, r.rss_end_kib);
   for (const std::string& f : r.failures) std::printf("failed: %s\n", f.c_str());
+  if (stop_requested()) {
+    std::printf("stress: %s over the %d cycles run\n", r.passed() ? "every invariant held" : "FAIL", r.cycles);
+    char how_far[96];
+    std::snprintf(how_far, sizeof how_far, "%d cycles, %.1f s of %.0f s",
+                  r.cycles, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), o.duration_s);
+    return report_stopped("stress", how_far);
+  }
   if (r.passed()) {
     std::printf("stress: PASS: every invariant held over %d cycles (%llu frames)\n", r.cycles,
                 static_cast<unsigned long long>(r.source_frames));

@@ -1,8 +1,11 @@
 #include "app/stop_signal.hpp"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
+#include <cstring>
 
 #include "runtime/atomic_file.hpp"
 
@@ -12,9 +15,16 @@ namespace {
 
 std::atomic<int> g_signal{0};
 std::atomic<int> g_polling{0};
+std::atomic<const char*> g_note{nullptr};
 
 extern "C" void on_stop_signal(int sig) {
-  if (g_polling.load() > 0 && g_signal.exchange(sig) == 0) return;
+  if (g_polling.load() > 0 && g_signal.exchange(sig) == 0) {
+    if (const char* note = g_note.load(); note != nullptr) {
+      const ssize_t written = write(STDERR_FILENO, note, std::strlen(note));
+      (void)written;  // nothing to do about a failed note
+    }
+    return;
+  }
   remove_temp_files_in_flight();
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
@@ -35,8 +45,14 @@ void install_stop_handlers() {
   sigaction(SIGHUP, &sa, nullptr);
 }
 
-StopPolling::StopPolling() { g_polling.fetch_add(1); }
-StopPolling::~StopPolling() { g_polling.fetch_sub(1); }
+StopPolling::StopPolling(const char* note) {
+  g_note.store(note);
+  g_polling.fetch_add(1);
+}
+StopPolling::~StopPolling() {
+  g_polling.fetch_sub(1);
+  g_note.store(nullptr);
+}
 
 bool stop_requested() { return g_signal.load() != 0; }
 
@@ -50,5 +66,11 @@ const char* stop_signal_name() {
 }
 
 int stopped_exit_code() { return 128 + g_signal.load(); }
+
+int report_stopped(const char* command, const std::string& how_far) {
+  std::fflush(stdout);
+  std::fprintf(stderr, "arfluid: %s: stopped by %s after %s\n", command, stop_signal_name(), how_far.c_str());
+  return stopped_exit_code();
+}
 
 }  // namespace arfluid::app

@@ -7,7 +7,12 @@
 // StopPolling while it runs: then the first signal only makes
 // stop_requested() true, the command finishes the unit in hand, closes its
 // files and says how far it got; a second signal ends the process as above.
+// Where the unit in hand can take a while (a benchmark's run), StopPolling's
+// `note` is printed on stderr as the first signal comes ("stopping after the
+// run in hand; Ctrl-C again ends at once"), so nobody waits in silence.
 #pragma once
+
+#include <string>
 
 namespace arfluid::app {
 
@@ -15,7 +20,8 @@ void install_stop_handlers();
 
 class StopPolling {
  public:
-  StopPolling();
+  // `note`, when given, must outlive the object (a string literal).
+  explicit StopPolling(const char* note = nullptr);
   ~StopPolling();
   StopPolling(const StopPolling&) = delete;
   StopPolling& operator=(const StopPolling&) = delete;
@@ -26,5 +32,9 @@ bool stop_requested();
 const char* stop_signal_name();
 // The exit status of a batch command stopped by the signal: 128 + its number.
 int stopped_exit_code();
+// A batch command (a benchmark, the stress) stopped by the signal: flushes what
+// it printed on stdout, says on stderr "arfluid: COMMAND: stopped by SIGINT
+// after HOW_FAR" and returns stopped_exit_code().
+int report_stopped(const char* command, const std::string& how_far);
 
 }  // namespace arfluid::app

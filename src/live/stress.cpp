@@ -126,7 +126,8 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
   const std::int64_t end_ns = now_ns() + s_to_ns(o.duration_s);
   const char* presets[] = {"default", "fast", "hidden"};
 
-  while (now_ns() < end_ns && res.failures.empty()) {
+  const auto stopped_early = [&o] { return o.stop && o.stop(); };
+  while (now_ns() < end_ns && res.failures.empty() && !stopped_early()) {
     ++res.cycles;
     double cycle_s = std::uniform_real_distribution<double>(2.0, 4.0)(plan);
     if (!o.hang_stage.empty()) cycle_s = 6.0;  // long enough for the watchdog to see the hang
@@ -178,7 +179,7 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
     std::array<StageProgress, 4> seen = stage_progress(pipeline.report());
     std::array<std::int64_t, 4> moved_ns;
     moved_ns.fill(now_ns());
-    while (now_ns() < cycle_end && !pipeline.failed()) {
+    while (now_ns() < cycle_end && !pipeline.failed() && !stopped_early()) {
       sleep_ms(5);
       const LiveReport r = pipeline.report();
       if (r.depth_frames > r.bound_frames || r.depth_render > r.bound_render || r.depth_samples > r.bound_samples)

@@ -36,6 +36,7 @@ struct StressOptions {
   int width = 640, height = 480;
   std::string scene;  // scene file (the paper's tank)
   std::string hang_stage;  // checks the watchdog: this stage (capture, pose, sim, render) hangs 1 s into a 6 s cycle
+  std::function<bool()> stop;  // polled as it runs: true ends the cycle in hand (stopped and checked as any) and the run
 };
 
 struct StressResult {
