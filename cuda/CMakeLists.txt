@@ -27,3 +27,19 @@ target_link_libraries(arfluid_cuda_sim_bench PRIVATE arfluid_cuda_sim)
 # The device helpers against their CPU twins, on the host: runs without a GPU (CI).
 arfluid_add_test(NAME cuda_sim_twins_test SOURCES sim/tests/test_device_twins.cpp sim/tests/device_twins.cu
   LIBS arfluid_cuda_sim LABELS "sim" TIMEOUT 60)
+
+# The mesh stage on the GPU: each kernel file mirrors the CPU file of the same
+# name in src/mesh (colour_field, marching_cubes, surface_mesher).
+add_library(arfluid_cuda_mesh
+  mesh/colour_field.cu
+  mesh/marching_cubes.cu
+  mesh/surface_mesher.cpp
+)
+target_link_libraries(arfluid_cuda_mesh PUBLIC arfluid_cuda arfluid_mesh)
+set_target_properties(arfluid_cuda_mesh PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
+
+arfluid_add_test(NAME cuda_mesh_test SOURCES mesh/tests/test_cuda_mesh.cpp LIBS arfluid_cuda_mesh arfluid_cuda_sim
+  LABELS gpu TIMEOUT 300)
+
+add_executable(arfluid_cuda_mesh_bench mesh/bench/cuda_mesh_bench_main.cpp)
+target_link_libraries(arfluid_cuda_mesh_bench PRIVATE arfluid_cuda_mesh arfluid_cuda_sim)

@@ -68,6 +68,10 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
 
   // The stream every pass is enqueued on (benchmarks record events on it).
   cudaStream_t stream() const { return stream_; }
+  // The particles' positions on the device (x, y, z of float4 records, in the
+  // grid's order, which is also the host state's), for the GPU mesher; current
+  // once wait() or end_step() has returned.
+  const float4* device_positions() const { return particles_.x; }
 
  private:
   // Device (and pinned host) memory, freed when the backend goes, also when

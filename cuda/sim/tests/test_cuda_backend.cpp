@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cuda/device_info.hpp"
+#include "cuda/tests/require_gpu.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
@@ -24,18 +24,6 @@ using namespace arfluid::sim::validation;
 using Eigen::Vector3f;
 
 namespace {
-
-// Empty when a device is usable, else CUDA's reason.
-std::string why_no_gpu() {
-  const arfluid::cuda::Devices d = arfluid::cuda::cuda_devices();
-  return d.devices.empty() ? d.why_none : "";
-}
-
-#define REQUIRE_GPU()                                                                  \
-  do {                                                                                 \
-    const std::string why = why_no_gpu();                                              \
-    if (!why.empty()) GTEST_SKIP() << "NO GPU: " << why << " — this GPU test did not run here"; \
-  } while (0)
 
 void run_steps(Simulation& sim, int steps) {
   for (int k = 0; k < steps; ++k) {
@@ -166,7 +154,7 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
 // --backend: auto takes the GPU where there is one; without, auto says why
 // and takes the CPU, and cuda is refused naming the option.
 TEST(CudaSim, BackendChoiceFollowsTheDevice) {
-  const std::string why = why_no_gpu();
+  const std::string why = arfluid::cuda::why_no_gpu();
   const BackendPick automatic = pick_backend("auto", tank());
   EXPECT_EQ(pick_backend("cpu", tank()).name, "cpu");
   if (why.empty()) {

@@ -1,0 +1,184 @@
+// `arfluid_cuda_mesh_bench [seconds] [count...]`: the GPU surface (colour
+// field + marching cubes, cuda/mesh/) against the CPU one (src/mesh/) on the
+// same particles, and the sim + mesh stage on the GPU in real time.
+//
+// Liquids: the dam break of `arfluid bench sim` (sim/bench_scene.hpp) of about
+// `count` particles after 0.1 s on the CUDA backend (a moving, splashing
+// surface), and lattice blocks of 100k and 1M particles. Per liquid: the GPU
+// build from the particles on the device, timed with CUDA events on the
+// mesher's stream (it waits four times for counts, so this is its latency,
+// mesh in the host's Mesh included) for about `seconds`, median; the same
+// with the upload from host memory; the CPU mesher (all OpenMP threads) on the
+// same machine, median of its runs in `seconds`.
+//
+// Then the stage: 100 000 particles stepped at 120 scene steps a second (all
+// CFL substeps of each) with a mesh every 4th step, both on the GPU, for 600
+// steps; a step is on time when it (and its mesh) took at most 1/120 s.
+// Defaults: 2 s, 100000 1000000.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <cuda_runtime_api.h>
+#include <vector_functions.h>
+
+#include "cuda/cuda_check.hpp"
+#include "cuda/device_info.hpp"
+#include "cuda/mesh/surface_mesher.hpp"
+#include "cuda/sim/cuda_backend.hpp"
+#include "mesh/bench_scenes.hpp"
+#include "mesh/lattice_shapes.hpp"
+#include "mesh/surface_mesher.hpp"
+#include "sim/bench_scene.hpp"
+#include "sim/simulation.hpp"
+
+namespace {
+
+using arfluid::cuda::mesh::CudaSurfaceMesher;
+using arfluid::mesh::Mesh;
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Milliseconds between two events around f(), on the stream.
+template <class F>
+double event_ms(cudaStream_t stream, F&& f) {
+  cudaEvent_t start, stop;
+  ARFLUID_CUDA_CHECK(cudaEventCreate(&start));
+  ARFLUID_CUDA_CHECK(cudaEventCreate(&stop));
+  ARFLUID_CUDA_CHECK(cudaEventRecord(start, stream));
+  f();
+  ARFLUID_CUDA_CHECK(cudaEventRecord(stop, stream));
+  ARFLUID_CUDA_CHECK(cudaEventSynchronize(stop));
+  float ms = 0;
+  ARFLUID_CUDA_CHECK(cudaEventElapsedTime(&ms, start, stop));
+  ARFLUID_CUDA_CHECK(cudaEventDestroy(start));
+  ARFLUID_CUDA_CHECK(cudaEventDestroy(stop));
+  return ms;
+}
+
+// Runs f until `seconds` have passed (at least 3 times), returns the median of what it returns.
+template <class F>
+double median_over(double seconds, F&& f) {
+  std::vector<double> ms;
+  const Clock::time_point t0 = Clock::now();
+  while (ms.size() < 3 || ms_since(t0) < 1e3 * seconds) ms.push_back(f());
+  return median(ms);
+}
+
+void bench_liquid(const std::string& name, const std::vector<Eigen::Vector3f>& particles, float spacing, double seconds) {
+  arfluid::mesh::SurfaceParams p;
+  p.particle_spacing = spacing;
+  CudaSurfaceMesher gpu(p);
+  arfluid::mesh::SurfaceMesher cpu(p);
+  Mesh m;
+  // The particles on the device, once; then builds from there.
+  std::vector<float4> records;
+  for (const Eigen::Vector3f& x : particles) records.push_back(make_float4(x.x(), x.y(), x.z(), 0.0f));
+  float4* x = nullptr;
+  ARFLUID_CUDA_CHECK(cudaMalloc(reinterpret_cast<void**>(&x), records.size() * sizeof(float4)));
+  ARFLUID_CUDA_CHECK(cudaMemcpy(x, records.data(), records.size() * sizeof(float4), cudaMemcpyHostToDevice));
+  const int n = static_cast<int>(particles.size());
+  gpu.build_device(x, n, m);  // warm: buffers sized, kernels loaded
+  const double device_ms = median_over(seconds, [&] { return event_ms(gpu.stream(), [&] { gpu.build_device(x, n, m); }); });
+  const size_t vertices = m.positions.size(), triangles = m.triangle_count();
+  const int bricks = gpu.last_stats().field_bricks, surface = gpu.last_stats().surface_bricks;
+  gpu.build(particles, m);
+  const double upload_ms = median_over(seconds, [&] { return event_ms(gpu.stream(), [&] { gpu.build(particles, m); }); });
+  ARFLUID_CUDA_CHECK(cudaFree(x));
+  cpu.build(particles, m);
+  const double cpu_ms = median_over(seconds, [&] {
+    const Clock::time_point t0 = Clock::now();
+    cpu.build(particles, m);
+    return ms_since(t0);
+  });
+  std::printf("%-26s %9d %9d %8d %9zu %9zu %11.3f %11.3f %9.2f %8.1f\n", name.c_str(), n, bricks, surface, vertices,
+              triangles, device_ms, upload_ms, cpu_ms, cpu_ms / device_ms);
+  std::fflush(stdout);
+}
+
+std::vector<Eigen::Vector3f> dam_break_after(size_t count, double seconds_simulated) {
+  const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
+  arfluid::sim::Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
+  const int steps = static_cast<int>(std::ceil(seconds_simulated * scene.rate));
+  for (int k = 0; k < steps; ++k) {
+    if (!sim.step()) throw std::runtime_error("the bench scene went non-finite");
+  }
+  return {sim.positions().begin(), sim.positions().end()};
+}
+
+// 120 scene steps a second of the 100k dam break, a mesh every 4th, on the GPU.
+void bench_stage(size_t count, int steps) {
+  const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
+  arfluid::sim::Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
+  const auto& backend = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend());
+  arfluid::mesh::SurfaceParams p;
+  p.particle_spacing = scene.particle_spacing;
+  CudaSurfaceMesher gpu(p);
+  Mesh m;
+  const double budget_ms = 1e3 / 120.0;
+  std::vector<double> step_ms;
+  int on_time = 0, substeps = 0;
+  for (int k = 0; k < steps; ++k) {
+    const Clock::time_point t0 = Clock::now();
+    if (!sim.step()) throw std::runtime_error("the stage scene went non-finite");
+    if (k % 4 == 0) gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), m);
+    const double ms = ms_since(t0);
+    step_ms.push_back(ms);
+    on_time += ms <= budget_ms;
+    substeps += sim.last_step().substeps;
+  }
+  std::sort(step_ms.begin(), step_ms.end());
+  std::printf("stage: %zu particles, %d scene steps (%.1f substeps each), mesh every 4th: median %.3f ms, p99 %.3f ms, "
+              "worst %.3f ms a step; %d of %d (%.2f %%) within 1/120 s; last mesh %zu triangles\n",
+              sim.particle_count(), steps, static_cast<double>(substeps) / steps, median(step_ms),
+              step_ms[static_cast<size_t>(0.99 * (steps - 1))], step_ms.back(), on_time, steps, 100.0 * on_time / steps,
+              m.triangle_count());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 2.0;
+  std::vector<size_t> counts;
+  for (int i = 2; i < argc; ++i) counts.push_back(static_cast<size_t>(std::atoll(argv[i])));
+  if (counts.empty()) counts = {100000, 1000000};
+  if (!(seconds > 0)) {
+    std::fprintf(stderr, "arfluid_cuda_mesh_bench: seconds must be positive\n");
+    return 2;
+  }
+  const arfluid::cuda::Devices devices = arfluid::cuda::cuda_devices();
+  std::printf("bench cuda mesh: %s\n", arfluid::cuda::describe(devices).c_str());
+  if (devices.devices.empty()) {
+    std::fprintf(stderr, "arfluid_cuda_mesh_bench: no CUDA device (%s)\n", devices.why_none.c_str());
+    return 2;
+  }
+  std::printf("bench cuda mesh: colour field + marching cubes; GPU: CUDA events on the mesher's stream, medians; "
+              "CPU: SurfaceMesher, wall clock, medians\n");
+  std::printf("%-26s %9s %9s %8s %9s %9s %11s %11s %9s %8s\n", "liquid", "particles", "bricks", "surface", "vertices",
+              "triangles", "gpu ms", "gpu+up ms", "cpu ms", "cpu/gpu");
+  try {
+    const float s = 0.01f;
+    const auto all = [](const Eigen::Vector3f&) { return true; };
+    for (size_t n : counts) bench_liquid("dam break " + std::to_string(n) + " at 0.1 s", dam_break_after(n, 0.1), s, seconds);
+    const arfluid::mesh::BenchScene block = arfluid::mesh::make_bench_scene(arfluid::mesh::BenchSceneKind::block_100k);
+    bench_liquid(block.name, block.positions, block.spacing, seconds);
+    bench_liquid("block_1m", arfluid::mesh::lattice_fill(Eigen::Vector3f::Zero(), Eigen::Vector3f::Constant(99 * s), s, all),
+                 s, seconds);
+    bench_stage(100000, 600);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "arfluid_cuda_mesh_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

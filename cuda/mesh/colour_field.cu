@@ -1,0 +1,268 @@
+// The colour field on the GPU (see colour_field.hpp).
+#include "cuda/mesh/colour_field.hpp"
+
+#include <cfloat>
+
+#include <cub/block/block_reduce.cuh>
+#include <cub/device/device_radix_sort.cuh>
+#include <cub/device/device_scan.cuh>
+
+#include "cuda/cuda_check.hpp"
+
+namespace arfluid::cuda::mesh {
+
+namespace {
+
+constexpr int kBlock = 256;
+constexpr int kRowThreads = kBrick * kBrick;  // one thread per (j, k) row of a brick
+
+int blocks(long long n) { return static_cast<int>((n + kBlock - 1) / kBlock); }
+
+__device__ inline bool finite3(float4 p) { return isfinite(p.x) && isfinite(p.y) && isfinite(p.z); }
+
+__device__ inline Box empty_box() {
+  Box b;
+  for (int a = 0; a < 3; ++a) b.lo[a] = FLT_MAX, b.hi[a] = -FLT_MAX;
+  b.finite = 0;
+  return b;
+}
+
+struct Combine {
+  __device__ Box operator()(const Box& a, const Box& b) const {
+    Box c;
+    for (int k = 0; k < 3; ++k) c.lo[k] = fminf(a.lo[k], b.lo[k]), c.hi[k] = fmaxf(a.hi[k], b.hi[k]);
+    c.finite = a.finite + b.finite;
+    return c;
+  }
+};
+
+struct Smaller {
+  __device__ float operator()(float a, float b) const { return fminf(a, b); }
+};
+struct Larger {
+  __device__ float operator()(float a, float b) const { return fmaxf(a, b); }
+};
+
+// Block partials over a grid-stride range, then (one block) over the partials:
+// min and max are exact whatever the order, the count is an integer sum.
+__global__ void box_partials_kernel(const float4* x, int n, Box* partial) {
+  using Reduce = cub::BlockReduce<Box, kBlock>;
+  __shared__ typename Reduce::TempStorage temp;
+  Box mine = empty_box();
+  for (int i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) {
+    const float4 p = x[i];
+    if (!finite3(p)) continue;
+    const float q[3] = {p.x, p.y, p.z};
+    for (int a = 0; a < 3; ++a) mine.lo[a] = fminf(mine.lo[a], q[a]), mine.hi[a] = fmaxf(mine.hi[a], q[a]);
+    ++mine.finite;
+  }
+  const Box b = Reduce(temp).Reduce(mine, Combine());
+  if (threadIdx.x == 0) partial[blockIdx.x] = b;
+}
+
+__global__ void box_total_kernel(const Box* partial, int count, Box* out) {
+  using Reduce = cub::BlockReduce<Box, kBlock>;
+  __shared__ typename Reduce::TempStorage temp;
+  Box mine = empty_box();
+  for (int i = threadIdx.x; i < count; i += blockDim.x) mine = Combine()(mine, partial[i]);
+  const Box b = Reduce(temp).Reduce(mine, Combine());
+  if (threadIdx.x == 0) *out = b;
+}
+
+// sim::NeighbourGrid::cell_of, per axis: clamped into the grid.
+__device__ inline int cell_along(float x, float origin, float inv_cell, int dims) {
+  const float f = (x - origin) * inv_cell;
+  return f >= 0.0f ? (f < static_cast<float>(dims) ? static_cast<int>(f) : dims - 1) : 0;
+}
+
+__global__ void cell_key_kernel(const float4* x, int n, ParticleGrid g, uint32_t* keys, uint32_t* order) {
+  const int i = blockIdx.x * blockDim.x + threadIdx.x;
+  if (i >= n) return;
+  const float4 p = x[i];
+  uint32_t key = static_cast<uint32_t>(g.cells);  // non-finite: past every cell, never visited
+  if (finite3(p)) {
+    const int a = cell_along(p.x, g.origin[0], g.inv_cell, g.dims[0]);
+    const int b = cell_along(p.y, g.origin[1], g.inv_cell, g.dims[1]);
+    const int c = cell_along(p.z, g.origin[2], g.inv_cell, g.dims[2]);
+    key = static_cast<uint32_t>(a + g.dims[0] * (b + g.dims[1] * c));
+  }
+  keys[i] = key;
+  order[i] = static_cast<uint32_t>(i);
+}
+
+// cell_start[c] = the first sorted index whose key is c or more (lower bound).
+__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
+  const int c = blockIdx.x * blockDim.x + threadIdx.x;
+  if (c > cells) return;
+  int lo = 0, hi = n;
+  while (lo < hi) {
+    const int mid = (lo + hi) / 2;
+    if (sorted_keys[mid] < static_cast<uint32_t>(c)) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  cell_start[c] = static_cast<uint32_t>(lo);
+}
+
+__global__ void gather_sorted_kernel(const float4* x, const uint32_t* order, int n, float4* sorted) {
+  const int k = blockIdx.x * blockDim.x + threadIdx.x;
+  if (k < n) sorted[k] = x[order[k]];
+}
+
+// BrickField::activate_box for the box [p - h, p + h] of each finite particle.
+__global__ void mark_bricks_kernel(ParticleGrid g, int n, float h, BrickLattice f, int32_t* flags) {
+  const int s = blockIdx.x * blockDim.x + threadIdx.x;
+  if (s >= n) return;
+  const float4 p = g.sorted[s];
+  const float q[3] = {p.x, p.y, p.z};
+  int b0[3], b1[3];
+  for (int a = 0; a < 3; ++a) {
+    const float first_node = ceilf((q[a] - h - f.origin[a]) / f.cell);
+    const float last_node = floorf((q[a] + h - f.origin[a]) / f.cell);
+    b0[a] = max(0, static_cast<int>(floorf(first_node / kBrick)));
+    b1[a] = min(f.dims[a] - 1, static_cast<int>(floorf(last_node / kBrick)));
+  }
+  // Many particles mark the same brick with the same value: plain stores, no sum.
+  for (int k = b0[2]; k <= b1[2]; ++k)
+    for (int j = b0[1]; j <= b1[1]; ++j)
+      for (int i = b0[0]; i <= b1[0]; ++i) flags[i + f.dims[0] * (j + f.dims[1] * k)] = 1;
+}
+
+__global__ void slots_kernel(const int32_t* flags, const int32_t* scan, int bricks, int32_t* slot_of_brick,
+                             int32_t* active_brick, int32_t* count) {
+  const int b = blockIdx.x * blockDim.x + threadIdx.x;
+  if (b >= bricks) return;
+  const bool on = flags[b] != 0;
+  slot_of_brick[b] = on ? scan[b] : -1;
+  if (on) active_brick[scan[b]] = b;
+  if (b == bricks - 1) *count = scan[b] + (on ? 1 : 0);
+}
+
+// mesh::gather_brick (colour_field.cpp) with one thread per row (j, k) of the
+// brick: the same particles in the same order, the same clamped poly6 terms.
+__global__ void __launch_bounds__(kRowThreads) gather_kernel(ParticleGrid g, float h, float scale, BrickLattice f,
+                                                             float* values, float* range) {
+  const int slot = blockIdx.x;
+  const int brick = f.active_brick[slot];
+  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
+  const float lo[3] = {f.origin[0] + f.cell * static_cast<float>(bi * kBrick),
+                       f.origin[1] + f.cell * static_cast<float>(bj * kBrick),
+                       f.origin[2] + f.cell * static_cast<float>(bk * kBrick)};
+  const float span = f.cell * (kBrick - 1);
+  int c0[3], c1[3];
+  for (int a = 0; a < 3; ++a) {
+    c0[a] = cell_along(lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
+    c1[a] = cell_along(lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
+  }
+  const int j = threadIdx.x % kBrick, k = threadIdx.x / kBrick;
+  const float inv_cell = 1.0f / f.cell;
+  const float hr = h * inv_cell;
+  const float hr2 = hr * hr;
+  const float inv_hr2 = 1.0f / hr2;
+  float acc[kBrick];
+#pragma unroll
+  for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
+
+  for (int ck = c0[2]; ck <= c1[2]; ++ck) {
+    for (int cj = c0[1]; cj <= c1[1]; ++cj) {
+      const int row = g.dims[0] * (cj + g.dims[1] * ck);
+      const uint32_t begin = g.cell_start[row + c0[0]], end = g.cell_start[row + c1[0] + 1];
+      for (uint32_t s = begin; s < end; ++s) {
+        const float4 q = g.sorted[s];  // the same address across the block: one broadcast read
+        const float px = (q.x - lo[0]) * inv_cell, py = (q.y - lo[1]) * inv_cell, pz = (q.z - lo[2]) * inv_cell;
+        const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
+        const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
+        if (k < k0 || k > k1 || j < j0 || j > j1 || px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1)) continue;
+        const float dz = static_cast<float>(k) - pz, dy = static_cast<float>(j) - py;
+        const float r2yz = dy * dy + dz * dz;
+        if (r2yz >= hr2) continue;
+#pragma unroll
+        for (int i = 0; i < kBrick; ++i) {
+          const float dx = static_cast<float>(i) - px;
+          const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
+          acc[i] += scale * w * w * w;
+        }
+      }
+    }
+  }
+  float* out = values + static_cast<size_t>(slot) * kBrickNodes + kBrick * threadIdx.x;
+  float vmin = acc[0], vmax = acc[0];
+#pragma unroll
+  for (int i = 0; i < kBrick; ++i) {
+    out[i] = acc[i];
+    vmin = fminf(vmin, acc[i]);
+    vmax = fmaxf(vmax, acc[i]);
+  }
+  using Reduce = cub::BlockReduce<float, kRowThreads>;
+  __shared__ typename Reduce::TempStorage temp_min, temp_max;
+  const float bmin = Reduce(temp_min).Reduce(vmin, Smaller());
+  const float bmax = Reduce(temp_max).Reduce(vmax, Larger());
+  if (threadIdx.x == 0) {
+    range[2 * slot] = bmin;
+    range[2 * slot + 1] = bmax;
+  }
+}
+
+}  // namespace
+
+void particle_box(const float4* x, int n, Box* partial, Box* out, cudaStream_t stream) {
+  box_partials_kernel<<<kBoxBlocks, kBlock, 0, stream>>>(x, n, partial);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  box_total_kernel<<<1, kBlock, 0, stream>>>(partial, kBoxBlocks, out);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+size_t sort_temp_bytes(int n, int key_bits) {
+  size_t bytes = 0;
+  ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(nullptr, bytes, static_cast<const uint32_t*>(nullptr),
+                                                     static_cast<uint32_t*>(nullptr), static_cast<const uint32_t*>(nullptr),
+                                                     static_cast<uint32_t*>(nullptr), n, 0, key_bits));
+  return bytes;
+}
+
+size_t scan_temp_bytes(int n) {
+  size_t bytes = 0;
+  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<const int32_t*>(nullptr),
+                                                   static_cast<int32_t*>(nullptr), n));
+  return bytes;
+}
+
+void sort_particles(const float4* x, int n, const ParticleGrid& g, SortBuffers& b, cudaStream_t stream) {
+  cell_key_kernel<<<blocks(n), kBlock, 0, stream>>>(x, n, g, b.keys, b.order);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  size_t bytes = b.temp_bytes;
+  ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(b.temp, bytes, b.keys, b.keys_sorted, b.order, b.order_sorted, n, 0,
+                                                     b.key_bits, stream));
+  cell_start_kernel<<<blocks(g.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, g.cells, b.cell_start);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  gather_sorted_kernel<<<blocks(n), kBlock, 0, stream>>>(x, b.order_sorted, n, b.sorted);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void mark_bricks(const ParticleGrid& g, int n_finite, float h, const BrickLattice& lattice, int32_t* flags,
+                 cudaStream_t stream) {
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(flags, 0, static_cast<size_t>(lattice.bricks) * sizeof(int32_t), stream));
+  if (n_finite == 0) return;
+  mark_bricks_kernel<<<blocks(n_finite), kBlock, 0, stream>>>(g, n_finite, h, lattice, flags);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void number_bricks(const BrickLattice& lattice, const int32_t* flags, int32_t* scan, void* temp, size_t temp_bytes,
+                   int32_t* slot_of_brick, int32_t* active_brick, int32_t* count, cudaStream_t stream) {
+  size_t bytes = temp_bytes;
+  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp, bytes, flags, scan, lattice.bricks, stream));
+  slots_kernel<<<blocks(lattice.bricks), kBlock, 0, stream>>>(flags, scan, lattice.bricks, slot_of_brick, active_brick,
+                                                               count);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void gather_colour_field(const ParticleGrid& g, float h, float scale, const BrickLattice& lattice, float* values,
+                         float* range, cudaStream_t stream) {
+  if (lattice.active == 0) return;
+  gather_kernel<<<lattice.active, kRowThreads, 0, stream>>>(g, h, scale, lattice, values, range);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+}  // namespace arfluid::cuda::mesh

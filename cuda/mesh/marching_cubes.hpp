@@ -1,0 +1,49 @@
+// Marching cubes on the GPU with stream compaction: the twin of
+// src/mesh/marching_cubes.cpp, giving the same indexed mesh (vertex for vertex,
+// triangle for triangle, in the same order) from the same brick lattice.
+//
+//   find_surface_bricks  per padded brick: does the value range of it and its
+//                        +x/+y/+z neighbours straddle iso; CUB scan, compacted list
+//   number_edges         pass 1, one block per surface brick, one thread per node:
+//                        crossed edges numbered by a block scan in node order, cell
+//                        cases, then CUB scans of the bricks' vertex and triangle counts
+//   write_mesh           pass 2: vertices (interpolated position, gradient normal)
+//                        and triangles at the scanned offsets, shared vertices looked
+//                        up in the owning brick's numbering
+// All enqueue on `stream`; the host reads the counts between them to size buffers.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <cuda_runtime_api.h>
+
+#include "cuda/mesh/device_lattice.hpp"
+
+namespace arfluid::cuda::mesh {
+
+// The case and triangle tables (src/mesh/marching_cubes_tables.cpp) into constant memory.
+void upload_marching_cubes_tables();
+
+// Padded bricks of a lattice: (dims + 1) per axis.
+long long padded_bricks(const BrickLattice& lattice);
+
+// flags, scan: one int per padded brick. Writes surface_of_padded, padded_brick and *count.
+void find_surface_bricks(const BrickLattice& lattice, float iso, int32_t* flags, int32_t* scan, void* temp,
+                         size_t temp_bytes, int32_t* surface_of_padded, int32_t* padded_brick, int32_t* count,
+                         cudaStream_t stream);
+
+// Pass 1 over surface.count bricks. vertex_count and triangle_count: count + 1
+// entries of scratch; vertex_offset and triangle_offset (count + 1) receive the
+// exclusive scans, the totals at [count]. temp: CUB scan scratch for count + 1 uints.
+void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, int16_t* edge_vertex,
+                  uint8_t* cube_case, uint32_t* vertex_count, uint32_t* triangle_count, uint32_t* vertex_offset,
+                  uint32_t* triangle_offset, void* temp, size_t temp_bytes, cudaStream_t stream);
+size_t offset_scan_temp_bytes(int n);
+
+// Pass 2. positions and normals: 3 floats a vertex; indices: 3 a triangle.
+// *fault is set non-zero if an edge a triangle uses had no vertex (never, for a consistent lattice).
+void write_mesh(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, float* positions, float* normals,
+                uint32_t* indices, int32_t* fault, cudaStream_t stream);
+
+}  // namespace arfluid::cuda::mesh

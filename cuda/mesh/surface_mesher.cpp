@@ -1,0 +1,211 @@
+// The mesh stage on the GPU (see surface_mesher.hpp).
+#include "cuda/mesh/surface_mesher.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <vector_functions.h>
+
+#include "cuda/cuda_check.hpp"
+#include "cuda/mesh/marching_cubes.hpp"
+#include "mesh/brick_field.hpp"
+#include "mesh/colour_field.hpp"
+#include "sim/neighbour_grid.hpp"
+
+namespace arfluid::cuda::mesh {
+
+namespace host = arfluid::mesh;
+
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the mesh's vertices are copied as packed float triples");
+static_assert(kBrick == host::BrickField::kBrick, "the GPU's bricks are the CPU's");
+
+CudaSurfaceMesher::CudaSurfaceMesher(const host::SurfaceParams& params) : params_(params.resolved()) {
+  ARFLUID_CUDA_CHECK(cudaSetDevice(0));
+  ARFLUID_CUDA_CHECK(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking));
+  upload_marching_cubes_tables();
+  box_partial_.fit(kBoxBlocks);
+  box_.fit(1);
+  count_.fit(3);
+  counts_host_.fit(16);
+}
+
+CudaSurfaceMesher::~CudaSurfaceMesher() {
+  if (stream_) {
+    cudaStreamSynchronize(stream_);
+    cudaStreamDestroy(stream_);
+  }
+}
+
+std::string CudaSurfaceMesher::describe() const {
+  int device = 0;
+  ARFLUID_CUDA_CHECK(cudaGetDevice(&device));
+  cudaDeviceProp prop{};
+  ARFLUID_CUDA_CHECK(cudaGetDeviceProperties(&prop, device));
+  return std::string("cuda mesh: ") + prop.name;
+}
+
+template <class T>
+T CudaSurfaceMesher::read_back(const T* device_value) {
+  static_assert(sizeof(T) <= 16 * sizeof(uint32_t));
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data(), device_value, sizeof(T), cudaMemcpyDeviceToHost, stream_));
+  ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_));
+  T value;
+  std::memcpy(&value, counts_host_.data(), sizeof(T));
+  return value;
+}
+
+void CudaSurfaceMesher::build(std::span<const Eigen::Vector3f> positions, host::Mesh& out) {
+  if (positions.empty()) {
+    host::clear_geometry(out);
+    stats_ = {};
+    return;
+  }
+  const int n = static_cast<int>(positions.size());
+  float4* staged = upload_.fit(positions.size());
+  for (int i = 0; i < n; ++i) staged[i] = make_float4(positions[i].x(), positions[i].y(), positions[i].z(), 0.0f);
+  x_.fit(positions.size());
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(x_.data(), staged, positions.size() * sizeof(float4), cudaMemcpyHostToDevice, stream_));
+  build_device(x_.data(), n, out);
+}
+
+void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
+  host::clear_geometry(out);
+  stats_ = {};
+  if (n == 0) return;
+
+  // The particles' box (finite ones): the lattice and the grid are laid over it.
+  particle_box(x, n, box_partial_.data(), box_.data(), stream_);
+  const Box box = read_back(box_.data());
+  stats_.particles = box.finite;
+  if (box.finite == 0) return;
+  const float h = params_.kernel_radius, cell = params_.cell_size, s = params_.particle_spacing;
+
+  // The lattice, as ColourFieldBuilder::build lays it: nodes at multiples of the
+  // cell over the box plus a margin of h and one cell.
+  BrickLattice f;
+  f.cell = cell;
+  const float margin = h + cell;
+  int64_t bricks = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double first = std::floor((static_cast<double>(box.lo[a]) - margin) / cell);
+    const double last = std::ceil((static_cast<double>(box.hi[a]) + margin) / cell);
+    f.origin[a] = static_cast<float>(first * cell);
+    f.dims[a] = static_cast<int>(std::min(1e9, std::ceil((last - first + 1) / host::BrickField::kBrick)));
+    bricks *= f.dims[a];
+  }
+  if (bricks > host::BrickField::kMaxBricks) {
+    // The CPU's refusal, word for word (reset throws before it allocates anything).
+    host::BrickField().reset(Eigen::Vector3f(f.origin[0], f.origin[1], f.origin[2]), cell,
+                             Eigen::Vector3i(f.dims[0], f.dims[1], f.dims[2]));
+  }
+  f.bricks = static_cast<int>(bricks);
+
+  // The particle grid, as sim::NeighbourGrid::build(positions, h, lo, hi) lays it.
+  ParticleGrid g;
+  float grid_cell = h;
+  for (;;) {
+    int64_t cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      g.dims[a] = std::max(1, static_cast<int>(std::ceil((box.hi[a] - box.lo[a]) / grid_cell)));
+      cells *= g.dims[a];
+    }
+    if (cells <= sim::NeighbourGrid::kMaxCells) break;
+    grid_cell *= 1.25f;
+  }
+  for (int a = 0; a < 3; ++a) g.origin[a] = box.lo[a];
+  g.inv_cell = 1.0f / grid_cell;
+  g.cells = g.dims[0] * g.dims[1] * g.dims[2];
+  SortBuffers sort;
+  sort.key_bits = 1;
+  while ((int64_t{1} << sort.key_bits) <= g.cells) ++sort.key_bits;  // keys run to g.cells (non-finite)
+  sort.keys = keys_.fit(n);
+  sort.keys_sorted = keys_sorted_.fit(n);
+  sort.order = order_.fit(n);
+  sort.order_sorted = order_sorted_.fit(n);
+  sort.cell_start = cell_start_.fit(static_cast<size_t>(g.cells) + 1);
+  sort.sorted = sorted_.fit(n);
+  sort.temp_bytes = sort_temp_bytes(n, sort.key_bits);
+  sort.temp = temp_.fit(sort.temp_bytes);
+  g.cell_start = sort.cell_start;
+  g.sorted = sort.sorted;
+  sort_particles(x, n, g, sort, stream_);
+
+  // Stored bricks and the colour field on them.
+  int32_t* flags = flags_.fit(bricks);
+  int32_t* scan = scan_.fit(bricks);
+  f.slot_of_brick = slot_of_brick_.fit(bricks);
+  f.active_brick = active_brick_.fit(bricks);
+  mark_bricks(g, static_cast<int>(box.finite), h, f, flags, stream_);
+  const size_t brick_scan_bytes = scan_temp_bytes(f.bricks);
+  number_bricks(f, flags, scan, temp_.fit(brick_scan_bytes), brick_scan_bytes, slot_of_brick_.data(),
+                active_brick_.data(), count_.data(), stream_);
+  f.active = read_back(count_.data());
+  f.values = values_.fit(static_cast<size_t>(f.active) * kBrickNodes);
+  f.range = range_.fit(2 * static_cast<size_t>(f.active));
+  gather_colour_field(g, h, s * s * s * host::colour_kernel(0.0f, h), f, values_.data(), range_.data(), stream_);
+
+  // Marching cubes: surface bricks, pass 1, the mesh's size, pass 2.
+  const float iso = params_.iso_threshold;
+  const long long padded = padded_bricks(f);
+  flags = flags_.fit(padded);
+  scan = scan_.fit(padded);
+  SurfaceBricks sb;
+  sb.surface_of_padded = surface_of_padded_.fit(padded);
+  sb.padded_brick = padded_brick_.fit(padded);
+  const size_t padded_scan_bytes = scan_temp_bytes(static_cast<int>(padded));
+  find_surface_bricks(f, iso, flags, scan, temp_.fit(padded_scan_bytes), padded_scan_bytes, surface_of_padded_.data(),
+                      padded_brick_.data(), count_.data() + 1, stream_);
+  sb.count = read_back(count_.data() + 1);
+  const size_t m = static_cast<size_t>(sb.count);
+  sb.edge_vertex = edge_vertex_.fit(m * kEdgesPerBrick);
+  sb.cube_case = cube_case_.fit(m * kBrickNodes);
+  sb.vertex_offset = vertex_offset_.fit(m + 1);
+  sb.triangle_offset = triangle_offset_.fit(m + 1);
+  const size_t offset_bytes = offset_scan_temp_bytes(sb.count + 1);
+  number_edges(f, iso, sb, edge_vertex_.data(), cube_case_.data(), vertex_count_.fit(m + 1), triangle_count_.fit(m + 1),
+               vertex_offset_.data(), triangle_offset_.data(), temp_.fit(offset_bytes), offset_bytes, stream_);
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data(), vertex_offset_.data() + m, sizeof(uint32_t),
+                                     cudaMemcpyDeviceToHost, stream_));
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data() + 1, triangle_offset_.data() + m, sizeof(uint32_t),
+                                     cudaMemcpyDeviceToHost, stream_));
+  ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_));
+  const size_t vertices = counts_host_.data()[0], triangles = counts_host_.data()[1];
+  float* positions = positions_.fit(3 * vertices);
+  float* normals = normals_.fit(3 * vertices);
+  uint32_t* indices = indices_.fit(3 * triangles);
+  write_mesh(f, iso, sb, positions, normals, indices, count_.data() + 2, stream_);
+
+  // Into pinned memory, then the Mesh.
+  float* positions_host = positions_host_.fit(3 * vertices);
+  float* normals_host = normals_host_.fit(3 * vertices);
+  uint32_t* indices_host = indices_host_.fit(3 * triangles);
+  if (vertices > 0) {
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(positions_host, positions, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(normals_host, normals, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+  }
+  if (triangles > 0) {
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(indices_host, indices, 3 * triangles * sizeof(uint32_t), cudaMemcpyDeviceToHost, stream_));
+  }
+  if (read_back(count_.data() + 2) != 0) {
+    throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
+  }
+  out.positions.resize(vertices);
+  out.normals.resize(vertices);
+  out.indices.resize(3 * triangles);
+  if (vertices > 0) {
+    std::memcpy(static_cast<void*>(out.positions.data()), positions_host, 3 * vertices * sizeof(float));
+    std::memcpy(static_cast<void*>(out.normals.data()), normals_host, 3 * vertices * sizeof(float));
+  }
+  if (triangles > 0) std::memcpy(out.indices.data(), indices_host, 3 * triangles * sizeof(uint32_t));
+  host::update_bounds(out);
+  components_.remove_small(out, params_.min_component_triangles);
+  taubin_.run(out, params_.taubin_steps, params_.taubin_lambda, params_.taubin_mu);
+
+  stats_.field_bricks = f.active;
+  stats_.surface_bricks = sb.count;
+  stats_.box_nodes = int64_t{f.dims[0]} * f.dims[1] * f.dims[2] * kBrickNodes;
+}
+
+}  // namespace arfluid::cuda::mesh

@@ -1,0 +1,84 @@
+// The mesh stage on the GPU: the twin of mesh::SurfaceMesher
+// (src/mesh/surface_mesher.hpp), with the same SurfaceParams and the same Mesh out.
+//
+// particles (host, or already on the device) -> box -> particle grid (CUB sort)
+//   -> bricks within h (marked, scanned) -> colour field per brick (colour_field.cu)
+//   -> surface bricks (scanned) -> pass 1: edges numbered, cases -> scans
+//   -> pass 2: vertices, normals, triangles (marching_cubes.cu)
+//   -> pinned host memory -> Mesh -> [speck removal] [Taubin smoothing]
+// The mesh is the CPU's, vertex for vertex, up to the rounding of the field's
+// sums. Speck removal and Taubin smoothing (both off by default) run on the
+// host, the CPU's own code, on the downloaded mesh. The host reads four counts
+// a build (the box, the stored bricks, the surface bricks, the mesh's size) to
+// size the buffers, which grow geometrically and are kept between builds.
+// Every CUDA call is checked (cuda_check.hpp); a lattice past
+// BrickField::kMaxBricks is refused with the CPU's std::length_error.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include <Eigen/Core>
+#include <cuda_runtime_api.h>
+
+#include "cuda/device_array.hpp"
+#include "cuda/mesh/colour_field.hpp"
+#include "cuda/mesh/device_lattice.hpp"
+#include "mesh/mesh.hpp"
+#include "mesh/mesh_components.hpp"
+#include "mesh/surface_mesher.hpp"
+#include "mesh/taubin_smoothing.hpp"
+
+namespace arfluid::cuda::mesh {
+
+class CudaSurfaceMesher {
+ public:
+  // Throws CudaError when there is no usable device.
+  explicit CudaSurfaceMesher(const arfluid::mesh::SurfaceParams& params);
+  ~CudaSurfaceMesher();
+  CudaSurfaceMesher(const CudaSurfaceMesher&) = delete;
+  CudaSurfaceMesher& operator=(const CudaSurfaceMesher&) = delete;
+
+  // Host particles (non-finite ones skipped), uploaded through pinned memory.
+  void build(std::span<const Eigen::Vector3f> positions, arfluid::mesh::Mesh& out);
+  // Particles already on the device (x, y, z of n float4 records, e.g. the CUDA
+  // sim backend's), written before the call (that backend has waited) or by
+  // work enqueued earlier on stream().
+  void build_device(const float4* x, int n, arfluid::mesh::Mesh& out);
+
+  const arfluid::mesh::SurfaceParams& params() const noexcept { return params_; }
+  const arfluid::mesh::SurfaceMesher::Stats& last_stats() const noexcept { return stats_; }
+  cudaStream_t stream() const noexcept { return stream_; }
+  std::string describe() const;
+
+ private:
+  template <class T>
+  T read_back(const T* device_value);  // waits for the stream
+
+  arfluid::mesh::SurfaceParams params_;
+  cudaStream_t stream_ = nullptr;
+  arfluid::mesh::SurfaceMesher::Stats stats_;
+  arfluid::mesh::MeshComponents components_;
+  arfluid::mesh::TaubinSmoothing taubin_;
+
+  PinnedArray<float4> upload_;
+  DeviceArray<float4> x_;
+  DeviceArray<Box> box_partial_, box_;
+  DeviceArray<uint32_t> keys_, keys_sorted_, order_, order_sorted_, cell_start_;
+  DeviceArray<float4> sorted_;
+  DeviceArray<unsigned char> temp_;
+  DeviceArray<int32_t> flags_, scan_, slot_of_brick_, active_brick_, count_;
+  DeviceArray<float> values_, range_;
+  DeviceArray<int32_t> surface_of_padded_, padded_brick_;
+  DeviceArray<int16_t> edge_vertex_;
+  DeviceArray<uint8_t> cube_case_;
+  DeviceArray<uint32_t> vertex_count_, triangle_count_, vertex_offset_, triangle_offset_;
+  DeviceArray<float> positions_, normals_;
+  DeviceArray<uint32_t> indices_;
+  PinnedArray<uint32_t> counts_host_;
+  PinnedArray<float> positions_host_, normals_host_;
+  PinnedArray<uint32_t> indices_host_;
+};
+
+}  // namespace arfluid::cuda::mesh
