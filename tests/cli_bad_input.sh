@@ -164,10 +164,19 @@ expect bench_pipeline_sigint_trace_whole 0 "" -- bash -c "head -c 60 '$B/bpipe.j
   ! ls -A '$B' | grep -q '\.tmp$'"
 expect benches_sigint_exit 0 "^130 130 130 $" -- bash -c "for f in bmesh bsim bpipe; do tail -1 '$B/'\$f.err | cut -d' ' -f2; done | tr '\n' ' '"
 # Progress on a terminal (a pseudo-terminal from script(1)): steps done, rate, time left.
+# ARFLUID_PROGRESS_AFTER=0 shows it at once instead of after 2 s, so the checks stay short.
 if command -v script >/dev/null; then
   expect sim_progress_on_terminal 124 "sim: step [0-9]+/1000000 \([0-9]+%\), [0-9.]+ steps/s, [0-9]+ s left" -- \
-    script -qec "timeout -s INT 3.5 '$ARFLUID' sim --scene '$B/good.yaml' --steps 1000000 --dump-every 1000 --out '$B/sim_tty'" /dev/null
+    script -qec "ARFLUID_PROGRESS_AFTER=0 timeout -s INT 1.5 '$ARFLUID' sim --scene '$B/good.yaml' --steps 1000000 --dump-every 1000 --out '$B/sim_tty'" /dev/null
+  expect markers_progress_on_terminal 0 "markers: drawing the world board and tool sheets, step 1 of 3, .*markers: encoding and writing .*/tty.png \([0-9]+x[0-9]+ px\), step 2 of 3, .*tty_tool.png .*step 3 of 3" -- \
+    script -qec "ARFLUID_PROGRESS_AFTER=0 '$ARFLUID' markers --out '$B/tty.png'" /dev/null
+  expect calibrate_progress_on_terminal 0 "calibrate: [1-9][0-9]* frames, [0-9.]+ frames/s, [1-9][0-9]* views.*calibrate: solving for the camera from 18 views, [0-9.]+ s" -- \
+    bash -c "script -qec \"ARFLUID_PROGRESS_AFTER=0 '$ARFLUID' calibrate --input synthetic:charuco --out '$B/tty.yaml'\" /dev/null | tr '\n' ' '"
+else
+  echo "skip *_progress_on_terminal: no script(1) to give a pseudo-terminal"
 fi
+expect markers_no_progress_off_terminal 0 "" -- bash -c "out=\$(ARFLUID_PROGRESS_AFTER=0 '$ARFLUID' markers --out '$B/quiet.png' 2>&1);
+  test \$(wc -l <<<\"\$out\") -eq 1 && ! grep -q 'step 1 of 3' <<<\"\$out\" && ! grep -q \$'\\r' <<<\"\$out\""
 
 # A non-empty --out is refused unless --overwrite, which removes only the run's own files.
 mkdir -p "$B/busy" && echo keep >"$B/busy/notes.txt" && echo old >"$B/busy/particles_000099.csv"

@@ -2,13 +2,15 @@
 // of images, an image pattern, a video, a live camera (a view is taken every
 // half second while the board is seen, until --views are collected), or
 // `synthetic:charuco`, the synthetic camera filming the board the options
-// describe (its true calibration is calib/synthetic_1280x720.yaml).
+// describe (its true calibration is calib/synthetic_1280x720.yaml). A
+// terminal shows the frames and views so far, then the solve (app/progress.hpp).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/progress.hpp"
 #include "app/stop_signal.hpp"
 #include "capture/calibration.hpp"
 #include "capture/charuco_calibration.hpp"
@@ -42,8 +44,11 @@ int run_calibrate(const CalibrateOptions& o) {
   std::int64_t last_view_ns = 0;
   int seen = 0;
   const StopPolling polling;
+  // A camera is counted in views (it runs until --views are taken), anything else in frames.
+  Progress progress("calibrate", source->live() ? "view" : "frame", source->live() ? o.views : 0);
   while (calibrator.views() < o.views || !source->live()) {
     if (stop_requested()) {
+      progress.finish();
       std::fprintf(stderr, "arfluid: calibrate: stopped by %s after %d frames (%d views); nothing written\n",
                    stop_signal_name(), seen, calibrator.views());
       return stopped_exit_code();
@@ -55,10 +60,18 @@ int run_calibrate(const CalibrateOptions& o) {
     const int before = calibrator.views();
     const int corners = calibrator.add_view(f->value.bgr, source->name() + " frame " + std::to_string(f->frame_id));
     if (calibrator.views() > before) last_view_ns = f->t_ns;
+    progress.finish();  // the line below, then the progress line again
     std::printf("view %lld: %d corners%s\n", static_cast<long long>(f->frame_id), corners,
                 calibrator.views() > before ? "" : " (skipped)");
+    std::fflush(stdout);
+    if (source->live()) progress.update(calibrator.views(), std::to_string(seen) + " frames");
+    else progress.update(seen, std::to_string(calibrator.views()) + " views");
   }
+  progress.finish();
+  Activity solve("calibrate", 1);
+  solve.step("solving for the camera from " + std::to_string(calibrator.views()) + " views");
   const capture::CameraCalibration c = calibrator.calibrate(source->name());
+  solve.finish();
   capture::save_calibration(o.out, c);
   std::printf("arfluid calibrate: %d views of %d frames, reprojection error %.3f px; fx %.1f fy %.1f cx %.1f cy %.1f; "
               "wrote %s\n",

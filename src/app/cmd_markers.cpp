@@ -1,7 +1,9 @@
 // `arfluid markers`: printable PNG sheets of the world board (--out F.png) and
 // the tool marker (F_tool.png beside it) at the sizes the markers file states;
 // with --charuco, the ChArUco calibration board of `arfluid calibrate` (same
-// options, same defaults) to F.png alone.
+// options, same defaults) to F.png alone. At poster sizes (a few hundred
+// megapixels take seconds to draw and encode) a terminal shows which step is
+// running (app/progress.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/progress.hpp"
 #include "capture/charuco_board.hpp"
 #include "capture/marker_sheet.hpp"
 #include "capture/markers.hpp"
@@ -50,10 +53,16 @@ void check_sheet_size(const std::string& source, double width_m, double height_m
   throw InputError(source, buf);
 }
 
+std::string pixels(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " px"; }
+
 int run_charuco(const MarkersOptions& o) {
   check_sheet_size("--square-length", o.board.width(), o.board.height(), o.dpi);
+  Activity activity("markers", 2);
+  activity.step("drawing the ChArUco board");
   const cv::Mat sheet = capture::charuco_sheet(o.board, o.dpi);
+  activity.step("encoding and writing " + o.out + " (" + pixels(sheet) + ")");
   write_png(o.out, sheet);
+  activity.finish();
   const capture::CharucoBoardSpec& b = o.board;
   std::printf("arfluid markers: wrote %s (%dx%d px, %.0f x %.0f mm), a ChArUco board %s of %dx%d squares; print at "
               "%.0f dpi, 100%% scale, then calibrate with --dictionary %s --squares-x %d --squares-y %d "
@@ -74,12 +83,17 @@ int run_markers(const MarkersOptions& o) {
   check_sheet_size(source + " (world_board)", layout.world_board.width(), layout.world_board.height(), o.dpi);
   check_sheet_size(source + " (tool.marker_length)", layout.tool.marker_length + 0.02, layout.tool.marker_length + 0.02,
                    o.dpi);
-  const capture::MarkerSheets sheets = capture::marker_sheets(layout, o.dpi);
   const std::filesystem::path board(o.out);
   const std::filesystem::path tool = board.parent_path() / (board.stem().string() + "_tool.png");
   check_output_path(tool.string(), "the tool sheet");
+  Activity activity("markers", 3);
+  activity.step("drawing the world board and tool sheets");
+  const capture::MarkerSheets sheets = capture::marker_sheets(layout, o.dpi);
+  activity.step("encoding and writing " + board.string() + " (" + pixels(sheets.board) + ")");
   write_png(board, sheets.board);
+  activity.step("encoding and writing " + tool.string() + " (" + pixels(sheets.tool) + ")");
   write_png(tool, sheets.tool);
+  activity.finish();
   std::printf("arfluid markers: wrote %s (%dx%d px, %.0f x %.0f mm) and %s (%dx%d px, %.0f x %.0f mm); "
               "print at %.0f dpi, 100%% scale\n",
               board.string().c_str(), sheets.board.cols, sheets.board.rows, mm(sheets.board.cols, o.dpi),
