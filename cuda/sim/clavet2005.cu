@@ -77,7 +77,7 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   });
   p.density[i] = rho;
   p.near_density[i] = rho_near;
-  p.pressure[i] = c.stiffness * (rho - c.rest_density);
+  p.pressure[i] = c.stiffness * (rho - c.pressure_density);
   p.near_pressure[i] = c.near_stiffness * rho_near;
 }
 

@@ -105,7 +105,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup) {
 
   params_.h = sp.h;
   params_.inv_h = 1.0f / sp.h;
-  params_.rest_density = sp.rest_density;
+  params_.pressure_density = sp.pressure_density;
   params_.stiffness = sp.stiffness;
   params_.near_stiffness = sp.near_stiffness;
   params_.viscosity_linear = sp.viscosity_linear;

@@ -52,7 +52,7 @@ struct DeviceGrid {
 
 struct DeviceParams {
   float h, inv_h;
-  float rest_density, stiffness, near_stiffness;
+  float pressure_density, stiffness, near_stiffness;  // P = k (ρ − pressure_density), SimParameters'
   float viscosity_linear, viscosity_quadratic;
   float friction, restitution, max_speed;
   float spacing;
