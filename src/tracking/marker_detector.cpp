@@ -120,10 +120,28 @@ std::optional<std::vector<cv::Point2f>> MarkerDetector::find_tool_in(const cv::M
   return std::nullopt;
 }
 
+namespace {
+
+// Each marker's RMS corner residual (px) under the pose (rvec, tvec); the
+// markers' corners are consecutive fours of obj / img.
+std::vector<double> marker_residuals(const std::vector<cv::Point3f>& obj, const std::vector<cv::Point2f>& img,
+                                     const capture::CameraCalibration& calib, const cv::Mat& rvec, const cv::Mat& tvec) {
+  std::vector<cv::Point2f> proj;
+  cv::projectPoints(obj, rvec, tvec, calib.camera_matrix, calib.distortion, proj);
+  std::vector<double> rms(img.size() / 4, 0.0);
+  for (size_t i = 0; i < img.size(); ++i) {
+    const cv::Point2f r = proj[i] - img[i];
+    rms[i / 4] += r.dot(r) / 8.0;  // 4 corners x 2 coordinates
+  }
+  for (double& v : rms) v = std::sqrt(v);
+  return rms;
+}
+
+}  // namespace
+
 std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) const {
   std::vector<cv::Point3f> obj;
   std::vector<cv::Point2f> img;
-  int markers = 0;
   for (size_t i = 0; i < d.ids.size(); ++i) {
     const int index = layout_.board_index(d.ids[i]);
     if (index < 0) continue;
@@ -132,13 +150,31 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
       obj.push_back(corners[k]);
       img.push_back(d.corners[i][k]);
     }
-    ++markers;
   }
-  if (markers < min_board_markers_) return std::nullopt;
+  if (static_cast<int>(obj.size() / 4) < min_board_markers_) return std::nullopt;
   cv::Mat rvec, tvec;
   if (!cv::solvePnP(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec, false, cv::SOLVEPNP_IPPE))
     return std::nullopt;
   cv::solvePnPRefineLM(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec);
+  // A marker the hand or the tool's card half covers is still decoded, but its
+  // corners are wrong by a pixel or more, and one such marker tilts the board's
+  // pose by a degree (several pixels at the tank's top). Drop the worst marker
+  // while it stands out - its residual above kOutlierPx and above kOutlierRatio
+  // times the median marker's - and solve again from the last pose, keeping
+  // at least min_board_markers.
+  constexpr double kOutlierPx = 0.5, kOutlierRatio = 3.0;
+  for (;;) {
+    const std::vector<double> rms = marker_residuals(obj, img, calib_, rvec, tvec);
+    if (static_cast<int>(rms.size()) <= std::max(min_board_markers_, 3)) break;
+    std::vector<double> sorted = rms;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const size_t worst = static_cast<size_t>(std::max_element(rms.begin(), rms.end()) - rms.begin());
+    if (rms[worst] <= kOutlierPx || rms[worst] <= kOutlierRatio * median) break;
+    obj.erase(obj.begin() + 4 * worst, obj.begin() + 4 * worst + 4);
+    img.erase(img.begin() + 4 * worst, img.begin() + 4 * worst + 4);
+    cv::solvePnPRefineLM(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec);
+  }
   std::vector<cv::Point2f> proj;
   cv::projectPoints(obj, rvec, tvec, calib_.camera_matrix, calib_.distortion, proj);
   double sum2 = 0;
@@ -148,7 +184,7 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
   }
   PoseMeasurement m;
   m.T_camera_body = pose_from_rodrigues(rvec, tvec);
-  m.markers = markers;
+  m.markers = static_cast<int>(obj.size() / 4);
   m.rms_px = std::sqrt(sum2 / (2.0 * img.size()));
   m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj,
                                  sigma_from_rms(m.rms_px, static_cast<int>(img.size()), min_sigma_px_));

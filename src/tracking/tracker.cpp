@@ -135,7 +135,15 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
     out.tool_found = true;
     out.T_world_tool_raw = candidate[pick];
     out.tool_rms_px = tool->solution[pick].rms_px;
-    out.tool_update = tool_filter_.update(t_ns, candidate[pick], cov[pick]);
+    const double usual = std::max(usual_tool_rms_px_, params_.min_sigma_px);
+    const bool odd = usual_tool_rms_px_ > 0 && predicted.has_pose() && out.tool_rms_px > params_.odd_rms_ratio * usual &&
+                     odd_in_row_ < 2;
+    const double log_rms = std::log(std::max(out.tool_rms_px, 1e-4));
+    usual_tool_rms_px_ = usual_tool_rms_px_ > 0 ? std::exp(0.8 * std::log(usual_tool_rms_px_) + 0.2 * log_rms)
+                                                : std::exp(log_rms);
+    odd_in_row_ = odd ? odd_in_row_ + 1 : 0;
+    out.tool_odd = odd;
+    out.tool_update = odd ? UpdateResult::Rejected : tool_filter_.update(t_ns, candidate[pick], cov[pick]);
     if (out.tool_update != UpdateResult::Rejected) {
       last_seen_tool_ = candidate[pick];
       last_seen_ns_ = t_ns;

@@ -19,6 +19,13 @@
 // the track is lost, the region round where the tool was last seen is
 // searched for `reacquire_window_s`. The detector's ArUco3 scale follows the
 // markers' size in the image (MarkerDetector::adapt_scale).
+//
+// Odd measurements: a tool quad whose reprojection error is more than
+// `odd_rms_ratio` times its usual (a running mean in log space, floored at
+// min_sigma_px) has a corner off - an edge of the background pulled the
+// sub-pixel search, or the thumb grazed the border - and its pose can be
+// degrees off while the filter, in a manoeuvre, would take it. It is not
+// folded in; a third odd one in a row is (the image really changed).
 #pragma once
 
 #include <cstdint>
@@ -35,12 +42,17 @@ struct TrackerParams {
   PoseFilterParams camera_filter{};
   // The tool predicts at most 0.1 s past its last measurement: a stirred tool
   // turns at up to ~17 m/s^2, and a longer guess strays by centimetres.
+  // Its noise level rises twice as fast with NIS as the camera's: a turning
+  // tool's filter otherwise lags by 2-3 px at the ball, 6 cm off the marker,
+  // for several frames at 640x480 (the live pipeline's registration test).
   PoseFilterParams tool_filter = [] {
     PoseFilterParams p;
     p.max_prediction_s = 0.1;
+    p.adapt_gain = 2.0;
     return p;
   }();
   double ambiguity_ratio = 3.0;
+  double odd_rms_ratio = 3.0;  // a tool measurement this many times its usual error is odd (see above)
   double min_sigma_px = 0.1;  // floor of the corners' pixel noise
   int min_board_markers = 2;
   double exposure_s = 1.0 / 60.0;    // the camera's exposure, for the blur estimate (0: none)
@@ -67,6 +79,7 @@ struct TrackedFrame {
   double tool_rms_px = 0;
   bool tool_ambiguous = false;               // the flip was resolved by the prediction
   bool tool_from_region = false;             // found by the search of the predicted region
+  bool tool_odd = false;                     // its reprojection error far above the usual: not folded in
   double tool_blur_px = 0;                   // the blur the filter predicted for this exposure
   UpdateResult tool_update = UpdateResult::Rejected;
 
@@ -99,6 +112,8 @@ class Tracker {
   PoseFilter camera_filter_, tool_filter_;
   Pose last_seen_tool_ = Pose::Identity();  // T_world_tool of the last accepted measurement
   std::int64_t last_seen_ns_ = -1;
+  double usual_tool_rms_px_ = 0;  // running mean of log(rms) of the tool's measurements, as rms; 0: none yet
+  int odd_in_row_ = 0;
 };
 
 }  // namespace arfluid::tracking

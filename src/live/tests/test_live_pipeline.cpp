@@ -179,10 +179,8 @@ TEST(LivePipeline, SyntheticTenSecondsEveryFrameRegisteredToTruth) {
               100 * within(base_px), worst(base_px), 100 * within(top_px), worst(top_px), 100 * within(ball_px),
               worst(ball_px));
   EXPECT_EQ(within(base_px), 1.0) << "the tank's footprint on the board, every frame";
-  EXPECT_GE(within(top_px), 0.95) << "the tank's top, 15 cm above the board";
-  EXPECT_GE(within(ball_px), 0.98) << "the ball, 6 cm from the tool marker";
-  EXPECT_LT(worst(top_px), 6.0);
-  EXPECT_LT(worst(ball_px), 12.0);
+  EXPECT_EQ(within(top_px), 1.0) << "the tank's top, 15 cm above the board, every frame";
+  EXPECT_EQ(within(ball_px), 1.0) << "the ball, 6 cm from the tool marker, every frame the tool is seen";
   EXPECT_GT(untouched_checked, 300L * 640 * 480 / 3) << "most of each frame is away from the tank";
   EXPECT_EQ(untouched_bad, 0) << "pixels away from virtual content differ from the camera image";
 }

@@ -6,6 +6,8 @@
 
 #include <cstdio>
 
+#include <opencv2/calib3d.hpp>
+
 #include "tests/scenario.hpp"
 
 using namespace arfluid;
@@ -144,4 +146,56 @@ TEST(SyntheticTracking, HiddenToolIsLostThenReacquired) {
     }
   ASSERT_GE(back_at, 0);
   EXPECT_LE(back_at - first_back, 1) << "re-acquired " << back_at - first_back << " frames after reappearing";
+}
+
+// A half-covered board marker is still decoded with corners a pixel or two
+// off; world_board drops it instead of tilting the board's pose by it. The
+// same corners solved all together (what world_board did before) are pulled
+// several times further, so the test would fail without the outlier step.
+TEST(SyntheticTracking, WorldBoardDropsAMarkerWithCornersOff) {
+  auto camera = make_camera("still", 1, 1.0, 0.0);
+  auto f = camera.grab();
+  ASSERT_TRUE(f.has_value());
+  const MarkerDetector detector(capture::synthetic_calibration(), capture::default_marker_layout());
+  Detections d = detector.detect(f->value.bgr);
+  const auto clean = detector.world_board(d);
+  ASSERT_TRUE(clean.has_value());
+  const capture::MarkerLayout layout = capture::default_marker_layout();
+  int bent = -1;
+  for (size_t i = 0; i < d.ids.size() && bent < 0; ++i)
+    if (layout.board_index(d.ids[i]) >= 0) bent = static_cast<int>(i);
+  ASSERT_GE(bent, 0);
+  // Two neighbouring corners pulled 2 px inward along one edge, as a thumb over that edge would.
+  const cv::Point2f along = d.corners[bent][1] - d.corners[bent][0];
+  const cv::Point2f inward = cv::Point2f(-along.y, along.x) * (2.0f / static_cast<float>(cv::norm(along)));
+  d.corners[bent][0] += inward;
+  d.corners[bent][1] += inward;
+  const auto robust = detector.world_board(d);
+  ASSERT_TRUE(robust.has_value());
+  const Pose truth = clean->T_camera_body.inverse();  // the pose from the untouched corners
+  // A point 15 cm above the board (the tank's top), in pixels.
+  const auto calib = capture::synthetic_calibration();
+  auto top_px = [&](const Pose& T_world_camera) {
+    const Eigen::Vector3d c = T_world_camera.inverse() * Eigen::Vector3d(0.1, 0.075, 0.15);
+    return Eigen::Vector2d(calib.fx() * c.x() / c.z(), calib.fy() * c.y() / c.z());
+  };
+  const double robust_px = (top_px(robust->T_camera_body.inverse()) - top_px(truth)).norm();
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    const int index = layout.board_index(d.ids[i]);
+    if (index < 0) continue;
+    for (int k = 0; k < 4; ++k) {
+      obj.push_back(layout.world_corners(index)[k]);
+      img.push_back(d.corners[i][k]);
+    }
+  }
+  cv::Mat rvec, tvec;
+  ASSERT_TRUE(cv::solvePnP(obj, img, calib.camera_matrix, calib.distortion, rvec, tvec, false, cv::SOLVEPNP_IPPE));
+  cv::solvePnPRefineLM(obj, img, calib.camera_matrix, calib.distortion, rvec, tvec);
+  const double plain_px = (top_px(pose_from_rodrigues(rvec, tvec).inverse()) - top_px(truth)).norm();
+  std::printf("tank top moved by one marker's corners 2 px off: %.3f px (all corners solved together: %.3f px), %d markers used of %d\n",
+              robust_px, plain_px, robust->markers, static_cast<int>(obj.size() / 4));
+  EXPECT_EQ(robust->markers, static_cast<int>(obj.size() / 4) - 1) << "the bent marker is dropped";
+  EXPECT_LT(robust_px, 0.25 * plain_px);
 }
