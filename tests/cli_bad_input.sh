@@ -29,6 +29,7 @@ bad_scene() {  # bad_scene NAME EXTRA_LINES: the good scene with more keys
   printf '%s\n%s\n' "$scene_head" "$2" >"$B/$1.yaml"
 }
 bad_scene good ""
+sed -e 's/image_width: 1280/image_width: 320/; s/image_height: 720/image_height: 240/' "$ROOT/calib/synthetic_1280x720.yaml" >"$B/cal320.yaml"
 
 # What a refused write must leave: nothing new in $B/t but what the test made.
 mkdir "$B/t"
@@ -94,6 +95,12 @@ if unshare -m bash -c "mount -t tmpfs -o size=64k tmpfs '$B/full'" 2>/dev/null; 
      for f in d/particles_*.csv; do test \$(wc -l <\$f) -eq 121 || exit 9; done; test -z \"\$(ls -A d | grep -v '^particles_')\" && exit \$rc"
   expect full_disk_markers 2 "sheet.png: cannot write the sheet: No space left on device" -- \
     full_disk "true" bash -c "'$ARFLUID' markers --out sheet.png --dpi 600; rc=\$?; test -z \"\$(ls -A)\" && exit \$rc"
+  # run --headless fills a 400 KiB disk: one line, exit 2, only whole files; a run.mp4 left holds every PNG's frame.
+  expect full_disk_run 2 "^arfluid: r/frame_[0-9]+.png: cannot write the image: No space left on device$" -- \
+    full_disk "true" bash -c "mount -o remount,size=400k '$B/full' && '$ARFLUID' run --headless --out r --frames 30 --width 320 --height 240 >/dev/null; rc=\$?;
+     ! ls -A r | grep -q '\.tmp' && test \$(wc -l <r/frames.csv) -eq \$((\$(ls r | grep -c '^frame_') + 1)) &&
+     { test ! -e r/run.mp4 || '$ARFLUID' track --input r/run.mp4 --calib '$B/cal320.yaml' --out '$B/full_back.csv' |
+       grep -q \"^arfluid track: \$(ls r | grep -c '^frame_') frames\"; } && exit \$rc"
 else
   echo "skip full_disk_*: cannot mount a tmpfs here (not root, or no mount namespaces); the file-size limit tests below stand in"
 fi
@@ -104,6 +111,11 @@ expect file_size_limit_mesh 2 "m.ply: cannot write the mesh: File too large" -- 
 expect file_size_limit_track 2 "cannot write the poses CSV: File too large; the file keeps the [0-9]+ whole lines" -- bash -c \
   "cd '$B' && (trap '' XFSZ; ulimit -f 1; exec '$ARFLUID' track --frames 60 --width 320 --height 240 --out lim.csv); rc=\$?;
    test \"\$(awk -F, '{print NF}' lim.csv | sort -u)\" = 25 && ! ls -A | grep -q '\.tmp$' && exit \$rc"
+# run.mp4 cut short by a file-size limit (OpenCV's writer reports no failed write): read back,
+# found short, not kept, exit 2; the PNGs (under the limit) and frames.csv are complete.
+expect file_size_limit_run_video 2 "^arfluid: vlim/run.mp4: cannot write the video: File too large \(the file-size limit, ulimit -f\); [0-9]+ of the 60 frames could be read back, so it is not kept; the 60 PNGs and frames.csv in vlim are complete$" -- bash -c \
+  "cd '$B' && (trap '' XFSZ; ulimit -f 110; exec '$ARFLUID' run --headless --out vlim --frames 60 --width 320 --height 240 >/dev/null); rc=\$?;
+   test \"\$(ls -A vlim | grep -v '^frame_0000[0-5][0-9].png$')\" = frames.csv && test \$(wc -l <vlim/frames.csv) -eq 61 && exit \$rc"
 
 # SIGINT / SIGTERM mid-run: a clean stop that says how far it got, only complete files.
 stop_mid_run() {  # stop_mid_run SIGNAL SECONDS LOG COMMAND...: prints the exit status

@@ -278,7 +278,15 @@ int run_live(const RunOptions& o) {
   }
   pipeline.stop();
   const double wall_s = ns_to_s(now_ns() - start_ns);
-  if (output) output->close();
+  const std::string video = output ? output->video_path() : std::string();
+  std::string output_error;  // a video the disk cut short: said after the summary, exit 2
+  if (output) {
+    try {
+      output->close();
+    } catch (const InputError& e) {
+      output_error = e.what();
+    }
+  }
   if (!o.trace.empty()) {
     tracer.write_chrome_json(o.trace);
     std::printf("trace: %s\n", o.trace.c_str());
@@ -293,10 +301,16 @@ int run_live(const RunOptions& o) {
     write_file_atomically(o.profile, live::profile_json(r, pc), "the profile");
     std::printf("profile: %s\n", o.profile.c_str());
   }
-  pipeline.rethrow_if_failed();
+  pipeline.rethrow_if_failed();  // a stage's fault first: a video cut short by it is its consequence
+  if (!output_error.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "arfluid: %s; the %ld PNGs and frames.csv in %s are complete\n", output_error.c_str(),
+                 output->frames(), o.out.c_str());
+    return kExitInputError;
+  }
   if (output) {
-    std::printf("frames: %ld PNGs in %s%s%s (%s)\n", output->frames(), o.out.c_str(),
-                output->video_path().empty() ? "" : ", video ", output->video_path().c_str(), stop_reason.c_str());
+    std::printf("frames: %ld PNGs in %s%s%s (%s)\n", output->frames(), o.out.c_str(), video.empty() ? "" : ", video ",
+                video.c_str(), stop_reason.c_str());
   } else {
     std::printf("stopped: %s\n", stop_reason.c_str());
   }

@@ -17,8 +17,8 @@ HeadlessOutput::HeadlessOutput(const std::string& directory, cv::Size size, doub
 HeadlessOutput::~HeadlessOutput() { video_.reset(); }  // csv_ commits itself, never throwing
 
 void HeadlessOutput::close() {
-  video_.reset();
   if (csv_) csv_->commit();
+  if (video_) std::unique_ptr<render::VideoFileWriter>(std::move(video_))->close();  // throws when run.mp4 is not whole
 }
 
 void HeadlessOutput::on_frame(const FrameRecord& r, const cv::Mat&, const cv::Mat* rendered) {

@@ -4,7 +4,8 @@
 //   DIR/frames.csv        one row per rendered frame (header below), each row
 //                         written whole or not at all, renamed into place on close;
 //   DIR/run.mp4           offline runs only: the same frames as a video
-//                         (OpenCV's VideoWriter, mp4v), closed at the end.
+//                         (OpenCV's VideoWriter, mp4v), closed at the end and
+//                         kept only when it reads back with every frame.
 // A run stopped at any point leaves complete files: every PNG whole, every CSV
 // row whole, and the video playable up to the last frame written.
 #pragma once
@@ -30,7 +31,8 @@ class HeadlessOutput final : public FrameSink {
   ~HeadlessOutput() override;
 
   void on_frame(const FrameRecord& record, const cv::Mat& camera_bgr, const cv::Mat* rendered) override;
-  // Closes the video and the CSV; what is written is complete.
+  // Closes the CSV and the video; what is written is complete. Throws
+  // InputError when the video does not hold every frame (it is then removed).
   void close();
 
   const std::string& directory() const { return directory_; }

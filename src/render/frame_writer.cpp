@@ -1,6 +1,7 @@
 // See frame_writer.hpp.
 #include "render/frame_writer.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <system_error>
@@ -60,17 +61,35 @@ VideoFileWriter::VideoFileWriter(std::string path, double fps, cv::Size size) : 
 }
 
 VideoFileWriter::~VideoFileWriter() {
-  writer_.release();
   try {
-    tmp_->commit();
+    close();
   } catch (const InputError& e) {
     std::fprintf(stderr, "arfluid: %s\n", e.what());
   }
 }
 
+void VideoFileWriter::close() {
+  if (!tmp_) return;
+  const std::unique_ptr<TempFile> tmp = std::move(tmp_);  // removed on every failure below
+  writer_.release();
+  if (frames_ > 0) {
+    cv::VideoCapture back(tmp->name(), cv::CAP_FFMPEG);
+    const long long held = back.isOpened() ? std::llround(back.get(cv::CAP_PROP_FRAME_COUNT)) : 0;
+    back.release();
+    if (held != frames_) {
+      const std::string cause = stopped_short_cause(tmp->name());
+      throw InputError(path_, "cannot write the video: " + (cause.empty() ? "the encoder's writes failed" : cause) +
+                                  "; " + std::to_string(held) + " of the " + std::to_string(frames_) +
+                                  " frames could be read back, so it is not kept");
+    }
+  }
+  tmp->commit();
+}
+
 void VideoFileWriter::write(const cv::Mat& bgr, FrameId) {
   if (bgr.size() != size_ || bgr.type() != CV_8UC3) throw InputError(path_, "frame size changed during the video");
   writer_.write(bgr);
+  ++frames_;
 }
 
 std::unique_ptr<FrameWriter> open_frame_writer(const std::string& out, double fps, cv::Size size) {

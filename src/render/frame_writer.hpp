@@ -5,6 +5,9 @@
 // crash, a signal or a full disk never leaves a truncated image under a final
 // name, and only a regular file is ever replaced. A video is chosen by the
 // extension (.avi: MJPG, .mp4/.mov: mp4v, .mkv: MJPG); anything else is a folder.
+// OpenCV's VideoWriter reports no failed write, so a video is read back when
+// closed: one that does not hold every frame written (a full disk, a
+// file-size limit) is removed, never renamed into place, and close() says so.
 #pragma once
 
 #include <memory>
@@ -45,8 +48,13 @@ class PngSequenceWriter final : public FrameWriter {
 class VideoFileWriter final : public FrameWriter {
  public:
   VideoFileWriter(std::string path, double fps, cv::Size size);  // InputError when it cannot be opened
-  ~VideoFileWriter() override;  // closes the video and renames it into place
+  ~VideoFileWriter() override;  // close(), a failure printed on stderr
   void write(const cv::Mat& bgr, FrameId frame_id) override;
+  // Closes the video, reads it back and renames it into place; when it holds
+  // fewer frames than were written, removes it and throws InputError naming
+  // the path, the cause where one is seen (runtime/atomic_file.hpp,
+  // stopped_short_cause) and the frames it holds. Later calls do nothing.
+  void close();
   std::string describe() const override { return "video " + path_; }
 
  private:
@@ -54,6 +62,7 @@ class VideoFileWriter final : public FrameWriter {
   cv::Size size_;
   std::unique_ptr<TempFile> tmp_;  // written under its name, renamed over path_ when closed
   cv::VideoWriter writer_;
+  long long frames_ = 0;
 };
 
 bool is_video_path(const std::string& path);

@@ -1,7 +1,9 @@
 #include "runtime/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -180,11 +182,27 @@ TempFile::~TempFile() {
 
 void TempFile::commit() {
   if (slot_ == -2) return;
-  const int err = ::rename(tmp_.c_str(), path_.c_str()) == 0 ? 0 : errno;
+  int err = 0;
+  const int fd = ::open(tmp_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) err = errno;
+  if (fd >= 0) ::close(fd);
+  if (err == 0 && ::rename(tmp_.c_str(), path_.c_str()) != 0) err = errno;
   if (err != 0) ::unlink(tmp_.c_str());
   retire_temp(slot_);
   slot_ = -2;  // done
   if (err != 0) fail(path_, what_, std::strerror(err));
+}
+
+std::string stopped_short_cause(const std::string& path) {
+  struct statvfs fs {};
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  if (::statvfs(folder.empty() ? "." : folder.c_str(), &fs) == 0 && fs.f_bavail == 0) return std::strerror(ENOSPC);
+  struct rlimit limit {};
+  struct stat st {};
+  if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY && ::stat(path.c_str(), &st) == 0 &&
+      static_cast<rlim_t>(st.st_size) >= limit.rlim_cur)
+    return std::string(std::strerror(EFBIG)) + " (the file-size limit, ulimit -f)";
+  return "";
 }
 
 void remove_temp_files_in_flight() noexcept {

@@ -65,13 +65,21 @@ class TempFile {
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
   const std::string& name() const { return tmp_; }
-  // Renames into place; throws InputError when that fails (the file is then removed).
+  // Syncs it (a write the disk refused late shows here) and renames it into
+  // place; throws InputError when either fails (the file is then removed).
   void commit();
 
  private:
   std::string path_, tmp_, what_;
   int slot_ = -1;
 };
+
+// For a writer that does not report failed writes (OpenCV's VideoWriter): why
+// the file at `path` may have stopped short, read off the machine now:
+// "No space left on device" when its filesystem has no block left for us,
+// "File too large (the file-size limit, ulimit -f)" when it has reached that
+// limit, else "".
+std::string stopped_short_cause(const std::string& path);
 
 // Unlinks every temporary file being written now. Async-signal-safe: for a
 // SIGINT/SIGTERM handler that then lets the signal end the process.

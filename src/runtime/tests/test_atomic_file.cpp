@@ -169,5 +169,12 @@ TEST_F(AtomicFile, ATempFileKeepsTheExtensionAndIsRenamedOrRemoved) {
   EXPECT_NE(fault_of([&] { TempFile t("/dev/full", "the video"); }).find("is a character device"), std::string::npos);
 }
 
+TEST_F(AtomicFile, AFileStoppedShortAtTheSizeLimitIsNamedAsSuch) {
+  write_file_atomically(path("v.mp4"), std::string(8192, 'x'), "the video");
+  EXPECT_EQ(stopped_short_cause(path("v.mp4")), "");  // the test's folder has room and no limit
+  const FileSizeLimit limit(8192);
+  EXPECT_EQ(stopped_short_cause(path("v.mp4")), "File too large (the file-size limit, ulimit -f)");
+}
+
 }  // namespace
 }  // namespace arfluid
