@@ -126,8 +126,13 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   sort.order_sorted = order_sorted_.fit(n);
   sort.cell_start = cell_start_.fit(static_cast<size_t>(g.cells) + 1);
   sort.sorted = sorted_.fit(n);
+  // One CUB scratch for the sort and both scans before the next wait (a buffer
+  // regrown while kernels still read it would be freed under them).
+  const long long padded = padded_bricks(f);
+  const size_t brick_scan_bytes = scan_temp_bytes(f.bricks);
+  const size_t padded_scan_bytes = scan_temp_bytes(static_cast<int>(padded));
   sort.temp_bytes = sort_temp_bytes(n, sort.key_bits);
-  sort.temp = temp_.fit(sort.temp_bytes);
+  sort.temp = temp_.fit(std::max({sort.temp_bytes, brick_scan_bytes, padded_scan_bytes}));
   g.cell_start = sort.cell_start;
   g.sorted = sort.sorted;
   sort_particles(x, n, g, sort, stream_);
@@ -138,8 +143,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   f.slot_of_brick = slot_of_brick_.fit(bricks);
   f.active_brick = active_brick_.fit(bricks);
   mark_bricks(g, static_cast<int>(box.finite), h, f, flags, stream_);
-  const size_t brick_scan_bytes = scan_temp_bytes(f.bricks);
-  number_bricks(f, flags, scan, temp_.fit(brick_scan_bytes), brick_scan_bytes, slot_of_brick_.data(),
+  number_bricks(f, flags, scan, temp_.data(), brick_scan_bytes, slot_of_brick_.data(),
                 active_brick_.data(), count_.data(), stream_);
   f.active = read_back(count_.data());
   f.values = values_.fit(static_cast<size_t>(f.active) * kBrickNodes);
@@ -148,14 +152,12 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
 
   // Marching cubes: surface bricks, pass 1, the mesh's size, pass 2.
   const float iso = params_.iso_threshold;
-  const long long padded = padded_bricks(f);
   flags = flags_.fit(padded);
   scan = scan_.fit(padded);
   SurfaceBricks sb;
   sb.surface_of_padded = surface_of_padded_.fit(padded);
   sb.padded_brick = padded_brick_.fit(padded);
-  const size_t padded_scan_bytes = scan_temp_bytes(static_cast<int>(padded));
-  find_surface_bricks(f, iso, flags, scan, temp_.fit(padded_scan_bytes), padded_scan_bytes, surface_of_padded_.data(),
+  find_surface_bricks(f, iso, flags, scan, temp_.data(), padded_scan_bytes, surface_of_padded_.data(),
                       padded_brick_.data(), count_.data() + 1, stream_);
   sb.count = read_back(count_.data() + 1);
   const size_t m = static_cast<size_t>(sb.count);
