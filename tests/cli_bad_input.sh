@@ -142,6 +142,12 @@ expect track_sigint_exit 0 "^exit 0$" -- tail -1 "$B/track_int.log"
 expect track_sigint_rows_whole 0 "" -- bash -c "n=\$(grep -o '[0-9]* frames' '$B/track_int.log' | head -1 | cut -d' ' -f1);
   test \$(wc -l <'$B/track_int.csv') -eq \$((n + 1)) && test \"\$(awk -F, '{print NF}' '$B/track_int.csv' | sort -u)\" = 25 &&
   ! ls -A '$B' | grep -q '\.tmp$'"
+# A command that cannot stop between units (markers drawing a 2200 dpi sheet: seconds) ends
+# at once, removes what it was writing and says so.
+mkdir "$B/mint"
+stop_mid_run INT 0.8 "$B/markers_int.log" "$ARFLUID" markers --dpi 2200 --out "$B/mint/sheet.png"
+expect markers_sigint 0 "^arfluid: ended by SIGINT; the files it was writing are removed, those it had finished are whole$" -- cat "$B/markers_int.log"
+expect markers_sigint_exit_nothing_left 0 "^exit 130$" -- bash -c "test -z \"\$(ls -A '$B/mint')\" && tail -1 '$B/markers_int.log'"
 # The benchmarks and the stress, stopped together (one wait for all): each prints what it
 # measured, says how far it got on stderr, exits 130; a trace it writes is whole. (bench
 # render, runtime, live and track stop the same way, app/stop_signal.hpp; left out here for time.)

@@ -16,16 +16,27 @@ namespace {
 std::atomic<int> g_signal{0};
 std::atomic<int> g_polling{0};
 std::atomic<const char*> g_note{nullptr};
+bool g_stderr_terminal = false;  // set before the handlers are installed
+
+// Async-signal-safe; nothing to do about a failed write.
+void say(const char* text) {
+  const ssize_t written = write(STDERR_FILENO, text, std::strlen(text));
+  (void)written;
+}
 
 extern "C" void on_stop_signal(int sig) {
   if (g_polling.load() > 0 && g_signal.exchange(sig) == 0) {
     if (const char* note = g_note.load(); note != nullptr) {
-      const ssize_t written = write(STDERR_FILENO, note, std::strlen(note));
-      (void)written;  // nothing to do about a failed note
+      if (g_stderr_terminal) say("\r\033[K");  // off a progress line
+      say(note);
     }
     return;
   }
   remove_temp_files_in_flight();
+  if (g_stderr_terminal) say("\r\033[K");  // off a progress line
+  say(sig == SIGINT    ? "arfluid: ended by SIGINT; the files it was writing are removed, those it had finished are whole\n"
+      : sig == SIGTERM ? "arfluid: ended by SIGTERM; the files it was writing are removed, those it had finished are whole\n"
+                       : "arfluid: ended by SIGHUP; the files it was writing are removed, those it had finished are whole\n");
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
   sigemptyset(&dfl.sa_mask);
@@ -36,6 +47,7 @@ extern "C" void on_stop_signal(int sig) {
 }  // namespace
 
 void install_stop_handlers() {
+  g_stderr_terminal = isatty(STDERR_FILENO) != 0;
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);

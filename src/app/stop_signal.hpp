@@ -2,7 +2,9 @@
 //
 // install_stop_handlers() (main, first thing): by default a signal ends the
 // process at once, after removing every temporary file in flight
-// (runtime/atomic_file.hpp), so no half-written file is left anywhere. A long
+// (runtime/atomic_file.hpp), so no half-written file is left anywhere, and
+// saying so on stderr ("arfluid: ended by SIGINT; the files it was writing
+// are removed, those it had finished are whole"). A long
 // command that can stop between units of work (a step, a frame) holds a
 // StopPolling while it runs: then the first signal only makes
 // stop_requested() true, the command finishes the unit in hand, closes its
