@@ -288,6 +288,11 @@ expect track_height_folder 2 "^arfluid: --height: applies only to a camera or th
 expect track_width_pattern 2 "^arfluid: --width: .* $B/none/%04d.png is an image sequence" -- \
   "$ARFLUID" track --input "$B/none/%04d.png" --calib "$ROOT/calib/synthetic_1280x720.yaml" --width 640 --out "$B/n.csv"
 expect track_frames_and_duration 2 "^arfluid: --frames: and --duration both" -- "$ARFLUID" track --frames 10 --duration 1 --out "$B/n.csv"
+expect calibrate_views_not_camera 2 "^arfluid: --views: applies only to a camera; .* is calibrated from every frame it holds$" -- \
+  "$ARFLUID" calibrate --input synthetic:charuco --views 10 --out "$B/n.yaml"
+expect bench_live_rounds_needs_compare 2 "--rounds requires --compare-trace" -- "$ARFLUID" bench live --rounds 2
+expect bench_live_compare_one_scene 2 "^arfluid: --scene: --compare-trace measures one load" -- \
+  "$ARFLUID" bench live --compare-trace --scene "$B/good.yaml" --scene "$B/good.yaml"
 expect demo_trace_empty 2 "^arfluid: --trace: an empty name" -- "$ARFLUID" demo --trace ""
 expect sim_out_empty 2 "^arfluid: --out: an empty name" -- "$ARFLUID" sim --scene "$B/good.yaml" --steps 1 --out ""
 expect unknown_command_named 2 "^arfluid: unknown command 'frob'$" -- "$ARFLUID" frob a b

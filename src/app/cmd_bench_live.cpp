@@ -155,6 +155,8 @@ void compare_trace(const BenchLiveOptions& o, const Load& load) {
 }
 
 int run_bench_live(const BenchLiveOptions& o) {
+  if (o.compare_trace && o.scenes.size() > 1)
+    throw InputError("--scene", "--compare-trace measures one load; give one --scene (or none: the paper's tank)");
   live::apply_thread_budget();
   std::vector<Load> loads;
   const std::string scenes = ARFLUID_SOURCE_DIR "/calib/scenes/";
@@ -204,9 +206,11 @@ void register_bench_live(CLI::App& bench, CommandFn& run) {
   cmd->add_option("--scene", o->scenes, "Scene file(s) to run instead of the three standard loads")
       ->check(non_empty_path());
   cmd->add_flag("!--no-favour-sim", o->favour_sim, "Leave every thread at the same priority (see src/live/thread_budget.hpp)");
-  cmd->add_flag("--compare-trace", o->compare_trace, "Tracing's cost: the first load with tracing off and on, alternating");
+  CLI::Option* compare = cmd->add_flag("--compare-trace", o->compare_trace,
+                                      "Tracing's cost: the first load with tracing off and on, alternating");
   cmd->add_option("--rounds", o->rounds, "With --compare-trace: rounds of off/on")->capture_default_str()
-      ->check(integer_in(1, 1000));
+      ->check(integer_in(1, 1000))
+      ->needs(compare);
   cmd->callback([o, &run] { run = [o] { return run_bench_live(*o); }; });
 }
 

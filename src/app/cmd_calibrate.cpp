@@ -26,6 +26,7 @@ struct CalibrateOptions {
   std::string input, out;
   capture::CharucoBoardSpec board;
   int views = 30, min_corners = 8;
+  bool views_given = false;  // --views on the command line
 };
 
 int run_calibrate(const CalibrateOptions& o) {
@@ -41,6 +42,9 @@ int run_calibrate(const CalibrateOptions& o) {
   so.spec = o.input;
   so.charuco = o.board;
   auto source = capture::open_source(so);
+  if (o.views_given && !source->live())
+    throw InputError("--views", "applies only to a camera; " + o.input +
+                                    " is calibrated from every frame it holds");
   std::int64_t last_view_ns = 0;
   int seen = 0;
   const StopPolling polling;
@@ -98,8 +102,10 @@ void register_calibrate(CLI::App& app, CommandFn& run) {
   cmd->add_option("--marker-length", o->board.marker_length, "marker side, metres")->capture_default_str()
       ->check(real_in(0, 1, true));
   cmd->add_option("--out", o->out, "calibration file to write (.yaml or .json)")->required()->check(non_empty_path());
-  cmd->add_option("--views", o->views, "views to collect from a live camera")->capture_default_str()
-      ->check(integer_in(4, 500));
+  cmd->add_option("--views", o->views, "views to collect from a live camera (other inputs: every frame)")
+      ->capture_default_str()
+      ->check(integer_in(4, 500))
+      ->each([o](const std::string&) { o->views_given = true; });
   cmd->add_option("--min-corners", o->min_corners, "corners a view needs to be used")->capture_default_str()
       ->check(integer_in(6, 10000));
   cmd->callback([o, &run] { run = [o] { return run_calibrate(*o); }; });
