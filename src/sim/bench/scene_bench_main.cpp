@@ -8,7 +8,8 @@
 // walls included — and takes the step's density error as the mean over
 // particles of the compression max(0, ρ_i/ρ0 − 1). The table gives the mean and
 // the maximum of that per-step error over the run, the largest single
-// particle's compression, wall s per simulated s and ns per particle-substep.
+// particle's compression, wall s per simulated s, ns per particle-substep and
+// neighbour-list builds per 100 substeps.
 // `--spacing` replaces the file's particle_spacing (the same scene finer).
 // Uses only Simulation's public interface, so the same file measures an older
 // solver built from an earlier commit.
@@ -91,13 +92,13 @@ int main(int argc, char** argv) {
 #endif
     const double sim_s = done / scene.rate;
     std::printf("scene bench: %s, spacing %.6g m, %d solver threads\n", argv[1], scene.particle_spacing, threads);
-    std::printf("%10s %8s %9s %12s %9s %9s %10s %10s %10s %12s %6s\n", "particles", "sim s", "wall s", "wall/sim s",
-                "substeps", "sub/step", "ns/p-sub", "err mean%", "err max%", "particle max%", "pen");
-    std::printf("%10zu %8.3f %9.2f %12.2f %9llu %9.2f %10.1f %10.3f %10.3f %12.2f %6llu\n", sim.particle_count(), sim_s,
+    std::printf("%10s %8s %9s %12s %9s %9s %10s %10s %10s %12s %6s %11s\n", "particles", "sim s", "wall s", "wall/sim s",
+                "substeps", "sub/step", "ns/p-sub", "err mean%", "err max%", "particle max%", "pen", "builds/100");
+    std::printf("%10zu %8.3f %9.2f %12.2f %9llu %9.2f %10.1f %10.3f %10.3f %12.2f %6llu %11.1f\n", sim.particle_count(), sim_s,
                 wall_s, wall_s / sim_s, static_cast<unsigned long long>(substeps),
                 static_cast<double>(substeps) / std::max(done, 1), 1e9 * wall_s / (static_cast<double>(substeps) * sim.particle_count()),
                 100.0 * err_sum / std::max(done, 1), 100.0 * err_max, 100.0 * particle_max,
-                static_cast<unsigned long long>(penetrations));
+                static_cast<unsigned long long>(penetrations), 100.0 * static_cast<double>(sim.list_builds()) / std::max<uint64_t>(substeps, 1));
     if (overflow) std::printf("scene bench: %llu neighbours dropped (list overflow)\n", static_cast<unsigned long long>(overflow));
     if (sim.nan()) {
       std::printf("scene bench: NaN at step %llu, particle %u\n", static_cast<unsigned long long>(sim.nan()->step),
