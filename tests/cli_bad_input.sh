@@ -321,6 +321,14 @@ printf '%%YAML:1.0\n---\nparticle_spacing: 0.0001\ncontainer: { min: [0, 0, 0], 
 expect scene_memory 2 "huge.yaml: blocks: about 1e\+12 particles at particle_spacing 0.0001 m need about [0-9.e+]+ GB; this machine has" -- \
   "$ARFLUID" sim --scene "$B/huge.yaml" --steps 1 --out "$B/n"
 : >"$B/empty.yaml"
+# bench sim's counts, against this machine's memory before anything is allocated (20 million
+# particles need about 30 GB: refused where 80 % of the memory is less).
+if [[ $(awk '/^MemTotal:/ {print ($2 * 1024 * 0.8 < 3e10)}' /proc/meminfo) == 1 ]]; then
+  expect bench_sim_memory 2 "^arfluid: --particles: about 2e\+07 particles need about 30 GB; this machine has [0-9.]+ GB \(at most 5e\+07 particles\): use a smaller count$" -- \
+    "$ARFLUID" bench sim --particles 1000,20000000
+else
+  echo "skip bench_sim_memory: this machine holds 20 million particles (over 37.5 GB of memory)"
+fi
 expect scene_empty 2 "empty.yaml: the scene file is empty" -- "$ARFLUID" sim --scene "$B/empty.yaml" --steps 1 --out "$B/n"
 printf '%%YAML:1.0\n---\na: {b: 1\nc: 2\n' >"$B/syntax.yaml"
 expect scene_syntax_line 2 "syntax.yaml: malformed scene file: line [0-9]+: " -- "$ARFLUID" sim --scene "$B/syntax.yaml" --steps 1 --out "$B/n"

@@ -18,6 +18,7 @@
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
 #include "sim/bench_scene.hpp"
+#include "sim/scene_file.hpp"
 
 namespace arfluid::app {
 
@@ -31,6 +32,10 @@ struct BenchSimOptions {
 
 int run_bench_sim(const BenchSimOptions& o) {
   if (o.particles.empty()) throw InputError("--particles", "needs at least one count");
+  for (long long n : o.particles) {  // before anything is allocated
+    const std::string memory = sim::particle_memory_fault(static_cast<double>(n));
+    if (!memory.empty()) throw InputError("--particles", memory + ": use a smaller count");
+  }
   const sim::BackendPick backend = sim::pick_backend(o.backend, sim::bench_scene(static_cast<size_t>(o.particles.front())));
   if (!backend.note.empty()) std::fprintf(stderr, "arfluid: bench sim: %s\n", backend.note.c_str());
   sim::print_bench_header(stdout);

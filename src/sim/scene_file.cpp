@@ -225,13 +225,8 @@ void check_physics(const SceneDesc& s, const Reader& r) {
     const Eigen::Vector3d cells = ((b.max - b.min) / s.particle_spacing).cast<double>();
     particles += std::ceil(cells.x()) * std::ceil(cells.y()) * std::ceil(cells.z());
   }
-  const double bytes = particles * kBytesPerParticle;
-  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
-  if (particles > kMaxParticles || (ram > 0 && bytes > 0.8 * ram)) {
-    r.fail("blocks", "about " + fmt(particles) + " particles at particle_spacing " + fmt(s.particle_spacing) +
-                         " m need about " + fmt(bytes / 1e9) + " GB; this machine has " + fmt(ram / 1e9) +
-                         " GB (at most " + fmt(kMaxParticles) + " particles): use a coarser spacing or smaller blocks");
-  }
+  const std::string memory = particle_memory_fault(particles, "particles at particle_spacing " + fmt(s.particle_spacing) + " m");
+  if (!memory.empty()) r.fail("blocks", memory + ": use a coarser spacing or smaller blocks");
   SceneDesc plain = s;
   plain.fluid = FluidOverrides{};
   const SimParameters d = derive_parameters(plain);
@@ -256,6 +251,14 @@ void check_physics(const SceneDesc& s, const Reader& r) {
 }
 
 }  // namespace
+
+std::string particle_memory_fault(double particles, const std::string& what) {
+  const double bytes = particles * kBytesPerParticle;
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (particles <= kMaxParticles && !(ram > 0 && bytes > 0.8 * ram)) return "";
+  return "about " + fmt(particles) + " " + what + " need about " + fmt(bytes / 1e9) + " GB; this machine has " +
+         fmt(ram / 1e9) + " GB (at most " + fmt(kMaxParticles) + " particles)";
+}
 
 SceneDesc load_scene(const std::string& path) {
   check_input_file(path, "scene file");
