@@ -203,6 +203,16 @@ expect sim_out_not_empty 2 "busy: --out is not empty \(2 entries, e\.g\. .*\); p
 expect sim_overwrite 0 "removed 1 files of an earlier run" -- "$ARFLUID" sim --scene "$B/good.yaml" --steps 1 --out "$B/busy" --overwrite
 expect sim_overwrite_keeps_others 0 "^notes.txt particles_000000.csv particles_000001.csv $" -- bash -c "ls -A '$B/busy' | tr '\n' ' '"
 expect run_out_not_empty 2 "busy: --out is not empty .*--overwrite" -- "$ARFLUID" run --headless --out "$B/busy" --duration 0.1
+expect bench_track_frames_not_empty 2 "busy: --save-frames is not empty .*--overwrite" -- \
+  "$ARFLUID" bench track --input synthetic:still --frames 2 --save-frames "$B/busy"
+expect bench_track_frames_device 2 "^arfluid: /dev/full: --save-frames exists and is not a directory$" -- \
+  "$ARFLUID" bench track --input synthetic:still --frames 2 --save-frames /dev/full
+mkdir "$B/saved" && ln -s ../t/real "$B/saved/still_000000.png"
+expect bench_track_frame_link 2 "still_000000.png: cannot write the frame: is a symbolic link" -- \
+  "$ARFLUID" bench track --input synthetic:still --frames 2 --save-frames "$B/saved" --overwrite
+expect bench_track_frames_whole 0 "^still_000000.png still_000001.png $" -- bash -c \
+  "rm '$B/saved/still_000000.png' && '$ARFLUID' bench track --input synthetic:still --frames 2 --save-frames '$B/saved' >/dev/null &&
+   ls -A '$B/saved' | tr '\n' ' '"
 mkdir "$B/vid" && ln -s ../t/real "$B/vid/run.mp4"
 expect run_video_link 2 "run.mp4: cannot write the video: is a symbolic link" -- \
   "$ARFLUID" run --headless --out "$B/vid" --overwrite --duration 0.1 --width 640 --height 480

@@ -169,6 +169,7 @@ int run_bench_live(const BenchLiveOptions& o) {
   for (Load& l : loads) {
     if (o.width > 0) l.width = o.width;
     if (o.height > 0) l.height = o.height;
+    sim::load_scene(l.scene);  // a bad scene named before the header and any work
   }
   std::printf("arfluid bench live: %s, load %.2f, %u hardware threads; synthetic camera %.0f fps, real time, "
               "CPU simulation (%d thread%s), offscreen, %.0f s measured after 1 s\n",

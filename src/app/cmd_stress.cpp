@@ -18,12 +18,14 @@
 #include "live/thread_budget.hpp"
 #include "live/stress.hpp"
 #include "runtime/errors.hpp"
+#include "sim/scene_file.hpp"
 
 namespace arfluid::app {
 
 namespace {
 
 int run_stress_command(live::StressOptions o) {
+  sim::load_scene(o.scene);  // a bad scene named before the header and any work
   live::apply_thread_budget();
   const StopPolling polling;
   o.stop = stop_requested;

@@ -35,15 +35,16 @@ bool numbered_name(const std::string& name, const char* prefix, const char* suff
   return true;
 }
 
-int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<bool(const std::string&)>& owns) {
-  if (dir.empty()) throw InputError("--out", "an empty name; give a folder");
+int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<bool(const std::string&)>& owns,
+                    const std::string& option) {
+  if (dir.empty()) throw InputError(option, "an empty name; give a folder");
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dir, ec);
   if (fs::exists(st) && !fs::is_directory(fs::status(dir, ec)))
-    throw InputError(dir, "--out exists and is not a directory");
+    throw InputError(dir, option + " exists and is not a directory");
   fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, "cannot create the --out directory (" + ec.message() + ")");
-  if (::access(dir.c_str(), W_OK) != 0) throw InputError(dir, "the --out directory is not writable");
+  if (ec) throw InputError(dir, "cannot create the " + option + " directory (" + ec.message() + ")");
+  if (::access(dir.c_str(), W_OK) != 0) throw InputError(dir, "the " + option + " directory is not writable");
 
   int entries = 0, removed = 0;
   std::string example;
@@ -59,9 +60,9 @@ int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<
     ++entries;
     if (example.empty()) example = name;
   }
-  if (ec) throw InputError(dir, "cannot list the --out directory (" + ec.message() + ")");
+  if (ec) throw InputError(dir, "cannot list the " + option + " directory (" + ec.message() + ")");
   if (entries > 0) {
-    throw InputError(dir, "--out is not empty (" + std::to_string(entries) + " entries, e.g. " + example +
+    throw InputError(dir, option + " is not empty (" + std::to_string(entries) + " entries, e.g. " + example +
                               "); pass --overwrite to replace an earlier run's files, or name an empty folder");
   }
   return removed;

@@ -17,6 +17,8 @@ bool numbered_name(const std::string& name, const char* prefix, const char* suff
 
 // Throws InputError naming the folder (and --overwrite) when it cannot be used.
 // Returns how many files of an earlier run were removed.
-int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<bool(const std::string&)>& owns);
+// `option` names the folder's option in the messages.
+int prepare_out_dir(const std::string& dir, bool overwrite, const std::function<bool(const std::string&)>& owns,
+                    const std::string& option = "--out");
 
 }  // namespace arfluid::app

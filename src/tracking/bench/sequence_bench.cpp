@@ -9,6 +9,7 @@
 
 #include "capture/calibration.hpp"
 #include "capture/synthetic_camera.hpp"
+#include "runtime/atomic_file.hpp"
 #include "tracking/plain_aruco.hpp"
 #include "tracking/tracker.hpp"
 
@@ -59,7 +60,9 @@ Sequence run_sequence(const SequenceOptions& o) {
     if (!o.save_frames.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "/%s_%06lld.png", preset.c_str(), static_cast<long long>(f->frame_id));
-      cv::imwrite(o.save_frames + name, image);
+      std::vector<unsigned char> png;  // through the one atomic writer (runtime/atomic_file.hpp)
+      cv::imencode(".png", image, png);
+      write_file_atomically(o.save_frames + name, {reinterpret_cast<const char*>(png.data()), png.size()}, "the frame");
     }
     seq.truth.push_back(*f->value.truth);
     auto t0 = std::chrono::steady_clock::now();
