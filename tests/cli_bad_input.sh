@@ -381,6 +381,11 @@ printf 'id,x,y,z,x\n0,0,0,0,0\n' >"$B/dup_col.csv"
 expect csv_duplicate_column 2 "dup_col.csv: line 1: column 'x' appears twice in the header" -- "$ARFLUID" mesh --particles "$B/dup_col.csv" --out "$B/n.ply"
 printf 'id,x,y,z\n0,0,0,1e999\n' >"$B/overflow.csv"
 expect csv_overflow 2 "overflow.csv: line 2: column z" -- "$ARFLUID" mesh --particles "$B/overflow.csv" --out "$B/n.ply"
+printf 'id,x,y,z\n0,0,0,0\n99999999999999999999,0.01,0,0\n' >"$B/id_overflow.csv"
+expect csv_id_overflow 2 "id_overflow.csv: line 3: column id: '99999999999999999999' is not a whole number from 0 to 4294967295" -- \
+  "$ARFLUID" mesh --particles "$B/id_overflow.csv" --out "$B/n.ply"
+printf 'id,x,y,z,vx,vy,vz\n0,0,0,0,0,nan,0\n1,0.01,0,0,0,0,0\n' >"$B/v_nan.csv"
+expect csv_velocity_nan 2 "v_nan.csv: line 2: column vy: 'nan' is not a finite number" -- "$ARFLUID" mesh --particles "$B/v_nan.csv" --out "$B/n.ply"
 expect csv_bad_nothing_written 0 "" -- test ! -e "$B/n.ply"
 rm -rf "$B"
 

@@ -70,6 +70,15 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
   if (!missing.empty()) {
     fail(1, "the header lacks column " + missing + " (expected id,x,y,z,vx,vy,vz; got '" + std::string(trim(line)) + "')");
   }
+  // The other columns arfluid writes, when present, hold what they name: the
+  // id a whole number that fits the solver's (32-bit unsigned), velocities finite.
+  int id_column = -1;
+  std::vector<int> velocity_columns;
+  for (size_t c = 0; c < fields.size(); ++c) {
+    if (fields[c] == "id") id_column = static_cast<int>(c);
+    if (fields[c] == "vx" || fields[c] == "vy" || fields[c] == "vz") velocity_columns.push_back(static_cast<int>(c));
+  }
+  const std::vector<std::string> names(fields.begin(), fields.end());
   std::vector<Eigen::Vector3f> positions;
   size_t line_no = 1;
   while (std::getline(f, line)) {
@@ -92,6 +101,24 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
                           " (not a finite number, or beyond a float)");
       }
       p[a] = static_cast<float>(v);
+    }
+    if (id_column >= 0) {
+      const std::string_view s = fields[static_cast<size_t>(id_column)];
+      unsigned long long id = 0;
+      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), id);
+      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || id > 0xffffffffULL) {
+        fail(line_no, "column id: '" + std::string(s.substr(0, 40)) + "' is not a whole number from 0 to 4294967295");
+      }
+    }
+    for (const int c : velocity_columns) {
+      const std::string_view s = fields[static_cast<size_t>(c)];
+      double v = 0;
+      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) ||
+          !std::isfinite(static_cast<float>(v))) {
+        fail(line_no, "column " + names[static_cast<size_t>(c)] + ": '" + std::string(s.substr(0, 40)) +
+                          "' is not a finite number");
+      }
     }
     positions.push_back(p);
   }

@@ -216,6 +216,11 @@ TEST_F(CsvTest, BadFilesNameTheFileAndLine) {
       {"noname.csv", "id,x,,y,z\n0,1,2,3,4\n", "line 1: header field 3 has no name"},
       {"word.csv", "id,x,y,z\n0,1,two,3\n", "line 2: column y: 'two' is not a number"},
       {"blank.csv", "id,x,y,z\n0,1,,3\n", "line 2: column y: '' is not a number"},
+      {"id_neg.csv", "id,x,y,z\n-1,1,2,3\n", "line 2: column id: '-1' is not a whole number from 0 to 4294967295"},
+      {"id_frac.csv", "id,x,y,z\n0,1,2,3\n1.5,1,2,3\n", "line 3: column id: '1.5' is not a whole number"},
+      {"id_big.csv", "id,x,y,z\n4294967296,1,2,3\n", "line 2: column id: '4294967296' is not a whole number"},
+      {"v_nan.csv", "id,x,y,z,vx,vy,vz\n0,1,2,3,0,0,nan\n", "line 2: column vz: 'nan' is not a finite number"},
+      {"v_big.csv", "x,y,z,vx\n1,2,3,1e39\n", "line 2: column vx: '1e39' is not a finite number"},
   };
   for (const Case& c : cases) {
     const std::string p = write(c.name, c.text);
