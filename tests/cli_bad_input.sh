@@ -167,14 +167,14 @@ stop_together() {  # stop_together SECONDS NAME=COMMAND...: runs each NAME into 
   done
 }
 stop_together 4 "stress='$ARFLUID' stress --duration 60" "bmesh='$ARFLUID' bench mesh --repeats 100000" \
-  "bsim='$ARFLUID' bench sim --particles 1000,1000,1000,1000,1000,1000,1000,1000 --seconds 0.5" \
+  "bsim='$ARFLUID' bench sim --particles $(printf "1000,%.0s" {1..19})1000 --seconds 0.2" \
   "bpipe='$ARFLUID' bench pipeline --duration 60 --trace '$B/bpipe.json'"
 expect stress_sigint 0 "^arfluid: stress: stopped by SIGINT after [1-9][0-9]* cycles, [0-9.]+ s of 60 s$" -- head -1 "$B/stress.err"
 expect stress_sigint_exit 0 "^exit 130$" -- tail -1 "$B/stress.err"
 expect stress_sigint_figures 0 "^figures: [1-9][0-9]* cycles; .*unaccounted 0; frame order broken 0 times" -- cat "$B/stress.out"
 expect bench_mesh_sigint 0 "^arfluid: bench mesh: stopped by SIGINT after 1 of 4 liquids \([1-9][0-9]* timed builds of the last\)$" -- cat "$B/bmesh.err"
 expect bench_mesh_sigint_row 0 "^block_10k .* ms \([1-9][0-9]* builds\)$" -- cat "$B/bmesh.out"
-expect bench_sim_sigint 0 "^arfluid: bench sim: stopped by SIGINT after [1-7] of 8 particle counts; the rows above are complete" -- cat "$B/bsim.err"
+expect bench_sim_sigint 0 "^arfluid: bench sim: stopped by SIGINT after ([1-9]|1[0-9]) of 20 particle counts; the rows above are complete" -- cat "$B/bsim.err"
 expect bench_sim_sigint_rows 0 "^ +10[0-9][0-9] +[0-9.]+ " -- cat "$B/bsim.out"
 expect bench_pipeline_sigint 0 "^arfluid: bench pipeline: stopped by SIGINT after [0-9.]+ s of 60 s" -- cat "$B/bpipe.err"
 expect bench_pipeline_sigint_summary 0 "^summary: " -- cat "$B/bpipe.out"
