@@ -32,6 +32,7 @@ arfluid_add_test(NAME cuda_sim_twins_test SOURCES sim/tests/test_device_twins.cp
 # name in src/mesh (colour_field, marching_cubes, surface_mesher).
 add_library(arfluid_cuda_mesh
   mesh/colour_field.cu
+  mesh/lattice_layout.cpp
   mesh/marching_cubes.cu
   mesh/surface_mesher.cpp
 )
@@ -40,6 +41,10 @@ set_target_properties(arfluid_cuda_mesh PROPERTIES CUDA_SEPARABLE_COMPILATION OF
 
 arfluid_add_test(NAME cuda_mesh_test SOURCES mesh/tests/test_cuda_mesh.cpp LIBS arfluid_cuda_mesh arfluid_cuda_sim
   LABELS gpu TIMEOUT 300)
+
+# The layouts and the row gather against the CPU mesher, on the host: runs without a GPU (CI).
+arfluid_add_test(NAME cuda_mesh_twins_test SOURCES mesh/tests/test_mesh_twins.cpp mesh/tests/colour_twin.cu
+  LIBS arfluid_cuda_mesh LABELS "mesh" TIMEOUT 60)
 
 add_executable(arfluid_cuda_mesh_bench mesh/bench/cuda_mesh_bench_main.cpp)
 target_link_libraries(arfluid_cuda_mesh_bench PRIVATE arfluid_cuda_mesh arfluid_cuda_sim)

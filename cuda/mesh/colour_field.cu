@@ -8,6 +8,7 @@
 #include <cub/device/device_scan.cuh>
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/mesh/colour_row.cuh"
 
 namespace arfluid::cuda::mesh {
 
@@ -67,12 +68,6 @@ __global__ void box_total_kernel(const Box* partial, int count, Box* out) {
   for (int i = threadIdx.x; i < count; i += blockDim.x) mine = Combine()(mine, partial[i]);
   const Box b = Reduce(temp).Reduce(mine, Combine());
   if (threadIdx.x == 0) *out = b;
-}
-
-// sim::NeighbourGrid::cell_of, per axis: clamped into the grid.
-__device__ inline int cell_along(float x, float origin, float inv_cell, int dims) {
-  const float f = (x - origin) * inv_cell;
-  return f >= 0.0f ? (f < static_cast<float>(dims) ? static_cast<int>(f) : dims - 1) : 0;
 }
 
 __global__ void cell_key_kernel(const float4* x, int n, ParticleGrid g, uint32_t* keys, uint32_t* order) {
@@ -141,52 +136,12 @@ __global__ void slots_kernel(const int32_t* flags, const int32_t* scan, int bric
 }
 
 // mesh::gather_brick (colour_field.cpp) with one thread per row (j, k) of the
-// brick: the same particles in the same order, the same clamped poly6 terms.
+// brick (colour_row.cuh), then the brick's value range.
 __global__ void __launch_bounds__(kRowThreads) gather_kernel(ParticleGrid g, float h, float scale, BrickLattice f,
                                                              float* values, float* range) {
   const int slot = blockIdx.x;
-  const int brick = f.active_brick[slot];
-  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
-  const float lo[3] = {f.origin[0] + f.cell * static_cast<float>(bi * kBrick),
-                       f.origin[1] + f.cell * static_cast<float>(bj * kBrick),
-                       f.origin[2] + f.cell * static_cast<float>(bk * kBrick)};
-  const float span = f.cell * (kBrick - 1);
-  int c0[3], c1[3];
-  for (int a = 0; a < 3; ++a) {
-    c0[a] = cell_along(lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
-    c1[a] = cell_along(lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
-  }
-  const int j = threadIdx.x % kBrick, k = threadIdx.x / kBrick;
-  const float inv_cell = 1.0f / f.cell;
-  const float hr = h * inv_cell;
-  const float hr2 = hr * hr;
-  const float inv_hr2 = 1.0f / hr2;
   float acc[kBrick];
-#pragma unroll
-  for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
-
-  for (int ck = c0[2]; ck <= c1[2]; ++ck) {
-    for (int cj = c0[1]; cj <= c1[1]; ++cj) {
-      const int row = g.dims[0] * (cj + g.dims[1] * ck);
-      const uint32_t begin = g.cell_start[row + c0[0]], end = g.cell_start[row + c1[0] + 1];
-      for (uint32_t s = begin; s < end; ++s) {
-        const float4 q = g.sorted[s];  // the same address across the block: one broadcast read
-        const float px = (q.x - lo[0]) * inv_cell, py = (q.y - lo[1]) * inv_cell, pz = (q.z - lo[2]) * inv_cell;
-        const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
-        const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
-        if (k < k0 || k > k1 || j < j0 || j > j1 || px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1)) continue;
-        const float dz = static_cast<float>(k) - pz, dy = static_cast<float>(j) - py;
-        const float r2yz = dy * dy + dz * dz;
-        if (r2yz >= hr2) continue;
-#pragma unroll
-        for (int i = 0; i < kBrick; ++i) {
-          const float dx = static_cast<float>(i) - px;
-          const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
-          acc[i] += scale * w * w * w;
-        }
-      }
-    }
-  }
+  gather_row(g, h, scale, f, f.active_brick[slot], threadIdx.x % kBrick, threadIdx.x / kBrick, acc);
   float* out = values + static_cast<size_t>(slot) * kBrickNodes + kBrick * threadIdx.x;
   float vmin = acc[0], vmax = acc[0];
 #pragma unroll

@@ -9,17 +9,16 @@
 #include <vector_functions.h>
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/mesh/lattice_layout.hpp"
 #include "cuda/mesh/marching_cubes.hpp"
-#include "mesh/brick_field.hpp"
 #include "mesh/colour_field.hpp"
-#include "sim/neighbour_grid.hpp"
 
 namespace arfluid::cuda::mesh {
 
 namespace host = arfluid::mesh;
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the mesh's vertices are copied as packed float triples");
-static_assert(kBrick == host::BrickField::kBrick, "the GPU's bricks are the CPU's");
+static_assert(kBrick == arfluid::mesh::BrickField::kBrick, "the GPU's bricks are the CPU's");
 
 CudaSurfaceMesher::CudaSurfaceMesher(const host::SurfaceParams& params) : params_(params.resolved()) {
   ARFLUID_CUDA_CHECK(cudaSetDevice(0));
@@ -82,41 +81,10 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   if (box.finite == 0) return;
   const float h = params_.kernel_radius, cell = params_.cell_size, s = params_.particle_spacing;
 
-  // The lattice, as ColourFieldBuilder::build lays it: nodes at multiples of the
-  // cell over the box plus a margin of h and one cell.
-  BrickLattice f;
-  f.cell = cell;
-  const float margin = h + cell;
-  int64_t bricks = 1;
-  for (int a = 0; a < 3; ++a) {
-    const double first = std::floor((static_cast<double>(box.lo[a]) - margin) / cell);
-    const double last = std::ceil((static_cast<double>(box.hi[a]) + margin) / cell);
-    f.origin[a] = static_cast<float>(first * cell);
-    f.dims[a] = static_cast<int>(std::min(1e9, std::ceil((last - first + 1) / host::BrickField::kBrick)));
-    bricks *= f.dims[a];
-  }
-  if (bricks > host::BrickField::kMaxBricks) {
-    // The CPU's refusal, word for word (reset throws before it allocates anything).
-    host::BrickField().reset(Eigen::Vector3f(f.origin[0], f.origin[1], f.origin[2]), cell,
-                             Eigen::Vector3i(f.dims[0], f.dims[1], f.dims[2]));
-  }
-  f.bricks = static_cast<int>(bricks);
-
-  // The particle grid, as sim::NeighbourGrid::build(positions, h, lo, hi) lays it.
-  ParticleGrid g;
-  float grid_cell = h;
-  for (;;) {
-    int64_t cells = 1;
-    for (int a = 0; a < 3; ++a) {
-      g.dims[a] = std::max(1, static_cast<int>(std::ceil((box.hi[a] - box.lo[a]) / grid_cell)));
-      cells *= g.dims[a];
-    }
-    if (cells <= sim::NeighbourGrid::kMaxCells) break;
-    grid_cell *= 1.25f;
-  }
-  for (int a = 0; a < 3; ++a) g.origin[a] = box.lo[a];
-  g.inv_cell = 1.0f / grid_cell;
-  g.cells = g.dims[0] * g.dims[1] * g.dims[2];
+  // The lattice and the particle grid, laid as the CPU lays them (lattice_layout.hpp).
+  BrickLattice f = lay_lattice(box, cell, h);
+  const int64_t bricks = f.bricks;
+  ParticleGrid g = lay_grid(box, h);
   SortBuffers sort;
   sort.key_bits = 1;
   while ((int64_t{1} << sort.key_bits) <= g.cells) ++sort.key_bits;  // keys run to g.cells (non-finite)
