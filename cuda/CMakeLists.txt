@@ -48,3 +48,9 @@ arfluid_add_test(NAME cuda_mesh_twins_test SOURCES mesh/tests/test_mesh_twins.cp
 
 add_executable(arfluid_cuda_mesh_bench mesh/bench/cuda_mesh_bench_main.cpp)
 target_link_libraries(arfluid_cuda_mesh_bench PRIVATE arfluid_cuda_mesh arfluid_cuda_sim)
+
+# Without a device the GPU tests skip with "NO GPU: <CUDA's reason>"; ctest
+# then reports them as skipped, not passed.
+if(TARGET cuda_sim_test)
+  set_tests_properties(cuda_sim_test cuda_mesh_test PROPERTIES SKIP_REGULAR_EXPRESSION "NO GPU: ")
+endif()
