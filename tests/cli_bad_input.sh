@@ -118,25 +118,36 @@ expect file_size_limit_run_video 2 "^arfluid: vlim/run.mp4: cannot write the vid
    test \"\$(ls -A vlim | grep -v '^frame_0000[0-5][0-9].png$')\" = frames.csv && test \$(wc -l <vlim/frames.csv) -eq 61 && exit \$rc"
 
 # SIGINT / SIGTERM mid-run: a clean stop that says how far it got, only complete files.
+# A background job of a script starts with SIGINT ignored, so a signal sent before arfluid's
+# main() installs its handlers is lost: each stop waits for them (SigCgt in /proc), then SECONDS.
+wait_for_handlers() {  # wait_for_handlers PID: until it catches SIGINT, at most 10 s
+  local i mask
+  for i in $(seq 200); do
+    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null)
+    [[ -n $mask ]] && (((16#$mask & 2) != 0)) && return
+    sleep 0.05
+  done
+}
 stop_mid_run() {  # stop_mid_run SIGNAL SECONDS LOG COMMAND...: prints the exit status
   "${@:4}" >"$3" 2>&1 &
   local pid=$!
+  wait_for_handlers $pid
   sleep "$2"
   kill "-$1" $pid
   wait $pid
   echo "exit $?" >>"$3"
 }
-stop_mid_run INT 2.5 "$B/sim_int.log" "$ARFLUID" sim --scene "$B/good.yaml" --steps 1000000 --out "$B/sim_int"
+stop_mid_run INT 1.5 "$B/sim_int.log" "$ARFLUID" sim --scene "$B/good.yaml" --steps 1000000 --out "$B/sim_int"
 expect sim_sigint 0 "stopped by SIGINT after step [1-9][0-9]* of 1000000; the [1-9][0-9]* dumps in .* are complete" -- cat "$B/sim_int.log"
 expect sim_sigint_exit 0 "^exit 130$" -- tail -1 "$B/sim_int.log"
 expect sim_sigint_no_progress_off_terminal 1 "" -- grep -q "steps/s" "$B/sim_int.log"
 expect sim_sigint_files_complete 0 "" -- bash -c "cd '$B/sim_int' && test -z \"\$(ls -A | grep -v '^particles_[0-9]*\.csv$')\" &&
   for f in particles_*.csv; do test \$(wc -l <\$f) -eq 121 || exit 1; done"
-stop_mid_run TERM 2.5 "$B/sim_term.log" "$ARFLUID" sim --scene "$B/good.yaml" --steps 1000000 --dump-every 7 --out "$B/sim_term"
+stop_mid_run TERM 1.5 "$B/sim_term.log" "$ARFLUID" sim --scene "$B/good.yaml" --steps 1000000 --dump-every 7 --out "$B/sim_term"
 expect sim_sigterm 0 "stopped by SIGTERM after step" -- cat "$B/sim_term.log"
 expect sim_sigterm_exit 0 "^exit 143$" -- tail -1 "$B/sim_term.log"
 expect sim_sigterm_no_temp 0 "" -- bash -c "! ls -A '$B/sim_term' | grep -qv '^particles_[0-9]*\.csv$'"
-stop_mid_run INT 3 "$B/track_int.log" "$ARFLUID" track --frames 100000 --width 640 --height 480 --out "$B/track_int.csv"
+stop_mid_run INT 2 "$B/track_int.log" "$ARFLUID" track --frames 100000 --width 640 --height 480 --out "$B/track_int.csv"
 expect track_sigint 0 "arfluid track: [1-9][0-9]* frames .*stopped by SIGINT.*wrote" -- cat "$B/track_int.log"
 expect track_sigint_exit 0 "^exit 0$" -- tail -1 "$B/track_int.log"
 expect track_sigint_rows_whole 0 "" -- bash -c "n=\$(grep -o '[0-9]* frames' '$B/track_int.log' | head -1 | cut -d' ' -f1);
@@ -145,7 +156,7 @@ expect track_sigint_rows_whole 0 "" -- bash -c "n=\$(grep -o '[0-9]* frames' '$B
 # A command that cannot stop between units (markers drawing a 2200 dpi sheet: seconds) ends
 # at once, removes what it was writing and says so.
 mkdir "$B/mint"
-stop_mid_run INT 0.8 "$B/markers_int.log" "$ARFLUID" markers --dpi 2200 --out "$B/mint/sheet.png"
+stop_mid_run INT 0.5 "$B/markers_int.log" "$ARFLUID" markers --dpi 2200 --out "$B/mint/sheet.png"
 expect markers_sigint 0 "^arfluid: ended by SIGINT; the files it was writing are removed, those it had finished are whole$" -- cat "$B/markers_int.log"
 expect markers_sigint_exit_nothing_left 0 "^exit 130$" -- bash -c "test -z \"\$(ls -A '$B/mint')\" && tail -1 '$B/markers_int.log'"
 # The benchmarks and the stress, stopped together (one wait for all): each prints what it
@@ -157,6 +168,8 @@ stop_together() {  # stop_together SECONDS NAME=COMMAND...: runs each NAME into 
     bash -c "exec ${spec#*=}" >"$B/${spec%%=*}.out" 2>"$B/${spec%%=*}.err" &
     pids+=($!)
   done
+  local pid
+  for pid in "${pids[@]}"; do wait_for_handlers "$pid"; done
   sleep "$1"
   kill -INT "${pids[@]}"
   local i=0
@@ -166,7 +179,7 @@ stop_together() {  # stop_together SECONDS NAME=COMMAND...: runs each NAME into 
     i=$((i + 1))
   done
 }
-stop_together 4 "stress='$ARFLUID' stress --duration 60" "bmesh='$ARFLUID' bench mesh --repeats 100000" \
+stop_together 3 "stress='$ARFLUID' stress --duration 60" "bmesh='$ARFLUID' bench mesh --repeats 100000" \
   "bsim='$ARFLUID' bench sim --particles $(printf "1000,%.0s" {1..19})1000 --seconds 0.2" \
   "bpipe='$ARFLUID' bench pipeline --duration 60 --trace '$B/bpipe.json'"
 expect stress_sigint 0 "^arfluid: stress: stopped by SIGINT after [1-9][0-9]* cycles, [0-9.]+ s of 60 s$" -- head -1 "$B/stress.err"
