@@ -118,16 +118,6 @@ expect file_size_limit_run_video 2 "^arfluid: vlim/run.mp4: cannot write the vid
    test \"\$(ls -A vlim | grep -v '^frame_0000[0-5][0-9].png$')\" = frames.csv && test \$(wc -l <vlim/frames.csv) -eq 61 && exit \$rc"
 
 # SIGINT / SIGTERM mid-run: a clean stop that says how far it got, only complete files.
-# A background job of a script starts with SIGINT ignored, so a signal sent before arfluid's
-# main() installs its handlers is lost: each stop waits for them (SigCgt in /proc), then SECONDS.
-wait_for_handlers() {  # wait_for_handlers PID: until it catches SIGINT, at most 10 s
-  local i mask
-  for i in $(seq 200); do
-    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null)
-    [[ -n $mask ]] && (((16#$mask & 2) != 0)) && return
-    sleep 0.05
-  done
-}
 stop_mid_run() {  # stop_mid_run SIGNAL SECONDS LOG COMMAND...: prints the exit status
   "${@:4}" >"$3" 2>&1 &
   local pid=$!

@@ -31,14 +31,16 @@ expect run_realtime 0 "summary: .*\(real time\)" -- "$ARFLUID" run --headless --
 expect run_trace_file 0 '"traceEvents"' -- head -c 200 "$run_tmp/t.json"
 
 # Ctrl-C mid-run: a clean stop, the summary, and only complete files.
-bash -c "'$ARFLUID' run --headless --out '$run_tmp/int' --frames 3000 ${small[*]} >'$run_tmp/int.log' 2>&1 & pid=\$!; sleep 3; kill -INT \$pid; wait \$pid; echo \$? >'$run_tmp/int.rc'"
+"$ARFLUID" run --headless --out "$run_tmp/int" --frames 3000 "${small[@]}" >"$run_tmp/int.log" 2>&1 &
+pid=$!; wait_for_handlers $pid; sleep 2; kill -INT $pid; wait $pid; echo $? >"$run_tmp/int.rc"
 expect run_sigint_exit 0 "^0$" -- cat "$run_tmp/int.rc"
 expect run_sigint_summary 0 "stopped by SIGINT" -- cat "$run_tmp/int.log"
 expect run_sigint_complete 0 "" -- bash -c \
   "cd '$run_tmp/int' && ! ls -A | grep -q tmp && test \$(ls frame_*.png | wc -l) -eq \$((\$(wc -l <frames.csv) - 1)) && test \$(ls frame_*.png | wc -l) -gt 0"
 
 # --reconnect: a source that ends (or fails) is opened again and the frame ids go on.
-bash -c "'$ARFLUID' run --headless --out '$run_tmp/rec' --frames 10 --reconnect 0.1 ${small[*]} >'$run_tmp/rec.log' 2>&1 & pid=\$!; sleep 4; kill -INT \$pid; wait \$pid"
+"$ARFLUID" run --headless --out "$run_tmp/rec" --frames 10 --reconnect 0.1 "${small[@]}" >"$run_tmp/rec.log" 2>&1 &
+pid=$!; wait_for_handlers $pid; sleep 3; kill -INT $pid; wait $pid
 expect run_reconnect_reopened 0 "source reopened [1-9][0-9]* times \(last lost: synthetic camera: end of script after 10 frames\)" -- cat "$run_tmp/rec.log"
 expect run_reconnect_ids_go_on 0 "" -- test -s "$run_tmp/rec/frame_000015.png"
 expect run_reconnect_bad 2 "--reconnect" -- "$ARFLUID" run --reconnect -1 --headless --out "$run_tmp/x"

@@ -21,3 +21,14 @@ expect() {
     passes=$((passes + 1))
   fi
 }
+
+# A background job of a script starts with SIGINT ignored, so a signal sent before arfluid's
+# main() installs its handlers is lost: a test that stops a run waits for them first.
+wait_for_handlers() {  # wait_for_handlers PID: until it catches SIGINT (SigCgt in /proc), at most 10 s
+  local i mask
+  for i in $(seq 200); do
+    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null)
+    [[ -n $mask ]] && (((16#$mask & 2) != 0)) && return
+    sleep 0.05
+  done
+}
