@@ -29,7 +29,8 @@ bad_scene() {  # bad_scene NAME EXTRA_LINES: the good scene with more keys
   printf '%s\n%s\n' "$scene_head" "$2" >"$B/$1.yaml"
 }
 bad_scene good ""
-sed -e 's/image_width: 1280/image_width: 320/; s/image_height: 720/image_height: 240/' "$ROOT/calib/synthetic_1280x720.yaml" >"$B/cal320.yaml"
+sed -e 's/image_width: 1280/image_width: 320/; s/image_height: 720/image_height: 240/' \
+  -e 's/data: \[ 900., 0., 639.5, 0., 900., 359.5,/data: [ 225., 0., 159.5, 0., 225., 119.5,/' "$ROOT/calib/synthetic_1280x720.yaml" >"$B/cal320.yaml"
 
 # What a refused write must leave: nothing new in $B/t but what the test made.
 mkdir "$B/t"
@@ -390,6 +391,19 @@ expect csv_id_overflow 2 "id_overflow.csv: line 3: column id: '99999999999999999
 printf 'id,x,y,z,vx,vy,vz\n0,0,0,0,0,nan,0\n1,0.01,0,0,0,0,0\n' >"$B/v_nan.csv"
 expect csv_velocity_nan 2 "v_nan.csv: line 2: column vy: 'nan' is not a finite number" -- "$ARFLUID" mesh --particles "$B/v_nan.csv" --out "$B/n.ply"
 expect csv_bad_nothing_written 0 "" -- test ! -e "$B/n.ply"
+
+# Calibrations no lens makes: one line naming the file and the range, before any frame.
+cal=$ROOT/calib/synthetic_1280x720.yaml
+sed -e 's/data: \[ 900., 0., 639.5, 0., 900./data: [ 1.0e+300, 0., 639.5, 0., 1.0e+300/' "$cal" >"$B/cal_f.yaml"
+expect calib_focal_huge 2 "cal_f.yaml: focal length 1e\+300 px in 'camera_matrix' is outside 64 to 64000 px" -- \
+  "$ARFLUID" track --input synthetic --calib "$B/cal_f.yaml" --frames 1 --out "$B/n.csv"
+sed -e 's/data: \[ 0., 0., 0., 0., 0. \]/data: [ 1e30, 0., 0., 0., 0. ]/' "$cal" >"$B/cal_k.yaml"
+expect calib_distortion_huge 2 "cal_k.yaml: distortion coefficient 1 of 'distortion_coefficients' is 1e\+30, outside -1000 to 1000" -- \
+  "$ARFLUID" track --input synthetic --calib "$B/cal_k.yaml" --frames 1 --out "$B/n.csv"
+sed -e 's/639.5, 0., 900., 359.5/639.5, 0., 900., 5000./' "$cal" >"$B/cal_c.yaml"
+expect calib_principal_point_off 2 "cal_c.yaml: principal point \(639.5, 5000\) in 'camera_matrix' is outside" -- \
+  "$ARFLUID" run --calib "$B/cal_c.yaml" --frames 1 --headless --out "$B/n_run"
+expect calib_bad_nothing_written 0 "" -- test ! -e "$B/n.csv" -a ! -e "$B/n_run"
 rm -rf "$B"
 
 echo "$passes passed, $fails failed"

@@ -1,5 +1,6 @@
 #include "capture/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +23,50 @@ cv::FileStorage open_for_reading(const std::string& path) {
     throw InputError(path, "malformed calibration file (" + file_storage_error(e) + ")");
   }
   return fs;
+}
+
+}  // namespace
+
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// A camera a lens can make: a field of view between about 1 and 170 degrees
+// across the longer side (focal length 0.05 to 50 times it), pixels no more
+// than 5:1 from square, the principal point within half an image of the
+// image, the last row of K (0 0 1), and distortion coefficients of at most
+// 1000 (OpenCV's rational and thin-prism terms stay far below that for any
+// real lens). Past these the numbers are a typo, and the board is silently
+// never found.
+void check_calibration_ranges(const std::string& path, const CameraCalibration& c) {
+  const double w = c.image_width, h = c.image_height, side = std::max(w, h);
+  for (const double f : {c.fx(), c.fy()}) {
+    if (f < 0.05 * side || f > 50.0 * side)
+      throw InputError(path, "focal length " + number(f) + " px in 'camera_matrix' is outside " + number(0.05 * side) +
+                                 " to " + number(50.0 * side) + " px (0.05 to 50 times the image's " +
+                                 number(side) + " px side)");
+  }
+  if (c.fy() / c.fx() > 5.0 || c.fx() / c.fy() > 5.0)
+    throw InputError(path, "focal lengths fx " + number(c.fx()) + " and fy " + number(c.fy()) +
+                               " px in 'camera_matrix' differ by more than 5:1");
+  const double cx = c.camera_matrix(0, 2), cy = c.camera_matrix(1, 2);
+  if (cx < -0.5 * w || cx > 1.5 * w || cy < -0.5 * h || cy > 1.5 * h)
+    throw InputError(path, "principal point (" + number(cx) + ", " + number(cy) + ") in 'camera_matrix' is outside " +
+                               number(-0.5 * w) + " to " + number(1.5 * w) + " by " + number(-0.5 * h) + " to " +
+                               number(1.5 * h) + " px (within half an image of the " + number(w) + "x" +
+                               number(h) + " image)");
+  if (std::abs(c.camera_matrix(0, 1)) > c.fx() || c.camera_matrix(1, 0) != 0 || c.camera_matrix(2, 0) != 0 ||
+      c.camera_matrix(2, 1) != 0 || c.camera_matrix(2, 2) != 1)
+    throw InputError(path, "'camera_matrix' must be [fx s cx; 0 fy cy; 0 0 1] with |s| <= fx");
+  for (size_t i = 0; i < c.distortion.size(); ++i) {
+    if (std::abs(c.distortion[i]) > 1000.0)
+      throw InputError(path, "distortion coefficient " + std::to_string(i + 1) + " of 'distortion_coefficients' is " +
+                                 number(c.distortion[i]) + ", outside -1000 to 1000");
+  }
 }
 
 }  // namespace
@@ -72,6 +117,7 @@ CameraCalibration load_calibration(const std::string& path) {
     if (!std::isfinite(k)) throw InputError(path, "'distortion_coefficients' holds a NaN or an infinity");
   }
   if (!(c.fx() > 0) || !(c.fy() > 0)) throw InputError(path, "focal lengths in 'camera_matrix' must be positive");
+  check_calibration_ranges(path, c);
   return c;
 }
 
