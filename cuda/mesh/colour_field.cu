@@ -7,6 +7,7 @@
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 
+#include "cuda/cell_start.cuh"
 #include "cuda/cuda_check.hpp"
 #include "cuda/mesh/colour_row.cuh"
 
@@ -83,22 +84,6 @@ __global__ void cell_key_kernel(const float4* x, int n, ParticleGrid g, uint32_t
   }
   keys[i] = key;
   order[i] = static_cast<uint32_t>(i);
-}
-
-// cell_start[c] = the first sorted index whose key is c or more (lower bound).
-__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
-  const int c = blockIdx.x * blockDim.x + threadIdx.x;
-  if (c > cells) return;
-  int lo = 0, hi = n;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    if (sorted_keys[mid] < static_cast<uint32_t>(c)) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  cell_start[c] = static_cast<uint32_t>(lo);
 }
 
 __global__ void gather_sorted_kernel(const float4* x, const uint32_t* order, int n, float4* sorted) {

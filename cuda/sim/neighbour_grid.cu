@@ -5,6 +5,7 @@
 
 #include <cub/device/device_radix_sort.cuh>
 
+#include "cuda/cell_start.cuh"
 #include "cuda/cuda_check.hpp"
 #include "cuda/sim/grid_search.cuh"
 
@@ -21,22 +22,6 @@ __global__ void cell_index_kernel(const float4* x, int n, DeviceGrid g, uint32_t
   if (i >= n) return;
   keys[i] = linear_cell(g, xyz(x[i]));
   order[i] = static_cast<uint32_t>(i);
-}
-
-// cell_start[c] = the first sorted index whose cell is c or more (lower bound).
-__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
-  const int c = blockIdx.x * blockDim.x + threadIdx.x;
-  if (c > cells) return;
-  int lo = 0, hi = n;
-  while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    if (sorted_keys[mid] < static_cast<uint32_t>(c)) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  cell_start[c] = static_cast<uint32_t>(lo);
 }
 
 __global__ void reorder_kernel(const uint32_t* order, int n, const float4* x, const float4* v, const uint32_t* id,
