@@ -26,6 +26,7 @@
 #include <cuda_runtime_api.h>
 #include <vector_functions.h>
 
+#include "cuda/bench_args.hpp"
 #include "cuda/cuda_check.hpp"
 #include "cuda/device_info.hpp"
 #include "cuda/mesh/surface_mesher.hpp"
@@ -149,20 +150,9 @@ void bench_stage(size_t count, int steps) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double seconds = argc > 1 ? std::atof(argv[1]) : 2.0;
-  std::vector<size_t> counts;
-  for (int i = 2; i < argc; ++i) counts.push_back(static_cast<size_t>(std::atoll(argv[i])));
-  if (counts.empty()) counts = {100000, 1000000};
-  if (!(seconds > 0)) {
-    std::fprintf(stderr, "arfluid_cuda_mesh_bench: seconds must be positive\n");
-    return 2;
-  }
-  const arfluid::cuda::Devices devices = arfluid::cuda::cuda_devices();
-  std::printf("bench cuda mesh: %s\n", arfluid::cuda::describe(devices).c_str());
-  if (devices.devices.empty()) {
-    std::fprintf(stderr, "arfluid_cuda_mesh_bench: no CUDA device (%s)\n", devices.why_none.c_str());
-    return 2;
-  }
+  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(argc, argv, "arfluid_cuda_mesh_bench", "cuda mesh", 2.0);
+  const double seconds = args.seconds;
+  const std::vector<size_t>& counts = args.counts;
   std::printf("bench cuda mesh: colour field + marching cubes; GPU: CUDA events on the mesher's stream, medians; "
               "CPU: SurfaceMesher, wall clock, medians\n");
   std::printf("%-26s %9s %9s %8s %9s %9s %11s %11s %9s %8s\n", "liquid", "particles", "bricks", "surface", "vertices",

@@ -22,6 +22,7 @@
 
 #include <cuda_runtime_api.h>
 
+#include "cuda/bench_args.hpp"
 #include "cuda/cuda_check.hpp"
 #include "cuda/device_info.hpp"
 #include "cuda/sim/cuda_backend.hpp"
@@ -143,20 +144,9 @@ void bench(size_t count, double seconds, double copy_bytes_per_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double seconds = argc > 1 ? std::atof(argv[1]) : 3.0;
-  std::vector<size_t> counts;
-  for (int i = 2; i < argc; ++i) counts.push_back(static_cast<size_t>(std::atoll(argv[i])));
-  if (counts.empty()) counts = {100000, 1000000};
-  if (!(seconds > 0)) {
-    std::fprintf(stderr, "arfluid_cuda_sim_bench: seconds must be positive\n");
-    return 2;
-  }
-  const arfluid::cuda::Devices devices = arfluid::cuda::cuda_devices();
-  std::printf("bench cuda sim: %s\n", arfluid::cuda::describe(devices).c_str());
-  if (devices.devices.empty()) {
-    std::fprintf(stderr, "arfluid_cuda_sim_bench: no CUDA device (%s)\n", devices.why_none.c_str());
-    return 2;
-  }
+  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(argc, argv, "arfluid_cuda_sim_bench", "cuda sim", 3.0);
+  const double seconds = args.seconds;
+  const std::vector<size_t>& counts = args.counts;
   std::printf("bench cuda sim: substep = one grid sort + every pass; CUDA events on the backend's stream; medians\n");
   try {
     const double rate = copy_rate();
