@@ -163,9 +163,8 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
   // times the median marker's - and solve again from the last pose, keeping
   // at least min_board_markers.
   constexpr double kOutlierPx = 0.5, kOutlierRatio = 3.0;
-  for (;;) {
-    const std::vector<double> rms = marker_residuals(obj, img, calib_, rvec, tvec);
-    if (static_cast<int>(rms.size()) <= std::max(min_board_markers_, 3)) break;
+  std::vector<double> rms = marker_residuals(obj, img, calib_, rvec, tvec);
+  while (static_cast<int>(rms.size()) > std::max(min_board_markers_, 3)) {
     std::vector<double> sorted = rms;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double median = sorted[sorted.size() / 2];
@@ -174,18 +173,14 @@ std::optional<PoseMeasurement> MarkerDetector::world_board(const Detections& d) 
     obj.erase(obj.begin() + 4 * worst, obj.begin() + 4 * worst + 4);
     img.erase(img.begin() + 4 * worst, img.begin() + 4 * worst + 4);
     cv::solvePnPRefineLM(obj, img, calib_.camera_matrix, calib_.distortion, rvec, tvec);
+    rms = marker_residuals(obj, img, calib_, rvec, tvec);
   }
-  std::vector<cv::Point2f> proj;
-  cv::projectPoints(obj, rvec, tvec, calib_.camera_matrix, calib_.distortion, proj);
-  double sum2 = 0;
-  for (size_t i = 0; i < img.size(); ++i) {
-    const cv::Point2f r = proj[i] - img[i];
-    sum2 += r.dot(r);
-  }
+  double mean_square = 0;  // every marker has 4 corners: the board's rms is that of the markers'
+  for (const double r : rms) mean_square += r * r / static_cast<double>(rms.size());
   PoseMeasurement m;
   m.T_camera_body = pose_from_rodrigues(rvec, tvec);
   m.markers = static_cast<int>(obj.size() / 4);
-  m.rms_px = std::sqrt(sum2 / (2.0 * img.size()));
+  m.rms_px = std::sqrt(mean_square);
   m.covariance = pose_covariance(calib_.camera_matrix, m.T_camera_body, obj,
                                  sigma_from_rms(m.rms_px, static_cast<int>(img.size()), min_sigma_px_));
   return m;
