@@ -28,8 +28,9 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   echo "== tests: ThreadSanitizer (runtime, and a short stress run of the live pipeline)"
   cmake -S . -B build-tsan "${san_flags[@]}" -DARFLUID_SANITIZE=thread \
     "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
-  tsan_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
-              runtime_basics_test runtime_trace_test live_stress_test)
+  runtime_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
+                 runtime_basics_test runtime_trace_test)
+  tsan_tests=("${runtime_tests[@]}" live_stress_test)
   cmake --build build-tsan -j "$JOBS" --target "${tsan_tests[@]}"
   (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
     ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${tsan_tests[*]}"))\$" --timeout 900) || status=1
@@ -37,8 +38,7 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   echo "== tests: AddressSanitizer + UBSan (runtime, sim, mesh, the pose filter, and the short stress run)"
   cmake -S . -B build-asan "${san_flags[@]}" -DARFLUID_SANITIZE=address \
     "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
-  asan_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
-              runtime_basics_test runtime_trace_test sim_neighbour_grid_test sim_core_test sim_scene_file_test
+  asan_tests=("${runtime_tests[@]}" sim_neighbour_grid_test sim_core_test sim_scene_file_test
               mesh_marching_cubes_test mesh_surface_test mesh_io_test tracking_filter_test live_stress_test)
   cmake --build build-asan -j "$JOBS" --target "${asan_tests[@]}"
   (cd build-asan && ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
