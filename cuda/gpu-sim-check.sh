@@ -49,7 +49,7 @@ test -x "$BIN/cuda_sim_test" || { echo "no programs"; exit 1; }
   timeout 240 "$BIN/cuda_sim_test" >"$OUT/gpu-sim-tests.log" 2>&1 &
   timeout 240 "$BIN/cuda_mesh_test" >"$OUT/gpu-mesh-tests.log" 2>&1 &
   wait
-  grep -hE "^(first|dam|tank|drop|ball|two|one-layer|CUDA|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[  (FAILED|PASSED|SKIPPED) )" \
+  grep -hE "^(first|dam|tank|drop|ball|two|one-layer|CUDA|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[  (FAILED|PASSED|SKIPPED) |\[       OK \] )" \
     "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 } 2>&1 | tee "$OUT/gpu-tests.log"
 timeout 150 "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"

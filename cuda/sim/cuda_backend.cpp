@@ -211,8 +211,16 @@ void CudaBackend::begin_substep(std::span<const host::Solid> solids) {
 void CudaBackend::run(const std::function<void()>& passes) { passes(); }
 
 void CudaBackend::viscosity_and_predict(float dt) {
+  sort_by_cell();
+  predict_on_grid(dt);
+}
+
+void CudaBackend::sort_by_cell() {
   sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
   ++grid_builds_;
+}
+
+void CudaBackend::predict_on_grid(float dt) {
   reset_totals_field(offsetof(DeviceTotals, drift2_bits), sizeof(uint32_t), 0);
   sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_);
 }

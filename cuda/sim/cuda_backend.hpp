@@ -68,6 +68,10 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
 
   // The stream every pass is enqueued on (benchmarks record events on it).
   cudaStream_t stream() const { return stream_; }
+  // viscosity_and_predict(dt) is sort_by_cell() then predict_on_grid(dt):
+  // apart, for benchmarks that time the grid rebuild and each pass alone.
+  void sort_by_cell();
+  void predict_on_grid(float dt);
   // The particles' positions on the device (x, y, z of float4 records, in the
   // grid's order, which is also the host state's), for the GPU mesher; current
   // once wait() or end_step() has returned.

@@ -130,6 +130,20 @@ void bench(size_t count, double seconds, double copy_bytes_per_s) {
     step_ms.push_back(ms);
     spent += ms;
   }
+  // Each launch group of a substep alone: events between them, medians over the batches.
+  auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
+  std::vector<double> part_ms[5];
+  for (int k = 0; k < 50; ++k) {
+    part_ms[0].push_back(event_ms(stream, [&] { backend.sort_by_cell(); }));
+    part_ms[1].push_back(event_ms(stream, [&] { backend.predict_on_grid(dt); }));
+    part_ms[2].push_back(event_ms(stream, [&] { backend.densities(); }));
+    part_ms[3].push_back(event_ms(stream, [&] { backend.relaxation_displacements(dt); }));
+    part_ms[4].push_back(event_ms(stream, [&] { backend.velocities_and_contacts(dt); }));
+  }
+  std::printf("%10zu passes (ms, median of 50): sort %.4f, viscosity+predict %.4f, densities %.4f, relaxation %.4f, "
+              "velocities+contacts %.4f\n",
+              sim.particle_count(), median(part_ms[0]), median(part_ms[1]), median(part_ms[2]), median(part_ms[3]),
+              median(part_ms[4]));
   const double ms = median(substep_ms);
   const double n = static_cast<double>(sim.particle_count());
   const double floor_ms = 1e3 * kFloorBytesPerParticle * n / copy_bytes_per_s;
