@@ -54,17 +54,17 @@ test -x "$BIN/cuda_sim_test" || { echo "no programs"; exit 1; }
 } 2>&1 | tee "$OUT/gpu-tests.log"
 timeout 150 "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"
 OMP_NUM_THREADS=$(nproc) timeout 120 "$BIN/arfluid_cuda_mesh_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/mesh-bench.log"
-OMP_NUM_THREADS=$(nproc) timeout 100 "$BIN/arfluid_sim_bench" 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
 if [[ ${QUICK:-0} != 1 ]]; then
   for tool in memcheck racecheck; do
     timeout 50 /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
-      "$BIN/cuda_sim_test" --gtest_filter=CudaSim.BallDrivenThroughTankNeverPenetrated 2>&1 | tail -4
+      "$BIN/cuda_sim_test" --gtest_filter=CudaSim.BallDrivenThroughTankNeverPenetrated 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_sim_test exit ${PIPESTATUS[0]}"
     timeout 50 /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
-      "$BIN/cuda_mesh_test" --gtest_filter='CudaMesh.BallAgreesWithCpu:CudaMesh.NonFinite*' 2>&1 | tail -4
+      "$BIN/cuda_mesh_test" --gtest_filter='CudaMesh.BallAgreesWithCpu:CudaMesh.NonFinite*' 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_mesh_test exit ${PIPESTATUS[0]}"
   done 2>&1 | tee "$OUT/sanitizer.log"
 fi
+OMP_NUM_THREADS=$(nproc) timeout 100 "$BIN/arfluid_sim_bench" 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
 echo "== summary"
 grep -hE "^\[  (FAILED|PASSED) " "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 tail -n 4 "$OUT/cuda-bench.log"
