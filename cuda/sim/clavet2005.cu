@@ -82,9 +82,10 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
 }
 
 __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
-                                                float dt, const DeviceTotals* totals) {
+                                                float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i >= p.n) return;
+  float moved2 = 0.0f;
+  if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
   const float Pi = p.pressure[i], Pni = p.near_pressure[i];
   const float half_dt2 = 0.5f * dt * dt, dt2 = dt * dt;
@@ -101,6 +102,15 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   });
   for_each_wall(b, xi, c.h, [&](float4 z, float3 n) { dx += (dt2 * (Pi * z.z + Pni * z.w)) * n; });
   p.x_relaxed[i] = record(xi + dx);
+  const float3 moved = xi + dx - xyz(p.x[i]);
+  moved2 = dot(moved, moved);
+  }
+  // Its own field: this kernel's search reads drift2.
+  max_float(&totals->relaxed_drift2_bits, moved2);
+}
+
+__global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
+  totals->drift2_bits = max(totals->drift2_bits, totals->relaxed_drift2_bits);  // non-negative floats order as their bits
 }
 
 }  // namespace
@@ -118,8 +128,13 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 }
 
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
-                              const DeviceBoundaries& b, float dt, const DeviceTotals* totals, cudaStream_t stream) {
+                              const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream) {
   relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream) {
+  fold_relaxed_drift_kernel<<<1, 1, 0, stream>>>(totals);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

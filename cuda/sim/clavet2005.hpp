@@ -27,7 +27,13 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 // Alg. 2, second loop: x_relaxed = x_pred
 //   − ½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //   + Δt² Σ_walls [P_i G_wall + P_near_i G_wall_near] n_wall.
+// relaxed_drift2 ← max |x_relaxed − x|².
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
-                              const DeviceBoundaries& b, float dt, const DeviceTotals* totals, cudaStream_t stream);
+                              const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
+
+// Before a further relaxation pass of the substep (which reads x_pred, the
+// caller having swapped in the last pass's x_relaxed): drift2 ← max(drift2,
+// relaxed_drift2), so the passes' grid search reaches as far as the particles went.
+void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim

@@ -221,7 +221,10 @@ void CudaBackend::sort_by_cell() {
 }
 
 void CudaBackend::predict_on_grid(float dt) {
+  // drift2 and relaxed_drift2: this substep's alone.
   reset_totals_field(offsetof(DeviceTotals, drift2_bits), sizeof(uint32_t), 0);
+  reset_totals_field(offsetof(DeviceTotals, relaxed_drift2_bits), sizeof(uint32_t), 0);
+  relaxed_ = false;
   sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_);
 }
 
@@ -229,10 +232,18 @@ void CudaBackend::springs(float) {
   throw std::logic_error("CudaBackend::springs: the CUDA backend does not run scenes with springs");
 }
 
-void CudaBackend::densities() { sim::densities(particles_, grid_, params_, boundaries_, totals_, stream_); }
+void CudaBackend::densities() {
+  // A further relaxation pass of the substep starts where the last one left the particles.
+  if (relaxed_) {
+    std::swap(particles_.x_pred, particles_.x_relaxed);
+    fold_relaxed_drift(totals_, stream_);
+  }
+  sim::densities(particles_, grid_, params_, boundaries_, totals_, stream_);
+}
 
 void CudaBackend::relaxation_displacements(float dt) {
   sim::relaxation_displacements(particles_, grid_, params_, boundaries_, dt, totals_, stream_);
+  relaxed_ = true;
 }
 
 void CudaBackend::velocities_and_contacts(float dt) {

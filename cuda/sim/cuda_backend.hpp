@@ -106,6 +106,7 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   uint32_t* id_host_ = nullptr;
   float* density_host_ = nullptr;
   uint64_t grid_builds_ = 0;
+  bool relaxed_ = false;  // a relaxation pass has run in this substep (x_relaxed holds its result)
 };
 
 std::unique_ptr<arfluid::sim::SolverBackend> make_cuda_backend(const arfluid::sim::SolverSetup& setup);

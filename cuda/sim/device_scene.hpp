@@ -67,7 +67,7 @@ struct DeviceTotals {
   uint32_t speed2_bits;   // max |v|² at the end of the last substep
   uint32_t drift2_bits;   // max |x_pred − x|² of this substep's prediction
   uint32_t first_bad_id;  // lowest id gone non-finite (0xffffffff: none)
-  uint32_t pad;
+  uint32_t relaxed_drift2_bits;  // max |x_relaxed − x|² of this substep's relaxation passes so far
 };
 
 // The particle arrays (device pointers), in sorted order.

@@ -268,7 +268,7 @@ float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, 
   return team_max_drift2(totals, drift2);
 }
 
-void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin) {
+void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin, ListKind lists) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
@@ -277,13 +277,16 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
-    const uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
     uint32_t* close = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
+    // From the close lists the entries are compacted in place: a vector's slots
+    // are read before any write reaches them (kept ≤ 4q).
+    const uint32_t* list = lists == ListKind::close ? close : &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+    const int count = lists == ListKind::close ? s.close_count[i] : s.neighbour_count[i];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
     f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
     int kept = 0;
-    for (int q = 0; q < vectors(s.neighbour_count[i]); ++q) {
+    for (int q = 0; q < vectors(count); ++q) {
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
       const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
@@ -311,8 +314,8 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     });
     s.density[i] = rho;
     s.near_density[i] = rho_near;
-    s.pressure[i] = p.stiffness * (rho - p.pressure_density);
-    s.near_pressure[i] = p.near_stiffness * rho_near;
+    s.pressures[2 * static_cast<size_t>(i)] = p.stiffness * (rho - p.pressure_density);
+    s.pressures[2 * static_cast<size_t>(i) + 1] = p.near_stiffness * rho_near;
   }
   s.shares.add_busy(now_ns() - busy_from);
 #pragma omp barrier
@@ -327,7 +330,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
     const Vector3f xi = s.x[i];
-    const float Pi = s.pressure[i], Pni = s.near_pressure[i];
+    const float Pi = s.pressures[2 * static_cast<size_t>(i)], Pni = s.pressures[2 * static_cast<size_t>(i) + 1];
     const uint32_t* list = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
@@ -339,8 +342,9 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       // root (for r ≥ h it is wrong, but then w = 0 and the push is zero).
       const f4 w = simd::load(weight + q * kLanes);
       const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h, j, static_cast<uint32_t>(i));
-      const f4 push = half_dt2 * ((splat(Pi) + simd::gather(s.pressure.data(), j)) * w +
-                                  (splat(Pni) + simd::gather(s.near_pressure.data(), j)) * w * w);
+      f4 Pj, Pnj;
+      simd::gather_pair(s.pressures.data(), j, Pj, Pnj);
+      const f4 push = half_dt2 * ((splat(Pi) + Pj) * w + (splat(Pni) + Pnj) * w * w);
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
@@ -354,6 +358,20 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   }
   s.shares.add_busy(now_ns() - busy_from);
 #pragma omp barrier
+}
+
+PassTotals RefreshPredicted(FluidState& s, ThreadTotals& totals) {
+  PassTotals t;
+  const ParticleRange range = s.shares.mine();
+  for (int i = range.begin; i < range.end; ++i) {
+    const size_t k = static_cast<size_t>(i);
+    t.moved2 = std::max(t.moved2, (s.x[i] - Vector3f(&s.packed_pred[4 * k])).squaredNorm());
+    t.drift2 = std::max(t.drift2, (s.x[i] - s.x_build[i]).squaredNorm());
+    store_packed(s.packed_pred, k, s.x[i]);
+  }
+  totals.store(t);
+#pragma omp barrier
+  return totals.total();
 }
 
 }  // namespace arfluid::sim

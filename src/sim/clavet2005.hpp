@@ -57,10 +57,20 @@ float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, 
 //   ρ_i = Σ_j (1 − q)² + Z_wall(d_i),  ρ_near_i = Σ_j (1 − q)³ + Z_wall_near(d_i)
 //   P_i = k (ρ_i − ρ0),  P_near_i = k_near ρ_near_i
 // keeping the close lists (entries within h + close_margin) with their 1 − q.
-void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin);
+// `lists`: the Verlet lists, or (a further relaxation pass whose particles have
+// all moved less than close_margin/2 since the last density pass) the close
+// lists, which are then rebuilt in place.
+void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin,
+                      ListKind lists = ListKind::verlet);
 // Then, over the close lists:
 //   Δx_i = −½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //          + Δt² Σ_walls [P_i G_wall(d) + P_near_i G_wall_near(d)] n_wall
 void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt);
+
+// Before a further relaxation pass in the same substep: packed_pred ← x (the
+// positions the last displacement pass moved in place). Returns (to every
+// thread) max |x − x_build|² (drift2) and max |x − x_pred|² (moved2, from
+// the last density pass's positions), which say the lists that still fit.
+PassTotals RefreshPredicted(FluidState& s, ThreadTotals& totals);
 
 }  // namespace arfluid::sim

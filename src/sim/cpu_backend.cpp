@@ -17,8 +17,8 @@ namespace {
 // h (see Simulation::substep); chosen by instruction counts of the bench scene
 // (profiling/sim.md): a wider skin rebuilds less often but lengthens the
 // density pass, a wider margin lengthens the other pair passes.
-constexpr float kSkinOverH = 0.2f;
-constexpr float kCloseMarginOverH = 0.05f;
+constexpr float kSkinOverH = 0.35f;
+constexpr float kCloseMarginOverH = 0.08f;
 
 template <class T, int Stride>
 void copy_slots(const std::vector<T>& from, size_t i, std::vector<T>& to, size_t k) {
@@ -146,6 +146,7 @@ void CpuBackend::begin_substep(std::span<const Solid> solids) {
   // margin/2 of x_pred (the contacts pass's max), by the same argument.
   boundaries_.solids = solids;
   stale_ = drift2_ > drift_limit2_;
+  relaxed_ = false;
   viscosity_lists_ = !stale_ && moved2_ < moved_limit2_ ? ListKind::close : ListKind::verlet;
   totals_.reserve();
 }
@@ -177,13 +178,27 @@ void CpuBackend::springs(float dt) {
 }
 
 void CpuBackend::densities() {
-  observe(PairPass::density, ListKind::verlet);
-  ComputeDensities(state_, params_, boundaries_, close_margin_);
+  // A further relaxation pass of the substep: its positions are where the last
+  // displacement put them (x), which the pair loops read from packed_pred.
+  // Its pairs within h are in the close lists while every particle has moved
+  // less than margin/2 since the last density pass (as for the viscosity pass).
+  ListKind lists = ListKind::verlet;
+  if (relaxed_) {
+    const PassTotals t = RefreshPredicted(state_, totals_);
+    if (t.moved2 < moved_limit2_) {
+      lists = ListKind::close;
+    } else if (t.drift2 > drift_limit2_) {
+      rebuild_lists(state_.packed_pred);
+    }
+  }
+  observe(PairPass::density, lists);
+  ComputeDensities(state_, params_, boundaries_, close_margin_, lists);
 }
 
 void CpuBackend::relaxation_displacements(float dt) {
   observe(PairPass::displacement, ListKind::close);
   ApplyRelaxationDisplacements(state_, params_, boundaries_, dt);
+  relaxed_ = true;
 }
 
 void CpuBackend::velocities_and_contacts(float dt) {

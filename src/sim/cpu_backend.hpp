@@ -67,6 +67,7 @@ class CpuBackend final : public SolverBackend {
   float moved_limit2_ = 0;  // (margin/2)², less a rounding margin
   float moved2_ = 0;        // max |x − x_pred|² at the end of the last substep
   bool stale_ = false;      // this substep starts with a list rebuild
+  bool relaxed_ = false;    // a displacement pass has run in this substep (a further one refreshes packed_pred first)
   ListKind viscosity_lists_ = ListKind::verlet;
   uint64_t list_builds_ = 0;
   std::vector<uint32_t> id_tmp_, cell_tmp_;  // permutation scratch of id and grid_.particle_cell

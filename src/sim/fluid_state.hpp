@@ -53,7 +53,10 @@ struct FluidState {
   std::vector<Eigen::Vector3f> x_tmp;   // springs' output / permutation buffer
   std::vector<Eigen::Vector3f> v_tmp;
   std::vector<Eigen::Vector3f> x_build; // positions the neighbour lists were built at
-  std::vector<float> density, near_density, pressure, near_pressure;
+  std::vector<float> density, near_density;
+  // P and P_near of particle i at [2i] and [2i + 1] (the sentinel's too: 0):
+  // the displacement pass reads both of a neighbour from one cache line.
+  std::vector<float> pressures;
   std::vector<uint32_t> neighbours;     // Verlet lists, kNeighbourSlots per particle, indices
   std::vector<uint16_t> neighbour_count;
   std::vector<uint32_t> close;          // close lists, same layout
@@ -96,8 +99,7 @@ struct FluidState {
     x_build.resize(n);
     density.resize(n);
     near_density.resize(n);
-    pressure.assign(n + 1, 0.0f);
-    near_pressure.assign(n + 1, 0.0f);
+    pressures.assign(2 * (n + 1), 0.0f);
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
     close.resize(n * kNeighbourSlots);

@@ -75,7 +75,8 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.restitution = f.restitution.value_or(0.0f);
   p.max_speed = f.max_speed.value_or(3.5f * p.reference_speed);
   p.cfl = f.cfl.value_or(0.4f);
-  p.relaxation_cfl = f.relaxation_cfl.value_or(0.45f);
+  p.relaxation_cfl = f.relaxation_cfl.value_or(0.355f);
+  p.relaxation_passes = f.relaxation_passes.value_or(2);
   p.max_substeps = f.max_substeps.value_or(64);
   p.gravity = s.gravity;
   p.rate = s.rate;

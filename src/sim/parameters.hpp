@@ -36,6 +36,7 @@ struct SimParameters {
   float max_speed = 0;
   float cfl = 0;
   float relaxation_cfl = 0;
+  int relaxation_passes = 1;  // relaxation passes per substep (Chebyshev-weighted)
   int max_substeps = 0;
   float sound_speed = 0;
   float reference_speed = 0;

@@ -96,6 +96,9 @@ void validate(const SceneDesc& s, const std::string& source) {
   if (f.restitution && !(*f.restitution >= 0.0f && *f.restitution <= 1.0f)) {
     throw InputError(source, "fluid.restitution: must lie in [0, 1]");
   }
+  if (f.relaxation_passes && (*f.relaxation_passes < 1 || *f.relaxation_passes > 4)) {
+    throw InputError(source, "fluid.relaxation_passes: must be 1, 2, 3 or 4");
+  }
   if (f.max_substeps && *f.max_substeps < 1) throw InputError(source, "fluid.max_substeps: must be at least 1");
 }
 

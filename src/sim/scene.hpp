@@ -62,7 +62,8 @@ struct FluidOverrides {
   std::optional<float> restitution;          // normal velocity bounce at contact
   std::optional<float> max_speed;            // velocity cap (m/s)
   std::optional<float> cfl;                  // motion CFL number: a particle or solid moves at most cfl·h per substep
-  std::optional<float> relaxation_cfl;       // relaxation's limit: c·Δt ≤ relaxation_cfl·h
+  std::optional<float> relaxation_cfl;       // relaxation's limit: c·Δt ≤ relaxation_passes·relaxation_cfl·h
+  std::optional<int> relaxation_passes;      // relaxation passes per substep (Chebyshev-weighted), 1 to 4
   std::optional<int> max_substeps;           // substeps per scene step, at most
 };
 

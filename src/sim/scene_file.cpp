@@ -190,7 +190,7 @@ struct Reader {
     only_keys(n, "fluid",
               {"smoothing_radius", "rest_density", "stiffness", "near_stiffness", "viscosity_linear", "viscosity_quadratic",
                "springs", "spring_stiffness", "plasticity", "yield_ratio", "friction", "restitution", "max_speed", "cfl",
-               "relaxation_cfl", "max_substeps"});
+               "relaxation_cfl", "relaxation_passes", "max_substeps"});
     const std::string p = "fluid.";
     FluidOverrides f;
     f.smoothing_radius = opt_float(n, "smoothing_radius", p);
@@ -208,6 +208,10 @@ struct Reader {
     f.max_speed = opt_float(n, "max_speed", p);
     f.cfl = opt_float(n, "cfl", p);
     f.relaxation_cfl = opt_float(n, "relaxation_cfl", p);
+    if (!n["relaxation_passes"].empty()) {
+      if (!n["relaxation_passes"].isInt()) fail("fluid.relaxation_passes", "expected a whole number");
+      f.relaxation_passes = static_cast<int>(n["relaxation_passes"]);
+    }
     if (!n["max_substeps"].empty()) {
       if (!n["max_substeps"].isInt()) fail("fluid.max_substeps", "expected a whole number");
       f.max_substeps = static_cast<int>(n["max_substeps"]);
@@ -247,6 +251,7 @@ void check_physics(const SceneDesc& s, const Reader& r) {
   around(f.max_speed, "max_speed", d.max_speed, 1e-3, 1e3);
   if (f.cfl) r.in_range(*f.cfl, "fluid.cfl", 1e-3, 1, "");
   if (f.relaxation_cfl) r.in_range(*f.relaxation_cfl, "fluid.relaxation_cfl", 1e-3, 2, "");
+  if (f.relaxation_passes) r.in_range(*f.relaxation_passes, "fluid.relaxation_passes", 1, 4, "passes");
   if (f.max_substeps) r.in_range(*f.max_substeps, "fluid.max_substeps", 1, 1000, "substeps");
 }
 

@@ -84,4 +84,11 @@ inline void gather_xyz(const float* packed, const uint32_t* j, f4& x, f4& y, f4&
 #endif
 }
 
+// From pairs of floats (a, b) at pairs + 2 j[l]: the a and b of the four pairs.
+inline void gather_pair(const float* pairs, const uint32_t* j, f4& a, f4& b) {
+  const float* r[kLanes] = {pairs + 2 * size_t{j[0]}, pairs + 2 * size_t{j[1]}, pairs + 2 * size_t{j[2]}, pairs + 2 * size_t{j[3]}};
+  a = f4{r[0][0], r[1][0], r[2][0], r[3][0]};
+  b = f4{r[0][1], r[1][1], r[2][1], r[3][1]};
+}
+
 }  // namespace arfluid::sim::simd

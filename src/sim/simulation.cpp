@@ -36,6 +36,21 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
 
 }  // namespace
 
+std::vector<float> relaxation_weights(int passes) {
+  // p(μ) = Π_m (1 − κ_m μ) = 1/3 + (2/3) T_n(1 − 2μ/M) with M = (4/3) n²:
+  // p(0) = 1, p′(0) = −Σ κ_m = −1, and |T_n| ≤ 1 keeps p in [−1/3, 1] on
+  // [0, M]. Its roots are where T_n = −1/2, at n·acos(x) = 2π/3 + 2πj or
+  // 4π/3 + 2πj, and κ_m = 1/μ_m; the strongest pass comes first.
+  std::vector<float> k;
+  const double M = 4.0 / 3.0 * passes * passes, pi = 3.14159265358979323846;
+  for (int m = 0; m < passes; ++m) {
+    const double theta = ((m % 2 == 0) ? 2.0 * pi / 3.0 : 4.0 * pi / 3.0) + 2.0 * pi * (m / 2);
+    const double x = std::cos(theta / passes);
+    k.push_back(static_cast<float>(1.0 / (0.5 * M * (1.0 - x))));
+  }
+  return k;
+}
+
 float substep_limit(const SimParameters& p, float particle_speed) {
   // The motion: no particle moves more than cfl·h in a substep, at its speed
   // now plus what gravity adds over the substep (v Δt + ½ g Δt² = cfl·h).
@@ -44,8 +59,9 @@ float substep_limit(const SimParameters& p, float particle_speed) {
   const float v = particle_speed;
   // (The root of ½ g Δt² + v Δt = reach, written without cancellation.)
   const float dt_motion = 2.0f * reach / (v + std::sqrt(v * v + 2.0f * g * reach) + 1e-12f);
-  // The relaxation: Δt² k enters each substep; it is stable while c Δt ≤ relaxation_cfl·h.
-  float dt = std::min(dt_motion, p.relaxation_cfl * p.h / p.sound_speed);
+  // The relaxation: Δt² k enters each substep; it is stable while c Δt ≤ relaxation_cfl·h,
+  // and n Chebyshev-weighted passes hold the same over n times the step.
+  float dt = std::min(dt_motion, static_cast<float>(p.relaxation_passes) * p.relaxation_cfl * p.h / p.sound_speed);
   // Springs likewise (Δt² k_s), their wave speed h √(10 k_s) in the place of c.
   if (p.springs && p.spring_stiffness > 0) dt = std::min(dt, p.relaxation_cfl / std::sqrt(10.0f * p.spring_stiffness));
   return dt;
@@ -55,6 +71,7 @@ Simulation::Simulation(const SceneDesc& scene, const std::string& source, const 
     : scene_(scene) {
   validate(scene_, source);
   params_ = derive_parameters(scene_);
+  relaxation_weights_ = relaxation_weights(params_.relaxation_passes);
   wall_weight_ = WallWeight(params_.spacing, params_.h);
   for (const SolidDesc& d : scene_.solids) {
     const Eigen::Isometry3f T = pose_at(d, 0.0);
@@ -169,8 +186,13 @@ void Simulation::substep(float dt) {
   b.run([&] {
     b.viscosity_and_predict(dt);
     if (params_.springs) b.springs(dt);
-    b.densities();
-    b.relaxation_displacements(dt);
+    // Double density relaxation in relaxation_passes passes of strengths
+    // κ_m Δt² (Σ κ_m = 1; Chebyshev's weights, README "Time step"): pass m
+    // is the relaxation of a substep of √κ_m Δt.
+    for (float kappa : relaxation_weights_) {
+      b.densities();
+      b.relaxation_displacements(std::sqrt(kappa) * dt);
+    }
     b.velocities_and_contacts(dt);
   });
   host_stale_ = true;

@@ -63,6 +63,11 @@ struct NanReport {
 // relaxation_cfl·h / c, and with springs relaxation_cfl / √(10 k_s) (README).
 float substep_limit(const SimParameters& p, float particle_speed);
 
+// The strengths κ_m (fractions of Δt² k, summing to 1) of n relaxation passes
+// in one substep, whose product Π (1 − κ_m μ) stays in (−1/3, 1] for μ up to
+// n² times one pass's limit (README, "Time step").
+std::vector<float> relaxation_weights(int passes);
+
 class Simulation {
  public:
   // Fills the scene's blocks with particles on a lattice of `particle_spacing`
@@ -137,6 +142,7 @@ class Simulation {
 
   SceneDesc scene_;
   SimParameters params_;
+  std::vector<float> relaxation_weights_;  // κ_m of the substep's relaxation passes
   WallWeight wall_weight_;
   // The host copy; mutable because reading it through a const accessor first
   // brings it up to date from the backend.

@@ -57,7 +57,10 @@ void expect_lists_hold_every_pair_within_h(const SceneDesc& scene, int steps, in
   sim.set_pair_pass_observer([&](PairPass, const FluidState& st, ListKind lists) {
     ++passes;
     for (uint32_t i = 0; i < st.size(); ++i) {
-      max_drift = std::max(max_drift, (st.x[i] - st.x_build[i]).norm());
+      // The Verlet lists' condition; a pass on the close lists has its own
+      // (moved less than margin/2 since the density pass that made them), and
+      // the brute-force check below covers both.
+      if (lists == ListKind::verlet) max_drift = std::max(max_drift, (st.x[i] - st.x_build[i]).norm());
       const uint64_t mark = passes * st.size() + i + 1;
       const uint32_t* list = st.list(lists, i);
       for (int k = 0; k < st.list_count(lists, i); ++k) listed[list[k]] = mark;
@@ -82,21 +85,23 @@ void expect_lists_hold_every_pair_within_h(const SceneDesc& scene, int steps, in
   EXPECT_LT(max_drift, 0.5f * sim.list_skin());
   EXPECT_GT(pairs, passes * sim.particle_count() * 10) << "the check saw too few pairs to prove anything";
   EXPECT_EQ(missing, 0u) << "pairs within h missing from the lists, of " << pairs;
-  // Kept across substeps, and rebuilt as the liquid moves: otherwise the check proves little.
-  // (Since issue 18's longer substeps the driven ball rebuilds at 69 of 108.)
-  EXPECT_LT(sim.list_builds(), 3 * substeps / 4);
+  // Kept across passes, and rebuilt as the liquid moves: otherwise the check proves little.
+  // (Since issue 18's two relaxation passes the driven ball rebuilds 41 times
+  // in 72 substeps, 360 pair passes.)
+  EXPECT_LT(sim.list_builds(), passes / 3);
   EXPECT_GT(sim.list_builds(), 2u);
 }
 
 }  // namespace
 
 // The ball driven through the tank: viscosity, density and displacement passes.
-TEST(SimPhysics, VerletListsHoldEveryPairWithinH) { expect_lists_hold_every_pair_within_h(tank_with_driven_ball(), 18, 3); }
+// Per substep: viscosity, then density and displacement twice (two relaxation passes).
+TEST(SimPhysics, VerletListsHoldEveryPairWithinH) { expect_lists_hold_every_pair_within_h(tank_with_driven_ball(), 18, 5); }
 
 // Springs too (their pass reads the Verlet lists at the predicted positions,
 // and moves particles before the relaxation reads them).
 TEST(SimPhysics, VerletListsHoldEveryPairWithinHWithSprings) {
-  expect_lists_hold_every_pair_within_h(springs_and_moving_box(), 24, 4);
+  expect_lists_hold_every_pair_within_h(springs_and_moving_box(), 24, 6);
 }
 
 namespace {

@@ -46,7 +46,9 @@ TEST(SimStepRule, LimitsAreTheMotionTheRelaxationAndTheSprings) {
   const SimParameters p = Simulation(s, "tank").parameters();
   // At rest under gravity: ½ g Δt² = cfl·h, unless the relaxation's limit is shorter.
   const float rest = std::sqrt(2.0f * p.cfl * p.h / p.gravity.norm());
-  const float relax = p.relaxation_cfl * p.h / p.sound_speed;
+  // The relaxation: c Δt ≤ n · relaxation_cfl · h for n Chebyshev-weighted passes.
+  ASSERT_EQ(p.relaxation_passes, 2);
+  const float relax = static_cast<float>(p.relaxation_passes) * p.relaxation_cfl * p.h / p.sound_speed;
   EXPECT_FLOAT_EQ(substep_limit(p, 0.0f), std::min(rest, relax));
   // Fast particles: v Δt + ½ g Δt² = cfl·h.
   const float v = 20.0f * p.sound_speed;
@@ -97,8 +99,9 @@ TEST(SimStepRule, SameCompressionAtHalfTheStep) {
     s.container.max.x() = 0.1f;
     s.blocks[0].max.x() = 0.1f;
     if (pass == 1) {
-      s.fluid.relaxation_cfl = 0.225f;
-      s.fluid.cfl = 0.2f;
+      const SimParameters defaults = derive_parameters(s);
+      s.fluid.relaxation_cfl = 0.5f * defaults.relaxation_cfl;
+      s.fluid.cfl = 0.5f * defaults.cfl;
     }
     Simulation sim(s, "tank");
     for (int k = 0; k < 42; ++k) ASSERT_TRUE(sim.step());

@@ -297,7 +297,8 @@ inline void ball_driven_through_tank_never_penetrated(const BackendFactory& back
     peak_speed = std::max(peak_speed, sim.last_step().max_speed);
   }
   ::testing::Test::RecordProperty("peak_speed", std::to_string(peak_speed));
-  EXPECT_GT(contacts, 100u) << sim.backend().name() << ": the ball should have pushed liquid";
+  // Projections are counted per substep: fewer and longer substeps since the two-pass relaxation count fewer (83).
+  EXPECT_GT(contacts, 50u) << sim.backend().name() << ": the ball should have pushed liquid";
   EXPECT_GT(peak_speed, 0.5f) << sim.backend().name() << ": the liquid should have been stirred";
 }
 
