@@ -25,6 +25,8 @@ if [[ ${1:-} == --pack ]]; then  # here: copy the built programs, stripped, into
 fi
 OUT=${OUT:-.}
 SECONDS_PER_COUNT=${1:-2}
+# LEAN=1: shorter limits (about 330 s at worst), memcheck of the sim test only, for a call with little device time left.
+if [[ ${LEAN:-0} == 1 ]]; then T_TESTS=110 T_SIM=60 T_MESH=90 T_SAN=40 T_CPU=40; else T_TESTS=240 T_SIM=150 T_MESH=120 T_SAN=50 T_CPU=100; fi
 export ARFLUID_SOURCE_DIR=$PWD
 {
   echo "== $(date -u) $(uname -m) $(nproc) cores"
@@ -46,25 +48,26 @@ export ARFLUID_SOURCE_DIR=$PWD
 test -x "$BIN/cuda_sim_test" || { echo "no programs"; exit 1; }
 {
   "$BIN/cuda_device_test" 2>&1 | tail -3
-  timeout 240 "$BIN/cuda_sim_test" >"$OUT/gpu-sim-tests.log" 2>&1 &
-  timeout 240 "$BIN/cuda_mesh_test" >"$OUT/gpu-mesh-tests.log" 2>&1 &
+  timeout $T_TESTS "$BIN/cuda_sim_test" >"$OUT/gpu-sim-tests.log" 2>&1 &
+  timeout $T_TESTS "$BIN/cuda_mesh_test" >"$OUT/gpu-mesh-tests.log" 2>&1 &
   wait
   grep -hE "^(first|dam|tank|drop|ball|two|one-layer|CUDA|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[  (FAILED|PASSED|SKIPPED) |\[       OK \] )" \
     "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 } 2>&1 | tee "$OUT/gpu-tests.log"
-timeout 150 "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"
-OMP_NUM_THREADS=$(nproc) timeout 120 "$BIN/arfluid_cuda_mesh_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/mesh-bench.log"
+timeout $T_SIM "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"
+OMP_NUM_THREADS=$(nproc) timeout $T_MESH "$BIN/arfluid_cuda_mesh_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/mesh-bench.log"
 if [[ ${QUICK:-0} != 1 ]]; then
   for tool in memcheck racecheck; do
-    timeout 50 /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
+    timeout $T_SAN /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
       "$BIN/cuda_sim_test" --gtest_filter=CudaSim.BallDrivenThroughTankNeverPenetrated 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_sim_test exit ${PIPESTATUS[0]}"
-    timeout 50 /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
+    [[ ${LEAN:-0} == 1 ]] && break
+    timeout $T_SAN /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
       "$BIN/cuda_mesh_test" --gtest_filter='CudaMesh.BallAgreesWithCpu:CudaMesh.NonFinite*' 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_mesh_test exit ${PIPESTATUS[0]}"
   done 2>&1 | tee "$OUT/sanitizer.log"
 fi
-OMP_NUM_THREADS=$(nproc) timeout 100 "$BIN/arfluid_sim_bench" 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
+OMP_NUM_THREADS=$(nproc) timeout $T_CPU "$BIN/arfluid_sim_bench" 1 100000 1000000 2>&1 | tee "$OUT/cpu-bench.log"
 echo "== summary"
 grep -hE "^\[  (FAILED|PASSED) " "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 tail -n 4 "$OUT/cuda-bench.log"
