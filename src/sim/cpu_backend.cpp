@@ -198,6 +198,8 @@ void CpuBackend::densities() {
 void CpuBackend::relaxation_displacements(float dt) {
   observe(PairPass::displacement, ListKind::close);
   ApplyRelaxationDisplacements(state_, params_, boundaries_, dt);
+  // One thread writes the flag the team reads next (the single's barrier publishes it).
+#pragma omp single
   relaxed_ = true;
 }
 
