@@ -99,42 +99,41 @@ TEST(CudaSim, FirstStepsAgreeWithCpu) {
   }
 }
 
+// The dam break on both backends after `steps` scene steps: mean density,
+// kinetic energy, centre of mass (against the tank's length) and the front
+// within the given fractions of the CPU's.
+namespace {
+
+void expect_dam_break_bulk_agrees(int steps, double density_tol, double energy_tol, double front_tol) {
+  Simulation cpu(dam_break(), "cpu");
+  Simulation gpu(dam_break(), "gpu", arfluid::cuda::sim::make_cuda_backend);
+  run_steps(cpu, steps);
+  run_steps(gpu, steps);
+  const Bulk a = bulk(cpu), b = bulk(gpu);
+  std::printf("dam break after %d steps: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g; front cpu %.4f gpu %.4f; "
+              "centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
+              steps, a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, a.front, b.front, a.centre.x(),
+              a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
+  EXPECT_NEAR(b.mean_density, a.mean_density, density_tol * a.mean_density);
+  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, energy_tol * a.kinetic_energy);
+  EXPECT_LT((a.centre - b.centre).norm(), 0.01f * 0.6f) << "centre of mass, against the tank's length";
+  EXPECT_NEAR(b.front, a.front, front_tol * a.front);
+}
+
+}  // namespace
+
 // After a second of a dam break (240 steps) the flows have parted at the
 // level of single particles (rounding grows in a splash), but the bulk agrees.
 TEST(CudaSim, DamBreakBulkAgreesWithCpu) {
   REQUIRE_GPU();
-  Simulation cpu(dam_break(), "cpu");
-  Simulation gpu(dam_break(), "gpu", arfluid::cuda::sim::make_cuda_backend);
-  run_steps(cpu, 240);
-  run_steps(gpu, 240);
-  const Bulk a = bulk(cpu), b = bulk(gpu);
-  std::printf("dam break at 1 s: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g; front cpu %.4f gpu %.4f; "
-              "centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
-              a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, a.front, b.front, a.centre.x(),
-              a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
-  EXPECT_NEAR(b.mean_density, a.mean_density, 0.01 * a.mean_density);
-  EXPECT_LT((a.centre - b.centre).norm(), 0.01f * 0.6f) << "centre of mass, against the tank's length";
-  EXPECT_NEAR(b.front, a.front, 0.02 * a.front);
-  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, 0.1 * a.kinetic_energy);
+  expect_dam_break_bulk_agrees(240, 0.01, 0.1, 0.02);
 }
 
 // Issue 14's bulk check: after 1 000 steps (4.2 s, the column fallen and
 // sloshing) mean density, kinetic energy, centre of mass and the front within 1 %.
 TEST(CudaSim, DamBreakBulkAgreesWithCpuAfter1000Steps) {
   REQUIRE_GPU();
-  Simulation cpu(dam_break(), "cpu");
-  Simulation gpu(dam_break(), "gpu", arfluid::cuda::sim::make_cuda_backend);
-  run_steps(cpu, 1000);
-  run_steps(gpu, 1000);
-  const Bulk a = bulk(cpu), b = bulk(gpu);
-  std::printf("dam break after 1000 steps: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g; front cpu %.4f gpu %.4f; "
-              "centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
-              a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, a.front, b.front, a.centre.x(),
-              a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
-  EXPECT_NEAR(b.mean_density, a.mean_density, 0.01 * a.mean_density);
-  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, 0.01 * a.kinetic_energy);
-  EXPECT_LT((a.centre - b.centre).norm(), 0.01f * 0.6f) << "centre of mass, against the tank's length";
-  EXPECT_NEAR(b.front, a.front, 0.01 * a.front);
+  expect_dam_break_bulk_agrees(1000, 0.01, 0.01, 0.01);
 }
 
 // The CPU's validation checks (sim/tests/validation.hpp) on the GPU.
