@@ -324,6 +324,8 @@ scene_bad stiffness_huge "fluid.stiffness: 1e\+30 is outside the sane range [0-9
 scene_bad smoothing_tiny "fluid.smoothing_radius: 1e-06 is outside the sane range 0.02 to 0.1" "fluid: { smoothing_radius: 1.0e-6 }"
 scene_bad viscosity_huge "fluid.viscosity_linear: 1e\+20 is outside the sane range" "fluid: { viscosity_linear: 1.0e20 }"
 scene_bad substeps_huge "fluid.max_substeps: 1e\+05 is outside the sane range 1 to 1000" "fluid: { max_substeps: 100000 }"
+scene_bad passes_many "fluid.relaxation_passes: must be 1, 2, 3 or 4" "fluid: { relaxation_passes: 7 }"
+scene_bad passes_fraction "fluid.relaxation_passes: expected a whole number" "fluid: { relaxation_passes: 1.5 }"
 scene_bad rate_huge "rate: 1e\+300 is outside the sane range 1 to 1e\+05 steps per second" "rate: 1.0e300"
 scene_bad rate_nan "rate: expected a finite number" "rate: .nan"
 scene_bad gravity_huge "gravity: 1e\+05 is outside the sane range 0 to 1000" "gravity: [0, 0, -1.0e5]"
