@@ -146,3 +146,35 @@ TEST(SimStepRule, BallAt1Point2MetresPerSecondIsNeverEntered) {
   ::testing::Test::RecordProperty("peak_speed", std::to_string(peak));
   EXPECT_GT(peak, 0.6f) << "the ball should have stirred the liquid";
 }
+
+// The relaxation passes' strengths (Chebyshev's): they sum to one pass of full
+// strength, and their product Π (1 − κ_m μ) stays in [−1/3, 1] up to
+// μ = (4/3) n², n² times one pass's limit, and leaves it just beyond.
+// (1 pass: p = 1 − μ, the limit 4/3 of the README's analysis.)
+TEST(SimStepRule, RelaxationWeightsHoldNSquaredTheStiffness) {
+  for (int n = 1; n <= 4; ++n) {
+    const std::vector<float> kappa = relaxation_weights(n);
+    ASSERT_EQ(kappa.size(), static_cast<size_t>(n));
+    double sum = 0;
+    for (float k : kappa) sum += k;
+    EXPECT_NEAR(sum, 1.0, 1e-6) << n << " passes";
+    EXPECT_EQ(std::max_element(kappa.begin(), kappa.end()), kappa.begin()) << "the strongest pass first";
+    const double M = 4.0 / 3.0 * n * n;
+    auto p = [&](double mu) {
+      double prod = 1;
+      for (float k : kappa) prod *= 1.0 - k * mu;
+      return prod;
+    };
+    double lo = 1, hi = -1;
+    for (int i = 0; i <= 4000; ++i) {
+      const double v = p(M * i / 4000.0);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+    EXPECT_GE(lo, -1.0 / 3.0 - 1e-5) << n << " passes";
+    EXPECT_LE(hi, 1.0 + 1e-5) << n << " passes";  // p(0) = 1, and p(M) = 1 for even n
+    // Beyond M, T_n leaves [−1, 1]: p goes above 1 (n even) or below −1/3 (n odd).
+    const double beyond = p(1.05 * M);
+    EXPECT_TRUE(beyond > 1.0 || beyond < -1.0 / 3.0) << n << " passes: p(1.05 M) = " << beyond << " is still stable";
+  }
+}
