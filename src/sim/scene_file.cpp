@@ -251,7 +251,6 @@ void check_physics(const SceneDesc& s, const Reader& r) {
   around(f.max_speed, "max_speed", d.max_speed, 1e-3, 1e3);
   if (f.cfl) r.in_range(*f.cfl, "fluid.cfl", 1e-3, 1, "");
   if (f.relaxation_cfl) r.in_range(*f.relaxation_cfl, "fluid.relaxation_cfl", 1e-3, 2, "");
-  if (f.relaxation_passes) r.in_range(*f.relaxation_passes, "fluid.relaxation_passes", 1, 4, "passes");
   if (f.max_substeps) r.in_range(*f.max_substeps, "fluid.max_substeps", 1, 1000, "substeps");
 }
 

@@ -63,9 +63,6 @@ inline u4 load(const uint32_t* p) {
 }
 inline void store(float* p, f4 v) { std::memcpy(p, &v, sizeof v); }
 
-// a[j[0]], ..., a[j[3]].
-inline f4 gather(const float* a, const uint32_t* j) { return f4{a[j[0]], a[j[1]], a[j[2]], a[j[3]]}; }
-
 // From records of four floats (x, y, z, unused) at packed + 4 j[l]: the x, y and
 // z of the four records, one load each and a 4×4 transpose.
 inline void gather_xyz(const float* packed, const uint32_t* j, f4& x, f4& y, f4& z) {
