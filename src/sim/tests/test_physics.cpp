@@ -85,10 +85,10 @@ void expect_lists_hold_every_pair_within_h(const SceneDesc& scene, int steps, in
   EXPECT_LT(max_drift, 0.5f * sim.list_skin());
   EXPECT_GT(pairs, passes * sim.particle_count() * 10) << "the check saw too few pairs to prove anything";
   EXPECT_EQ(missing, 0u) << "pairs within h missing from the lists, of " << pairs;
-  // Kept across passes, and rebuilt as the liquid moves: otherwise the check proves little.
+  // Kept across substeps, and rebuilt as the liquid moves: otherwise the check proves little.
   // (Since issue 18's two relaxation passes the driven ball rebuilds 41 times
   // in 72 substeps, 360 pair passes.)
-  EXPECT_LT(sim.list_builds(), passes / 3);
+  EXPECT_LT(sim.list_builds(), 3 * substeps / 4);
   EXPECT_GT(sim.list_builds(), 2u);
 }
 
