@@ -33,6 +33,12 @@ void split(std::string_view line, std::vector<std::string_view>& fields) {
   }
 }
 
+// v from the whole of s, which must be one number and nothing else.
+bool parse_number(std::string_view s, double& v) {
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return !s.empty() && ec == std::errc() && ptr == s.data() + s.size();
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
@@ -92,8 +98,7 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
     for (int a = 0; a < 3; ++a) {
       const std::string_view s = fields[static_cast<size_t>(column[a])];
       double v = 0;
-      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) {
+      if (!parse_number(s, v)) {
         fail(line_no, std::string("column ") + kNeeded[a] + ": '" + std::string(s.substr(0, 40)) + "' is not a number");
       }
       if (!std::isfinite(v) || !std::isfinite(static_cast<float>(v))) {
@@ -113,9 +118,7 @@ std::vector<Eigen::Vector3f> read_particles_csv(const std::string& path) {
     for (const int c : velocity_columns) {
       const std::string_view s = fields[static_cast<size_t>(c)];
       double v = 0;
-      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) ||
-          !std::isfinite(static_cast<float>(v))) {
+      if (!parse_number(s, v) || !std::isfinite(v) || !std::isfinite(static_cast<float>(v))) {
         fail(line_no, "column " + names[static_cast<size_t>(c)] + ": '" + std::string(s.substr(0, 40)) +
                           "' is not a finite number");
       }
