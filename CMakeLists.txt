@@ -4,10 +4,12 @@
 #   full       (default): every stage, the app, tests and benchmarks; needs the
 #              Debian packages listed in docs/design.md.
 #   core-only  (-DARFLUID_CORE_ONLY=ON): runtime + sim + mesh + cuda, their tests
-#              and benchmarks, with only a compiler, CMake, optionally CUDA, and
-#              header/source folders under ARFLUID_DEPS_DIR (eigen/,
-#              concurrentqueue/, googletest/, optionally benchmark/). This is the
-#              build used on GPU machines that have none of Debian's -dev packages.
+#              and benchmarks, and the `arfluid` commands that need neither
+#              OpenCV nor Vulkan (sim, mesh, bench runtime|pipeline|sim|mesh),
+#              with only a compiler, CMake, optionally CUDA, and header/source
+#              folders under ARFLUID_DEPS_DIR (eigen/, concurrentqueue/,
+#              googletest/, cli11/, optionally benchmark/). This is the build
+#              used on GPU machines that have none of Debian's -dev packages.
 #
 # ARFLUID_COMPONENTS narrows a build to some stages (sanitizer builds use it).
 cmake_minimum_required(VERSION 3.24)
@@ -35,13 +37,16 @@ option(ARFLUID_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(ARFLUID_TESTS "Build the tests" ON)
 if(ARFLUID_CORE_ONLY)
   set(_default_components runtime sim mesh cuda)
+  if(EXISTS "${ARFLUID_DEPS_DIR}/cli11/CLI/CLI.hpp")
+    list(APPEND _default_components app)
+  endif()
 else()
   set(_default_components runtime sim mesh cuda capture tracking render live app)
 endif()
 set(ARFLUID_COMPONENTS "${_default_components}" CACHE STRING "Stages to build (subset of: runtime sim mesh cuda capture tracking render live app)")
 
-# The app needs the live pipeline (caches from before it existed lack it).
-if("app" IN_LIST ARFLUID_COMPONENTS AND NOT "live" IN_LIST ARFLUID_COMPONENTS)
+# The full app needs the live pipeline (caches from before it existed lack it).
+if(NOT ARFLUID_CORE_ONLY AND "app" IN_LIST ARFLUID_COMPONENTS AND NOT "live" IN_LIST ARFLUID_COMPONENTS)
   list(APPEND ARFLUID_COMPONENTS live)
 endif()
 
@@ -87,6 +92,10 @@ if(ARFLUID_CORE_ONLY)
       add_library(GTest::gtest ALIAS gtest)
       add_library(GTest::gtest_main ALIAS gtest_main)
     endif()
+  endif()
+  if("app" IN_LIST ARFLUID_COMPONENTS)
+    add_library(CLI11::CLI11 INTERFACE IMPORTED)
+    target_include_directories(CLI11::CLI11 SYSTEM INTERFACE "${ARFLUID_DEPS_DIR}/cli11")
   endif()
   if(ARFLUID_BENCHMARKS AND EXISTS "${ARFLUID_DEPS_DIR}/benchmark/CMakeLists.txt")
     set(BENCHMARK_ENABLE_TESTING OFF CACHE BOOL "" FORCE)
@@ -204,6 +213,6 @@ foreach(component runtime sim mesh cuda capture tracking render live app)
 endforeach()
 
 arfluid_has(app _app)
-if(_app)
+if(_app AND NOT ARFLUID_CORE_ONLY)
   add_subdirectory(tests)
 endif()

@@ -1,28 +1,39 @@
 # app: the `arfluid` executable — command-line parsing and one file per subcommand.
-add_executable(arfluid
+# Core-only builds (GPU machines without Debian's -dev packages) make the
+# commands that need neither OpenCV nor Vulkan: sim, mesh, bench
+# runtime|pipeline|sim|mesh, so GPU numbers come from the same commands.
+set(_core_commands
   main.cpp
   number_options.cpp
   progress.cpp
   stop_signal.cpp
   out_dir.cpp
-  source_requests.cpp
   version.cpp
-  cmd_run.cpp
-  cmd_stress.cpp
-  cmd_bench_live.cpp
-  cmd_bench_track.cpp
-  cmd_bench_pipeline.cpp
-  cmd_track.cpp
-  cmd_calibrate.cpp
-  cmd_markers.cpp
   cmd_sim.cpp
   cmd_mesh.cpp
-  cmd_render.cpp
   cmd_bench_runtime.cpp
+  cmd_bench_pipeline.cpp
   cmd_bench_sim.cpp
   cmd_bench_mesh.cpp
-  cmd_bench_render.cpp
 )
+if(ARFLUID_CORE_ONLY)
+  add_executable(arfluid ${_core_commands})
+  target_compile_definitions(arfluid PRIVATE ARFLUID_CORE_APP=1)
+else()
+  add_executable(arfluid ${_core_commands}
+    source_requests.cpp
+    cmd_run.cpp
+    cmd_stress.cpp
+    cmd_bench_live.cpp
+    cmd_bench_track.cpp
+    cmd_track.cpp
+    cmd_calibrate.cpp
+    cmd_markers.cpp
+    cmd_render.cpp
+    cmd_bench_render.cpp
+  )
+  target_compile_definitions(arfluid PRIVATE ARFLUID_CORE_APP=0)
+endif()
 target_include_directories(arfluid PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(arfluid PRIVATE
   ARFLUID_VERSION="${PROJECT_VERSION}"

@@ -57,22 +57,30 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
 
   CommandFn run;
+#if !ARFLUID_CORE_APP
   register_track(app, run);
   register_calibrate(app, run);
   register_markers(app, run);
+#endif
   register_sim(app, run);
   register_mesh(app, run);
+#if !ARFLUID_CORE_APP
   register_render(app, run);
   register_run(app, run);
   register_stress(app, run);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh|render|live|track> [options]");
+#else
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: arfluid bench <runtime|pipeline|sim|mesh> [options] (core-only build)");
+#endif
   bench->require_subcommand(1);
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
+#if !ARFLUID_CORE_APP
   register_bench_render(*bench, run);
   register_bench_live(*bench, run);
   register_bench_track(*bench, run);
+#endif
   register_bench_pipeline(*bench, run);
 
   arfluid::app::install_stop_handlers();
@@ -93,7 +101,12 @@ int main(int argc, char** argv) {
   }
 
   try {
+#if ARFLUID_CORE_APP
+    // No live app without OpenCV and Vulkan: say what this build has.
+    if (!run) return usage_error("this core-only build has no live app; its commands: sim, mesh, bench runtime|pipeline|sim|mesh");
+#else
     if (!run) return run_default_demo();
+#endif
     return run();
   } catch (const arfluid::InputError& e) {
     std::fprintf(stderr, "arfluid: %s\n", e.what());

@@ -2,7 +2,8 @@
 # Harada 2007 wall weights). Two libraries:
 #   arfluid_sim    the core: Eigen + std (+ OpenMP), no OpenCV or Vulkan, so it
 #                  builds in core-only GPU builds and the CUDA backend can mirror it;
-#   arfluid_scene  the scene-file loader (cv::FileStorage YAML), where OpenCV exists.
+#   arfluid_scene  the scene-file loader: OpenCV's FileStorage reads the YAML where
+#                  the build has OpenCV, the loader's own reader (scene_yaml.cpp) elsewhere.
 find_package(OpenMP)
 
 add_library(arfluid_sim
@@ -14,6 +15,8 @@ add_library(arfluid_sim
   parameters.cpp
   particles_csv.cpp
   scene.cpp
+  scene_tree.cpp
+  scene_yaml.cpp
   simulation.cpp
   solid_path.cpp
   wall_weight.cpp
@@ -40,19 +43,26 @@ arfluid_add_test(NAME sim_physics_test SOURCES tests/test_physics.cpp
 arfluid_add_test(NAME sim_step_rule_test SOURCES tests/test_step_rule.cpp
   LIBS arfluid_sim LABELS "sim" TIMEOUT 120)
 
-# The scene loader needs OpenCV's FileStorage; core-only builds have no OpenCV.
+# The scene loader: FileStorage where OpenCV exists (the format's reference),
+# else its own YAML reader, so core-only builds read the same scene files.
 if(NOT ARFLUID_CORE_ONLY AND NOT OpenCV_FOUND)
   find_package(OpenCV 4.5 QUIET COMPONENTS core)
 endif()
 if(OpenCV_FOUND)
-  add_library(arfluid_scene scene_file.cpp)
+  add_library(arfluid_scene scene_file.cpp scene_read_opencv.cpp)
   target_link_libraries(arfluid_scene PUBLIC arfluid_sim opencv_core)
-  arfluid_add_test(NAME sim_scene_file_test SOURCES tests/test_scene_file.cpp
-    LIBS arfluid_scene LABELS "sim;sanitize" TIMEOUT 60)
-  # Wall time per simulated second and compression of a scene file (issue 18, profiling/sim.md).
-  add_executable(arfluid_scene_bench bench/scene_bench_main.cpp)
-  target_link_libraries(arfluid_scene_bench PRIVATE arfluid_scene)
+else()
+  add_library(arfluid_scene scene_file.cpp scene_read_yaml.cpp)
+  target_link_libraries(arfluid_scene PUBLIC arfluid_sim)
 endif()
+arfluid_add_test(NAME sim_scene_file_test SOURCES tests/test_scene_file.cpp tests/test_scene_yaml.cpp
+  LIBS arfluid_scene LABELS "sim;sanitize" TIMEOUT 60)
+if(TARGET sim_scene_file_test)
+  target_compile_definitions(sim_scene_file_test PRIVATE ARFLUID_SCENE_BY_OPENCV=$<BOOL:${OpenCV_FOUND}>)
+endif()
+# Wall time per simulated second and compression of a scene file (issue 18, profiling/sim.md).
+add_executable(arfluid_scene_bench bench/scene_bench_main.cpp)
+target_link_libraries(arfluid_scene_bench PRIVATE arfluid_scene)
 
 # --backend cpu|cuda|auto: the CPU backend always, the CUDA one where this build has it
 # (arfluid_cuda_sim is defined in cuda/, added after this folder).

@@ -1,4 +1,4 @@
-// Scene-file loader: cv::FileStorage YAML -> SceneDesc, every key checked.
+// Scene-file loader: the file's tree (scene_tree.hpp) -> SceneDesc, every key checked.
 //
 // Each reader names the full key path ("solids[1].radius") in its error, so a
 // user can find the fault without reading code. After parsing, `validate`
@@ -15,12 +15,10 @@
 
 #include <unistd.h>
 
-#include <opencv2/core.hpp>
-
 #include "runtime/errors.hpp"
 #include "runtime/input_file.hpp"
-#include "runtime/file_storage_error.hpp"
 #include "sim/parameters.hpp"
+#include "sim/scene_tree.hpp"
 
 namespace arfluid::sim {
 
@@ -42,8 +40,8 @@ struct Reader {
 
   [[noreturn]] void fail(const std::string& key, const std::string& fault) const { throw InputError(path, key + ": " + fault); }
 
-  void only_keys(const cv::FileNode& map, const std::string& key, std::initializer_list<const char*> allowed) const {
-    if (!map.isMap()) fail(key.empty() ? "(top level)" : key, "expected a map of keys");
+  void only_keys(const SceneNode& map, const std::string& key, std::initializer_list<const char*> allowed) const {
+    if (!map.is_map()) fail(key.empty() ? "(top level)" : key, "expected a map of keys");
     std::vector<std::string> keys = map.keys();
     std::sort(keys.begin(), keys.end());
     const auto twice = std::adjacent_find(keys.begin(), keys.end());
@@ -57,15 +55,15 @@ struct Reader {
     }
   }
 
-  double number(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isReal() && !n.isInt()) fail(key, "expected a number");
-    const double v = static_cast<double>(n);
+  double number(const SceneNode& n, const std::string& key) const {
+    if (!n.is_real() && !n.is_int()) fail(key, "expected a number");
+    const double v = n.number;
     if (!std::isfinite(v)) fail(key, "expected a finite number");
     return v;
   }
 
   // A number inside the range where the physics means something.
-  double number_in(const cv::FileNode& n, const std::string& key, double lo, double hi, const char* unit) const {
+  double number_in(const SceneNode& n, const std::string& key, double lo, double hi, const char* unit) const {
     const double v = number(n, key);
     in_range(v, key, lo, hi, unit);
     return v;
@@ -75,40 +73,37 @@ struct Reader {
     if (!(v >= lo && v <= hi)) fail(key, fmt(v) + " is outside the sane range " + fmt(lo) + " to " + fmt(hi) + " " + unit);
   }
 
-  std::optional<float> opt_float(const cv::FileNode& map, const char* name, const std::string& prefix) const {
-    const cv::FileNode n = map[name];
+  std::optional<float> opt_float(const SceneNode& map, const char* name, const std::string& prefix) const {
+    const SceneNode& n = map[name];
     if (n.empty()) return std::nullopt;
     return static_cast<float>(number(n, prefix + name));
   }
 
-  std::optional<bool> opt_bool(const cv::FileNode& map, const char* name, const std::string& prefix) const {
-    const cv::FileNode n = map[name];
+  std::optional<bool> opt_bool(const SceneNode& map, const char* name, const std::string& prefix) const {
+    const SceneNode& n = map[name];
     if (n.empty()) return std::nullopt;
-    if (n.isInt() && (static_cast<int>(n) == 0 || static_cast<int>(n) == 1)) return static_cast<int>(n) == 1;
-    if (n.isString()) {
-      const std::string s = static_cast<std::string>(n);
-      if (s == "true") return true;
-      if (s == "false") return false;
-    }
+    if (n.is_int() && (n.number == 0 || n.number == 1)) return n.number == 1;
+    if (n.is_string() && n.text == "true") return true;
+    if (n.is_string() && n.text == "false") return false;
     fail(prefix + name, "expected true or false");
   }
 
-  Eigen::Vector3f vec3(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isSeq() || n.size() != 3) fail(key, "expected a sequence of 3 numbers [x, y, z]");
+  Eigen::Vector3f vec3(const SceneNode& n, const std::string& key) const {
+    if (!n.is_seq() || n.size() != 3) fail(key, "expected a sequence of 3 numbers [x, y, z]");
     Eigen::Vector3f v;
     for (int i = 0; i < 3; ++i) v[i] = static_cast<float>(number(n[i], key + "[" + std::to_string(i) + "]"));
     return v;
   }
 
   // A point in the world: each coordinate within kMaxCoordinateM of the origin.
-  Eigen::Vector3f position(const cv::FileNode& n, const std::string& key) const {
+  Eigen::Vector3f position(const SceneNode& n, const std::string& key) const {
     const Eigen::Vector3f v = vec3(n, key);
     for (int i = 0; i < 3; ++i) in_range(v[i], key + "[" + std::to_string(i) + "]", -kMaxCoordinateM, kMaxCoordinateM, "m");
     return v;
   }
 
-  Eigen::Quaternionf quat(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isSeq() || n.size() != 4) fail(key, "expected a unit quaternion [qw, qx, qy, qz]");
+  Eigen::Quaternionf quat(const SceneNode& n, const std::string& key) const {
+    if (!n.is_seq() || n.size() != 4) fail(key, "expected a unit quaternion [qw, qx, qy, qz]");
     double q[4];
     for (int i = 0; i < 4; ++i) q[i] = number(n[i], key + "[" + std::to_string(i) + "]");
     Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
@@ -117,19 +112,19 @@ struct Reader {
     return r.normalized().cast<float>();
   }
 
-  std::string text(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isString()) fail(key, "expected a name");
-    return static_cast<std::string>(n);
+  std::string text(const SceneNode& n, const std::string& key) const {
+    if (!n.is_string()) fail(key, "expected a name");
+    return n.text;
   }
 
-  Aabb box(const cv::FileNode& n, const std::string& key) const {
+  Aabb box(const SceneNode& n, const std::string& key) const {
     only_keys(n, key, {"min", "max"});
     if (n["min"].empty()) fail(key + ".min", "missing");
     if (n["max"].empty()) fail(key + ".max", "missing");
     return Aabb{position(n["min"], key + ".min"), position(n["max"], key + ".max")};
   }
 
-  SolidDesc solid(const cv::FileNode& n, const std::string& key) const {
+  SolidDesc solid(const SceneNode& n, const std::string& key) const {
     only_keys(n, key, {"type", "radius", "half_extents", "half_length", "attach", "position", "rotation", "path"});
     SolidDesc d;
     if (n["type"].empty()) fail(key + ".type", "missing (sphere, box or capsule)");
@@ -169,10 +164,10 @@ struct Reader {
     }
     if (!n["position"].empty()) d.position = position(n["position"], key + ".position");
     if (!n["rotation"].empty()) d.rotation = quat(n["rotation"], key + ".rotation");
-    const cv::FileNode path = n["path"];
+    const SceneNode& path = n["path"];
     if (!path.empty()) {
-      if (!path.isSeq()) fail(key + ".path", "expected a sequence of keyframes {t, position, rotation}");
-      for (int k = 0; k < static_cast<int>(path.size()); ++k) {
+      if (!path.is_seq()) fail(key + ".path", "expected a sequence of keyframes {t, position, rotation}");
+      for (size_t k = 0; k < path.size(); ++k) {
         const std::string kk = key + ".path[" + std::to_string(k) + "]";
         only_keys(path[k], kk, {"t", "position", "rotation"});
         if (path[k]["t"].empty()) fail(kk + ".t", "missing");
@@ -186,7 +181,7 @@ struct Reader {
     return d;
   }
 
-  FluidOverrides fluid(const cv::FileNode& n) const {
+  FluidOverrides fluid(const SceneNode& n) const {
     only_keys(n, "fluid",
               {"smoothing_radius", "rest_density", "stiffness", "near_stiffness", "viscosity_linear", "viscosity_quadratic",
                "springs", "spring_stiffness", "plasticity", "yield_ratio", "friction", "restitution", "max_speed", "cfl",
@@ -209,12 +204,12 @@ struct Reader {
     f.cfl = opt_float(n, "cfl", p);
     f.relaxation_cfl = opt_float(n, "relaxation_cfl", p);
     if (!n["relaxation_passes"].empty()) {
-      if (!n["relaxation_passes"].isInt()) fail("fluid.relaxation_passes", "expected a whole number");
-      f.relaxation_passes = static_cast<int>(n["relaxation_passes"]);
+      if (!n["relaxation_passes"].is_int()) fail("fluid.relaxation_passes", "expected a whole number");
+      f.relaxation_passes = static_cast<int>(n["relaxation_passes"].number);
     }
     if (!n["max_substeps"].empty()) {
-      if (!n["max_substeps"].isInt()) fail("fluid.max_substeps", "expected a whole number");
-      f.max_substeps = static_cast<int>(n["max_substeps"]);
+      if (!n["max_substeps"].is_int()) fail("fluid.max_substeps", "expected a whole number");
+      f.max_substeps = static_cast<int>(n["max_substeps"].number);
     }
     return f;
   }
@@ -266,39 +261,29 @@ std::string particle_memory_fault(double particles, const std::string& what) {
 
 SceneDesc load_scene(const std::string& path) {
   check_input_file(path, "scene file");
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ)) throw InputError(path, "cannot open or parse the scene file");
-  } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed scene file: " + file_storage_error(e));
-  }
+  const SceneNode root = read_scene_tree(path);
   const Reader r{path};
   SceneDesc s;
-  try {
-    const cv::FileNode root = fs.root();
-    r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "solids", "fluid"});
-    if (root["particle_spacing"].empty()) r.fail("particle_spacing", "missing");
-    s.particle_spacing = static_cast<float>(r.number_in(root["particle_spacing"], "particle_spacing", 1e-4, 1, "m"));
-    if (!root["gravity"].empty()) {
-      s.gravity = r.vec3(root["gravity"], "gravity");
-      r.in_range(s.gravity.norm(), "gravity", 0, 1000, "m/s^2 (its length)");
-    }
-    if (!root["rate"].empty()) s.rate = r.number_in(root["rate"], "rate", 1, 100000, "steps per second");
-    if (root["container"].empty()) r.fail("container", "missing (a box {min, max} the fluid stays inside)");
-    s.container = r.box(root["container"], "container");
-    const cv::FileNode blocks = root["blocks"];
-    if (blocks.empty()) r.fail("blocks", "the scene has no fluid (no blocks)");
-    if (!blocks.isSeq()) r.fail("blocks", "expected a sequence of {min, max} boxes");
-    for (int i = 0; i < static_cast<int>(blocks.size()); ++i) s.blocks.push_back(r.box(blocks[i], "blocks[" + std::to_string(i) + "]"));
-    const cv::FileNode solids = root["solids"];
-    if (!solids.empty()) {
-      if (!solids.isSeq()) r.fail("solids", "expected a sequence of solids");
-      for (int i = 0; i < static_cast<int>(solids.size()); ++i) s.solids.push_back(r.solid(solids[i], "solids[" + std::to_string(i) + "]"));
-    }
-    if (!root["fluid"].empty()) s.fluid = r.fluid(root["fluid"]);
-  } catch (const cv::Exception& e) {
-    throw InputError(path, "malformed scene file: " + file_storage_error(e));
+  r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "solids", "fluid"});
+  if (root["particle_spacing"].empty()) r.fail("particle_spacing", "missing");
+  s.particle_spacing = static_cast<float>(r.number_in(root["particle_spacing"], "particle_spacing", 1e-4, 1, "m"));
+  if (!root["gravity"].empty()) {
+    s.gravity = r.vec3(root["gravity"], "gravity");
+    r.in_range(s.gravity.norm(), "gravity", 0, 1000, "m/s^2 (its length)");
   }
+  if (!root["rate"].empty()) s.rate = r.number_in(root["rate"], "rate", 1, 100000, "steps per second");
+  if (root["container"].empty()) r.fail("container", "missing (a box {min, max} the fluid stays inside)");
+  s.container = r.box(root["container"], "container");
+  const SceneNode& blocks = root["blocks"];
+  if (blocks.empty()) r.fail("blocks", "the scene has no fluid (no blocks)");
+  if (!blocks.is_seq()) r.fail("blocks", "expected a sequence of {min, max} boxes");
+  for (size_t i = 0; i < blocks.size(); ++i) s.blocks.push_back(r.box(blocks[i], "blocks[" + std::to_string(i) + "]"));
+  const SceneNode& solids = root["solids"];
+  if (!solids.empty()) {
+    if (!solids.is_seq()) r.fail("solids", "expected a sequence of solids");
+    for (size_t i = 0; i < solids.size(); ++i) s.solids.push_back(r.solid(solids[i], "solids[" + std::to_string(i) + "]"));
+  }
+  if (!root["fluid"].empty()) s.fluid = r.fluid(root["fluid"]);
   validate(s, path);
   check_physics(s, r);
   return s;

@@ -1,8 +1,9 @@
 // Scene files (docs/formats.md, "Scene"): OpenCV FileStorage YAML into SceneDesc.
 //
-// Part of the `arfluid_scene` library, built where OpenCV exists, so the core
-// (`arfluid_sim`) stays free of it. Unknown keys, wrong types, malformed YAML and
-// impossible values all throw InputError naming the file and the key.
+// Part of the `arfluid_scene` library: FileStorage reads the file where the
+// build has OpenCV, the loader's own YAML reader elsewhere (scene_tree.hpp).
+// Unknown keys, wrong types, malformed YAML and impossible values all throw
+// InputError naming the file and the key.
 #pragma once
 
 #include <string>
