@@ -12,7 +12,7 @@
 # scripts/gpu-core-check.sh's.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-PROGRAMS="cuda_device_test cuda_sim_test cuda_mesh_test arfluid_cuda_sim_bench arfluid_cuda_mesh_bench arfluid_sim_bench"
+PROGRAMS="cuda_device_test cuda_sim_test cuda_mesh_test arfluid_cuda_sim_bench arfluid_cuda_mesh_bench arfluid_sim_bench arfluid"
 if [[ ${1:-} == --pack ]]; then  # here: copy the built programs, stripped, into $2
   mkdir -p "$2"
   for p in $PROGRAMS; do
@@ -56,6 +56,13 @@ test -x "$BIN/cuda_sim_test" || { echo "no programs"; exit 1; }
 } 2>&1 | tee "$OUT/gpu-tests.log"
 timeout $T_SIM "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"
 OMP_NUM_THREADS=$(nproc) timeout $T_MESH "$BIN/arfluid_cuda_mesh_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/mesh-bench.log"
+# The same numbers from the user's commands (the core-only arfluid).
+{
+  "$BIN/arfluid" --version
+  timeout $T_CPU "$BIN/arfluid" bench sim --backend cuda --particles 100000,1000000 --seconds "$SECONDS_PER_COUNT"
+  timeout 60 "$BIN/arfluid" sim --scene calib/scenes/dam_break.yaml --steps 240 --dump-every 240 --backend cuda --out "$OUT/sim-cuda" --overwrite
+  timeout 60 "$BIN/arfluid" sim --scene calib/scenes/dam_break.yaml --steps 240 --dump-every 240 --backend cpu --out "$OUT/sim-cpu" --overwrite
+} 2>&1 | tee "$OUT/arfluid.log"
 if [[ ${QUICK:-0} != 1 ]]; then
   for tool in memcheck racecheck; do
     timeout $T_SAN /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
@@ -73,5 +80,6 @@ grep -hE "^\[  (FAILED|PASSED) " "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.l
 tail -n 4 "$OUT/cuda-bench.log"
 tail -n 8 "$OUT/mesh-bench.log"
 tail -n 4 "$OUT/cpu-bench.log"
+tail -n 12 "$OUT/arfluid.log"
 grep -h "== compute-sanitizer" "$OUT/sanitizer.log" 2>/dev/null
 true
