@@ -17,6 +17,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/printed_numbers.hpp"
 #include "app/stop_signal.hpp"
 #include "runtime/bench/synthetic_pipeline.hpp"
 #include "runtime/atomic_file.hpp"
@@ -33,18 +34,11 @@ struct DemoArgs {
   std::string trace;
 };
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 void check_args(const DemoArgs& a) {
   if (!a.trace.empty()) check_output_path(a.trace, "the trace (--trace)");
 }
 
 double rate(std::uint64_t n, std::int64_t dt_ns) { return dt_ns > 0 ? static_cast<double>(n) / ns_to_s(dt_ns) : 0.0; }
-double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 
 void print_interval(const demo::DemoReport& now, const demo::DemoReport& before, std::int64_t start_ns) {
   const std::int64_t dt = now.t_ns - before.t_ns;

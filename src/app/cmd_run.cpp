@@ -25,6 +25,7 @@
 
 #include "app/commands.hpp"
 #include "app/number_options.hpp"
+#include "app/printed_numbers.hpp"
 #include "app/out_dir.hpp"
 #include "app/source_requests.hpp"
 #include "app/stop_signal.hpp"
@@ -94,17 +95,10 @@ class RecordingSink final : public live::FrameSink {
   int next_ = 0;
 };
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 bool run_owns(const std::string& name) {
   return numbered_name(name, "frame_", ".png") || name == "frames.csv" || name == "run.mp4";
 }
 
-double ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 unsigned long long u(std::uint64_t v) { return static_cast<unsigned long long>(v); }
 
 void print_status(const live::LiveReport& r, const live::LiveReport& before, std::int64_t start_ns) {

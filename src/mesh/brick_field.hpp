@@ -70,4 +70,7 @@ class BrickField {
   std::vector<float> range_;            // per slot: min, max
 };
 
+// Nodes per brick edge, the short name the colour-field and marching-cubes loops use.
+inline constexpr int kB = BrickField::kBrick;
+
 }  // namespace arfluid::mesh

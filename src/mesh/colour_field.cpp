@@ -9,8 +9,6 @@ namespace arfluid::mesh {
 
 namespace {
 
-constexpr int kB = BrickField::kBrick;
-
 // Wider vectors where the CPU has them (AVX2+FMA: one 8-node row per instruction).
 // Not under ThreadSanitizer: the clones' ifunc resolver runs while the program
 // is loaded, before TSan's runtime is up, and crashes there.

@@ -12,7 +12,6 @@ namespace arfluid::mesh {
 
 namespace {
 
-constexpr int kB = BrickField::kBrick;
 constexpr int kA = kB + 3;  // apron: nodes -1..kB+1 of a brick along each axis
 constexpr int kApronNodes = kA * kA * kA;
 constexpr int kEdgesPerBrick = BrickField::kBrickNodes * 3;

@@ -23,7 +23,7 @@ std::filesystem::path temp_dir() {
 
 void write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
-std::string error_of(const std::string& path) {
+std::string calibration_error(const std::string& path) {
   try {
     load_calibration(path);
   } catch (const InputError& e) {
@@ -62,23 +62,23 @@ TEST(Calibration, ShippedFilesLoad) {
 
 TEST(Calibration, BadFilesNameTheFileAndTheFault) {
   const auto d = temp_dir();
-  EXPECT_NE(error_of((d / "missing.yaml").string()).find("no such calibration file"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "missing.yaml").string()).find("no such calibration file"), std::string::npos);
   write(d / "garbage.yaml", "%YAML:1.0\n: : [ unclosed\n");
-  EXPECT_NE(error_of((d / "garbage.yaml").string()).find("garbage.yaml"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "garbage.yaml").string()).find("garbage.yaml"), std::string::npos);
   write(d / "nokey.yaml", "%YAML:1.0\nimage_width: 640\nimage_height: 480\n");
-  EXPECT_NE(error_of((d / "nokey.yaml").string()).find("camera_matrix"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "nokey.yaml").string()).find("camera_matrix"), std::string::npos);
   write(d / "shape.yaml",
         "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 2\n  cols: 2\n"
         "  dt: d\n  data: [1, 0, 0, 1]\ndistortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 4\n  dt: d\n  data: [0, 0, 0, 0]\n");
-  EXPECT_NE(error_of((d / "shape.yaml").string()).find("3x3"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "shape.yaml").string()).find("3x3"), std::string::npos);
   write(d / "size.yaml",
         "%YAML:1.0\nimage_width: 0\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
         "  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_coefficients: !!opencv-matrix\n  rows: 1\n  cols: 4\n  dt: d\n  data: [0, 0, 0, 0]\n");
-  EXPECT_NE(error_of((d / "size.yaml").string()).find("must be 1 to 16384 pixels"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "size.yaml").string()).find("must be 1 to 16384 pixels"), std::string::npos);
   write(d / "nan.yaml",
         "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n"
         "  dt: d\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\ndistortion_coefficients: [ .nan, 0, 0, 0 ]\n");
-  EXPECT_NE(error_of((d / "nan.yaml").string()).find("'distortion_coefficients' holds a NaN"), std::string::npos);
+  EXPECT_NE(calibration_error((d / "nan.yaml").string()).find("'distortion_coefficients' holds a NaN"), std::string::npos);
 }
 
 TEST(Calibration, DistortionAsAPlainListOrNamedFault) {
@@ -92,7 +92,7 @@ TEST(Calibration, DistortionAsAPlainListOrNamedFault) {
   EXPECT_DOUBLE_EQ(c.distortion[1], -0.2);
   EXPECT_DOUBLE_EQ(c.distortion[4], 0.03);
   write(d / "scalar.yaml", head + "distortion_coefficients: 0.1\n");
-  const std::string e = error_of((d / "scalar.yaml").string());
+  const std::string e = calibration_error((d / "scalar.yaml").string());
   EXPECT_NE(e.find("scalar.yaml"), std::string::npos);
   EXPECT_NE(e.find("distortion_coefficients"), std::string::npos);
 }

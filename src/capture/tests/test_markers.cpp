@@ -19,7 +19,7 @@ namespace {
 
 std::string root() { return std::getenv("ARFLUID_SOURCE_DIR") ? std::getenv("ARFLUID_SOURCE_DIR") : "."; }
 
-std::string error_of(const std::string& text) {
+std::string markers_error(const std::string& text) {
   const auto p = std::filesystem::temp_directory_path() / ("arfluid_markers_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(p) << text;
   try {
@@ -85,17 +85,17 @@ TEST(Markers, WorldFrameIsCentredYUpAndMatchesOpenCVsBoard) {
 }
 
 TEST(Markers, BadFilesNameTheKeyOrValue) {
-  EXPECT_EQ(error_of(kGood), "");
+  EXPECT_EQ(markers_error(kGood), "");
   std::string s = kGood;
-  EXPECT_NE(error_of(std::string(s).replace(s.find("DICT_4X4_50"), 11, "DICT_9X9_7")).find("unknown dictionary 'DICT_9X9_7'"),
+  EXPECT_NE(markers_error(std::string(s).replace(s.find("DICT_4X4_50"), 11, "DICT_9X9_7")).find("unknown dictionary 'DICT_9X9_7'"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(s).replace(s.find("id: 30"), 6, "id: 3")).find("also a world board marker"),
+  EXPECT_NE(markers_error(std::string(s).replace(s.find("id: 30"), 6, "id: 3")).find("also a world board marker"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(s).replace(s.find("0.01"), 4, "-0.1")).find("world_board.marker_separation"),
+  EXPECT_NE(markers_error(std::string(s).replace(s.find("0.01"), 4, "-0.1")).find("world_board.marker_separation"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(s).replace(s.find("first_id: 0"), 11, "first_id: 45")).find("outside DICT_4X4_50"),
+  EXPECT_NE(markers_error(std::string(s).replace(s.find("first_id: 0"), 11, "first_id: 45")).find("outside DICT_4X4_50"),
             std::string::npos);
-  EXPECT_NE(error_of("%YAML:1.0\ndictionary: DICT_4X4_50\n").find("missing key 'world_board'"), std::string::npos);
+  EXPECT_NE(markers_error("%YAML:1.0\ndictionary: DICT_4X4_50\n").find("missing key 'world_board'"), std::string::npos);
 }
 
 TEST(Markers, SheetsHoldDetectableMarkersAtPrintedSize) {
