@@ -6,6 +6,7 @@ add_library(arfluid_tracking
   marker_detector.cpp
   tracker.cpp
   blur_correction.cpp
+  blur_fit.cpp
   poses_csv.cpp
   plain_aruco.cpp
   track_evaluation.cpp

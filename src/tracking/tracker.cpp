@@ -61,11 +61,56 @@ cv::Rect Tracker::predicted_region(const Pose& T_camera_world, const PosePredict
   return cv::Rect(r.x - grow, r.y - grow, r.width + 2 * grow, r.height + 2 * grow);
 }
 
+std::optional<PosePrediction> Tracker::extrapolate_recent(std::int64_t t_ns) const {
+  if (recent_.empty() || t_ns - recent_.back().t_ns > s_to_ns(params_.fit_recent_span_s)) return std::nullopt;
+  const RecentMeasurement& last = recent_.back();
+  const double dt = ns_to_s(t_ns - last.t_ns);
+  if (!(dt >= 0)) return std::nullopt;
+  PosePrediction out;
+  out.state = TrackState::Tracking;
+  auto turn_by = [](const Eigen::Vector3d& r) {
+    return r.norm() > 1e-12 ? Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  };
+  if (last.has_velocity) {
+    // The fitted velocities, constant acceleration between the last two fits.
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    if (recent_.size() >= 2 && recent_[recent_.size() - 2].has_velocity) {
+      const RecentMeasurement& prev = recent_[recent_.size() - 2];
+      const double span = ns_to_s(last.t_ns - prev.t_ns);
+      if (span > 0) a = (last.velocity - prev.velocity) / span;
+      if (a.norm() > params_.fit_max_accel) a *= params_.fit_max_accel / a.norm();  // a poor fit's velocity
+    }
+    out.pose.translation() = last.pose.translation() + dt * last.velocity + 0.5 * dt * dt * a;
+    out.velocity = last.velocity + dt * a;
+    out.angular_velocity = last.angular_velocity;
+    out.pose.linear() = turn_by(dt * last.angular_velocity) * last.pose.linear();
+    return out;
+  }
+  if (recent_.size() < 3 || t_ns - recent_.front().t_ns > s_to_ns(params_.fit_recent_span_s)) return std::nullopt;
+  // Lagrange quadratic through the three positions, evaluated (and differentiated) at t.
+  const double t0 = ns_to_s(recent_[0].t_ns - t_ns), t1 = ns_to_s(recent_[1].t_ns - t_ns), t2 = ns_to_s(recent_[2].t_ns - t_ns);
+  if (!(t0 < t1 && t1 < t2 && t2 <= 0)) return std::nullopt;
+  const Eigen::Vector3d &p0 = recent_[0].pose.translation(), &p1 = recent_[1].pose.translation(),
+                        &p2 = recent_[2].pose.translation();
+  const double l0 = (t1 * t2) / ((t0 - t1) * (t0 - t2)), l1 = (t0 * t2) / ((t1 - t0) * (t1 - t2)),
+               l2 = (t0 * t1) / ((t2 - t0) * (t2 - t1));
+  const double d0 = -(t1 + t2) / ((t0 - t1) * (t0 - t2)), d1 = -(t0 + t2) / ((t1 - t0) * (t1 - t2)),
+               d2 = -(t0 + t1) / ((t2 - t0) * (t2 - t1));
+  out.velocity = d0 * p0 + d1 * p1 + d2 * p2;
+  // Rotation: the last two at a constant rate.
+  const Eigen::AngleAxisd turn(recent_[2].pose.linear() * recent_[1].pose.linear().transpose());
+  out.angular_velocity = turn.axis() * turn.angle() / (t2 - t1);
+  out.pose.translation() = l0 * p0 + l1 * p1 + l2 * p2;
+  out.pose.linear() = turn_by(out.angular_velocity * (-t2)) * recent_[2].pose.linear();
+  return out;
+}
+
 Tracker::Tracker(capture::CameraCalibration calib, capture::MarkerLayout layout, TrackerParams params,
                  cv::Ptr<cv::aruco::DetectorParameters> detector_params)
     : detector_(std::move(calib), std::move(layout), std::move(detector_params), params.min_sigma_px,
                 params.min_board_markers),
-      params_(params), camera_filter_(params.camera_filter), tool_filter_(params.tool_filter) {}
+      params_(params), fitter_(detector_.calibration(), detector_.layout(), params.fit),
+      camera_filter_(params.camera_filter), tool_filter_(params.tool_filter) {}
 
 TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv::Mat& image) {
   TrackedFrame out;
@@ -118,7 +163,14 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
       out.tool_from_region = out.tool_from_region && tool.has_value();
     }
   }
-  out.detect_done_ns = now_ns();
+  // The ArUco quad's pose: the flip chosen, the odd rule applied; folded in
+  // below unless the blur fit measures the marker instead.
+  struct QuadMeasurement {
+    Pose T_camera_tool, T_world_tool;
+    Matrix6d covariance;
+    bool odd = false;
+  };
+  std::optional<QuadMeasurement> quad;
   if (tool) {
     int pick = 0;
     Pose candidate[2];
@@ -132,8 +184,6 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
       if (tool_filter_.mahalanobis2(t_ns, candidate[1], cov[1]) < tool_filter_.mahalanobis2(t_ns, candidate[0], cov[0]))
         pick = 1;
     }
-    out.tool_found = true;
-    out.T_world_tool_raw = candidate[pick];
     out.tool_rms_px = tool->solution[pick].rms_px;
     const double usual = std::max(usual_tool_rms_px_, params_.min_sigma_px);
     const bool odd = usual_tool_rms_px_ > 0 && predicted.has_pose() && out.tool_rms_px > params_.odd_rms_ratio * usual &&
@@ -142,11 +192,70 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
     usual_tool_rms_px_ = usual_tool_rms_px_ > 0 ? std::exp(0.8 * std::log(usual_tool_rms_px_) + 0.2 * log_rms)
                                                 : std::exp(log_rms);
     odd_in_row_ = odd ? odd_in_row_ + 1 : 0;
-    out.tool_odd = odd;
-    out.tool_update = odd ? UpdateResult::Rejected : tool_filter_.update(t_ns, candidate[pick], cov[pick]);
+    quad = QuadMeasurement{tool->solution[pick].T_camera_body, candidate[pick], cov[pick], odd};
+  }
+
+  // The blur fit: the marker measured from its pixels where it is smeared,
+  // or where ArUco missed it or gave an odd quad.
+  std::optional<BlurFitResult> fitted;
+  const bool smeared = out.tool_blur_px > params_.fit_min_blur_px;
+  const bool doubtful = !quad || quad->odd;
+  if (placed && params_.blur_fit && predicted.has_pose() && (smeared || doubtful)) {
+    const Pose T_camera_world = T_world_camera.inverse();
+    const Eigen::Matrix3d& R_cw = T_camera_world.linear();
+    const std::optional<PosePrediction> recent = extrapolate_recent(t_ns);
+    const PosePrediction& guess = recent ? *recent : predicted;
+    Eigen::Vector3d v = R_cw * guess.velocity;
+    const Eigen::Vector3d w = R_cw * guess.angular_velocity;
+    const Pose from_prediction = T_camera_world * guess.pose;
+    // The filter lags a motion that has just begun: when it predicts little
+    // blur, the smear's direction comes from the image.
+    if (!smeared) v = fitter_.seed_velocity(grey, quad ? quad->T_camera_tool : from_prediction, params_.exposure_s);
+    out.fit_tried = true;
+    BlurFitResult r = fitter_.fit(grey, quad ? quad->T_camera_tool : from_prediction, v, w, params_.exposure_s);
+    if (!r.verified && quad) r = fitter_.fit(grey, from_prediction, v, w, params_.exposure_s);
+    if (!r.verified && recent) {
+      // The extrapolation strayed (a poor fit's velocity): from the filter's prediction.
+      const Pose from_filter = T_camera_world * predicted.pose;
+      const Eigen::Vector3d vf = smeared ? Eigen::Vector3d(R_cw * predicted.velocity)
+                                         : fitter_.seed_velocity(grey, from_filter, params_.exposure_s);
+      r = fitter_.fit(grey, from_filter, vf, R_cw * predicted.angular_velocity, params_.exposure_s);
+    }
+    out.fit_ncc = r.ncc;
+    if (r.verified) fitted = r;
+  }
+  out.detect_done_ns = now_ns();
+  std::optional<std::pair<Pose, Matrix6d>> measured;
+  if (fitted) {
+    out.tool_from_fit = true;
+    measured.emplace(T_world_camera * fitted->T_camera_tool, to_world_covariance(T_world_camera, fitted->covariance));
+  } else if (quad) {
+    out.tool_odd = quad->odd;
+    measured.emplace(quad->T_world_tool, quad->covariance);
+  }
+  if (measured) {
+    out.tool_found = true;
+    out.T_world_tool_raw = measured->first;
+    out.tool_update = out.tool_odd ? UpdateResult::Rejected : tool_filter_.update(t_ns, measured->first, measured->second);
     if (out.tool_update != UpdateResult::Rejected) {
-      last_seen_tool_ = candidate[pick];
+      last_seen_tool_ = measured->first;
       last_seen_ns_ = t_ns;
+      if (out.tool_update != UpdateResult::Accepted) recent_.clear();  // a new track
+      RecentMeasurement m;
+      m.t_ns = t_ns;
+      m.pose = measured->first;
+      if (fitted) {
+        // The smear gives the velocities up to a common sign: the one that
+        // agrees with the motion since the last measurement (else the filter's).
+        m.velocity = T_world_camera.linear() * fitted->velocity;
+        m.angular_velocity = T_world_camera.linear() * fitted->angular_velocity;
+        const Eigen::Vector3d moved = recent_.empty() ? predicted.velocity
+                                                      : Eigen::Vector3d(m.pose.translation() - recent_.back().pose.translation());
+        if (m.velocity.dot(moved) < 0) m.velocity = -m.velocity, m.angular_velocity = -m.angular_velocity;
+        m.has_velocity = true;
+      }
+      recent_.push_back(m);
+      if (recent_.size() > 3) recent_.erase(recent_.begin());
     }
   }
   out.tool = tool_filter_.predict(t_ns);

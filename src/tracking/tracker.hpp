@@ -29,10 +29,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "tracking/blur_fit.hpp"
 #include "tracking/marker_detector.hpp"
 #include "tracking/pose_filter.hpp"
 
@@ -63,6 +66,15 @@ struct TrackerParams {
   double region_margin_px = 24;      // around the predicted card and its blur
   double reacquire_window_s = 1.0;   // after the track is lost, search round where the tool was last seen for so long
   double reacquire_margin_px = 200;
+  // The blur fit (blur_fit.hpp): above `fit_min_blur_px` of predicted blur,
+  // the marker rendered over the exposure is fitted to the pixels, from the
+  // prediction (then from the ArUco quad's pose, when there is one); a
+  // verified fit is the measurement.
+  bool blur_fit = true;
+  double fit_min_blur_px = 8.0;
+  double fit_recent_span_s = 0.12;
+  double fit_max_accel = 40.0;  // m/s^2: the most acceleration the fit's start takes from two fits' velocities  // the three measurements the fit's start extrapolates lie within this of the frame
+  BlurFitParams fit{};
 };
 
 struct TrackedFrame {
@@ -80,6 +92,9 @@ struct TrackedFrame {
   bool tool_ambiguous = false;               // the flip was resolved by the prediction
   bool tool_from_region = false;             // found by the search of the predicted region
   bool tool_odd = false;                     // its reprojection error far above the usual: not folded in
+  bool tool_from_fit = false;                // measured by the blur fit (blur_fit.hpp)
+  bool fit_tried = false;                    // the blur fit ran (whether or not it verified)
+  double fit_ncc = 0;                        // its model's correlation with the pixels
   double tool_blur_px = 0;                   // the blur the filter predicted for this exposure
   UpdateResult tool_update = UpdateResult::Rejected;
 
@@ -109,9 +124,22 @@ class Tracker {
 
   MarkerDetector detector_;
   TrackerParams params_;
+  BlurFitter fitter_;
   PoseFilter camera_filter_, tool_filter_;
   Pose last_seen_tool_ = Pose::Identity();  // T_world_tool of the last accepted measurement
   std::int64_t last_seen_ns_ = -1;
+  // The last three accepted tool measurements (newest last), for the blur
+  // fit's start: the last two fits' velocities (constant acceleration between
+  // them) or a quadratic through three positions follow a circling tool where
+  // the filter's constant velocity falls a centimetre behind in one frame.
+  struct RecentMeasurement {
+    std::int64_t t_ns = 0;
+    Pose pose = Pose::Identity();  // T_world_tool
+    bool has_velocity = false;     // the blur fit's velocities (world; sign taken from the motion since the last)
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero(), angular_velocity = Eigen::Vector3d::Zero();
+  };
+  std::vector<RecentMeasurement> recent_;
+  std::optional<PosePrediction> extrapolate_recent(std::int64_t t_ns) const;
   double usual_tool_rms_px_ = 0;  // running mean of log(rms) of the tool's measurements, as rms; 0: none yet
   int odd_in_row_ = 0;
 };

@@ -76,8 +76,9 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
 TEST(BlurTracking, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
   // The whole stir script (6.5 s): slow, 2 s of stirring at 1.06 m/s through
   // 1/60 s exposures (a 40 px smear on a 110 px marker), still, hidden 1 s,
-  // back. What this asserts is what the tracker achieves today; the issue's
-  // targets for the stirring window are printed beside it (profiling/tracking.md).
+  // back. The targets for found share, flips and the filtered
+  // median / p95 hold (the blur fit measures the smeared marker); the
+  // worst one-second window of filtered against raw is printed, not yet met.
   SequenceOptions o;
   o.input = "synthetic:stir";
   const Sequence s = run_sequence(o);
@@ -88,8 +89,17 @@ TEST(BlurTracking, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
   std::printf("stir: found %.3f (plain %.3f); while stirring %.3f (plain %.3f, target 0.98); board %.2f mm %.3f deg\n",
               raw.found_share, plain.found_share, raw_stir.found_share, plain_stir.found_share, raw.camera_t_p50_mm,
               raw.camera_rot_p50_deg);
+  const TrackScore filtered = score(s.truth, s.filtered, 0, n), filtered_stir = score(s.truth, s.filtered, a, b);
+  std::printf("stir filtered: found %.3f (stirring %.3f), median %.2f mm, p95 %.2f mm, flips %d; worst 1 s window %.2f\n",
+              filtered.found_share, filtered_stir.found_share, filtered.t_p50_mm, filtered.t_p95_mm, filtered.flips,
+              worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps)));
   EXPECT_GE(raw.found_share, plain.found_share);
   EXPECT_GT(raw_stir.found_share, plain_stir.found_share);
+  EXPECT_GE(raw_stir.found_share, 0.98);
+  EXPECT_GE(filtered.found_share, 0.98);
+  EXPECT_EQ(filtered.flips, 0);
+  EXPECT_LE(filtered.t_p50_mm, 3.0);
+  EXPECT_LE(filtered.t_p95_mm, 10.0);
   // The world board while the camera pans and the hand passes over it.
   EXPECT_LE(raw.camera_rot_p50_deg, 0.3);
   EXPECT_LE(raw.camera_t_p50_mm, 2.0);
