@@ -24,8 +24,8 @@ Eigen::Matrix3d exp_rot(const Eigen::Vector3d& r) {
 
 // Parameters: [dp, dtheta, dv, dw] (0-11), gain (12), offset (13).
 constexpr int kN = 14, kGain = 12, kOffset = 13;
-using Vector8d = Eigen::Matrix<double, kN, 1>;
-using Matrix8d = Eigen::Matrix<double, kN, kN>;
+using VectorNd = Eigen::Matrix<double, kN, 1>;
+using MatrixNd = Eigen::Matrix<double, kN, kN>;
 
 // What one rendering of the model over the patch gives, per used pixel.
 struct Rendered {
@@ -35,8 +35,8 @@ struct Rendered {
 };
 
 struct Normal {
-  Matrix8d H = Matrix8d::Zero();
-  Vector8d g = Vector8d::Zero();
+  MatrixNd H = MatrixNd::Zero();
+  VectorNd g = VectorNd::Zero();
   double cost = 0;  // Huber
   int n = 0;
   double mean_cost() const { return n > 0 ? cost / n : std::numeric_limits<double>::infinity(); }
@@ -51,7 +51,7 @@ Normal accumulate(const Rendered& r, double alpha, double beta, double sigma) {
     const double a = std::abs(res);
     const double w = a <= c ? 1.0 : c / a;
     out.cost += a <= c ? 0.5 * res * res : c * a - 0.5 * c * c;
-    Vector8d J;
+    VectorNd J;
     for (int k = 0; k < 12; ++k) J[k] = alpha * r.d[i][k];
     J[kGain] = r.s[i];
     J[kOffset] = 1.0;
@@ -294,95 +294,108 @@ BlurFitResult BlurFitter::fit(const cv::Mat& grey, const Pose& T_camera_tool, co
     // sub-exposure's ray inside the marker and its quiet zone), then kept, so
     // that costs compare; later poses see paper beyond the domain.
     std::vector<int> used;
+    const bool checkerboard = params_.fine_checkerboard && li + 1 == level_scales.size() && li > first_gn;
     auto render = [&](const Eigen::Matrix3d& Rm, const Eigen::Vector3d& pm, const Eigen::Vector3d& vm,
                       const Eigen::Vector3d& wm, Rendered& r, bool derivatives = true) {
       const bool select = used.empty();
+      // Per sub-exposure, in single precision: the inverse homography (plane
+      // to normalised image), the marker's axes and origin, its time.
       struct Sample {
-        Eigen::Matrix3d Hinv;
-        Eigen::Vector3d r0, r1, p;
-        double tau;
+        float h[9];
+        float r0x, r0y, r0z, r1x, r1y, r1z, px, py, pz, tau;
       };
       std::vector<Sample> samples(K);
       for (int k = 0; k < K; ++k) {
         const double tau = ((k + 0.5) / K - 0.5) * exposure_s;
         const Eigen::Matrix3d Rk = exp_rot(tau * wm) * Rm;
-        Sample& s = samples[k];
-        s.tau = tau;
-        s.r0 = Rk.col(0), s.r1 = Rk.col(1), s.p = pm + tau * vm;
+        const Eigen::Vector3d pk = pm + tau * vm;
         Eigen::Matrix3d H;
-        H.col(0) = s.r0, H.col(1) = s.r1, H.col(2) = s.p;
-        s.Hinv = H.inverse();
+        H.col(0) = Rk.col(0), H.col(1) = Rk.col(1), H.col(2) = pk;
+        const Eigen::Matrix3d Hinv = H.inverse();
+        Sample& s = samples[k];
+        for (int e = 0; e < 9; ++e) s.h[e] = static_cast<float>(Hinv(e / 3, e % 3));
+        s.r0x = static_cast<float>(Rk(0, 0)), s.r0y = static_cast<float>(Rk(1, 0)), s.r0z = static_cast<float>(Rk(2, 0));
+        s.r1x = static_cast<float>(Rk(0, 1)), s.r1y = static_cast<float>(Rk(1, 1)), s.r1z = static_cast<float>(Rk(2, 1));
+        s.px = static_cast<float>(pk.x()), s.py = static_cast<float>(pk.y()), s.pz = static_cast<float>(pk.z());
+        s.tau = static_cast<float>(tau);
       }
       r.image.clear(), r.s.clear(), r.d.clear();
       std::vector<int> used_now;
-      const double inv_texel = 1.0 / texel_m_;
-      const double half_l = 0.5 * marker_length_;
+      const float inv_texel = static_cast<float>(1.0 / texel_m_);
+      const float half_l = static_cast<float>(0.5 * marker_length_);
+      const float shift = static_cast<float>(origin_) - 0.5f;
+      const float hdf = static_cast<float>(hd);
       const float invK = 1.0f / static_cast<float>(K);
-      const double hi = size_ - 2.001;
+      const float hi = static_cast<float>(size_) - 2.001f;
       const int count = select ? pw * ph : static_cast<int>(used.size());
+      const Texel* texels = tex.texels.data();
       for (int j = 0; j < count; ++j) {
-        {
-          const size_t i = select ? static_cast<size_t>(j) : static_cast<size_t>(used[j]);
-          const double ux = rx[i], uy = ry[i];
-          double sum = 0;
-          double d[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-          bool ok = true;
-          for (int k = 0; k < K && ok; ++k) {
-            const Sample& s = samples[k];
-            const Eigen::Vector3d hm = s.Hinv * Eigen::Vector3d(ux, uy, 1.0);
-            if (!(hm.z() > 1e-9)) {
-              ok = false;
-              break;
-            }
-            const double mx = hm.x() / hm.z(), my = hm.y() / hm.z();
-            if (select && (std::abs(mx) > hd || std::abs(my) > hd)) {
-              ok = false;
-              break;
-            }
-            const double z = 1.0 / hm.z();
-            const Eigen::Vector3d a(ux * z - s.p.x(), uy * z - s.p.y(), z - s.p.z());
-            const double cf = std::clamp((mx + half_l) * inv_texel + origin_ - 0.5, 0.0, hi);
-            const double rf = std::clamp((half_l - my) * inv_texel + origin_ - 0.5, 0.0, hi);
-            const int c0 = static_cast<int>(std::floor(cf)), r0 = static_cast<int>(std::floor(rf));
-            const double fc = cf - c0, fr = rf - r0;
-            const Texel* t00 = &tex.texels[static_cast<size_t>(r0) * size_ + c0];
-            const Texel* t10 = t00 + size_;
-            const double w00 = (1 - fc) * (1 - fr), w01 = fc * (1 - fr), w10 = (1 - fc) * fr, w11 = fc * fr;
-            const double tv = w00 * t00[0].t + w01 * t00[1].t + w10 * t10[0].t + w11 * t10[1].t;
-            const double gx = w00 * t00[0].gx + w01 * t00[1].gx + w10 * t10[0].gx + w11 * t10[1].gx;
-            const double gy = w00 * t00[0].gy + w01 * t00[1].gy + w10 * t10[0].gy + w11 * t10[1].gy;
-            sum += tv;
-            if (!derivatives) continue;
-            const double gmx = gx * inv_texel, gmy = -gy * inv_texel;
-            // A' = [r0 r1] seen through the projection's Jacobian (times z).
-            const double A00 = s.r0.x() - ux * s.r0.z(), A01 = s.r1.x() - ux * s.r1.z();
-            const double A10 = s.r0.y() - uy * s.r0.z(), A11 = s.r1.y() - uy * s.r1.z();
-            const double det = A00 * A11 - A01 * A10;
-            if (std::abs(det) < 1e-12) {
-              ok = false;
-              break;
-            }
-            const double g0 = (gmx * A11 - gmy * A10) / det, g1 = (-gmx * A01 + gmy * A00) / det;
-            const Eigen::Vector3d gJ(g0, g1, -g0 * ux - g1 * uy);
-            d[0] -= gJ.x(), d[1] -= gJ.y(), d[2] -= gJ.z();
-            const Eigen::Vector3d c = gJ.cross(a);
-            d[3] += c.x(), d[4] += c.y(), d[5] += c.z();
-            // The sub-exposure at tau moves by tau dv and turns by tau dw.
-            d[6] -= s.tau * gJ.x(), d[7] -= s.tau * gJ.y(), d[8] -= s.tau * gJ.z();
-            d[9] += s.tau * c.x(), d[10] += s.tau * c.y(), d[11] += s.tau * c.z();
+        // The fine level uses every other pixel (a checkerboard): neighbours
+        // there carry nearly the same information.
+        if (select && checkerboard && ((j % pw) + (j / pw)) % 2) continue;
+        const size_t i = select ? static_cast<size_t>(j) : static_cast<size_t>(used[j]);
+        const float ux = rx[i], uy = ry[i];
+        float sum = 0;
+        float d[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        bool ok = true;
+        for (int k = 0; k < K; ++k) {
+          const Sample& s = samples[k];
+          const float hx = s.h[0] * ux + s.h[1] * uy + s.h[2];
+          const float hy = s.h[3] * ux + s.h[4] * uy + s.h[5];
+          const float hz = s.h[6] * ux + s.h[7] * uy + s.h[8];
+          if (!(hz > 1e-9f)) {
+            ok = false;
+            break;
           }
-          if (!ok) {
-            if (select) continue;
-            // Degenerate geometry for a kept pixel: it counts as paper, unexplained.
-            sum = K, std::fill(d, d + 12, 0.0);
+          const float z = 1.0f / hz;
+          const float mx = hx * z, my = hy * z;
+          if (select && (std::abs(mx) > hdf || std::abs(my) > hdf)) {
+            ok = false;
+            break;
           }
-          if (select) used_now.push_back(static_cast<int>(i));
-          r.image.push_back(patch.at<float>(static_cast<int>(i) / pw, static_cast<int>(i) % pw));
-          r.s.push_back(static_cast<float>(sum) * invK);
-          std::array<float, 12> dd;
-          for (int k = 0; k < 12; ++k) dd[k] = static_cast<float>(d[k]) * invK;
-          r.d.push_back(dd);
+          const float cf = std::clamp((mx + half_l) * inv_texel + shift, 0.0f, hi);
+          const float rf = std::clamp((half_l - my) * inv_texel + shift, 0.0f, hi);
+          const int c0 = static_cast<int>(cf), r0 = static_cast<int>(rf);
+          const float fc = cf - c0, fr = rf - r0;
+          const Texel* t00 = texels + static_cast<size_t>(r0) * size_ + c0;
+          const Texel* t10 = t00 + size_;
+          const float w00 = (1 - fc) * (1 - fr), w01 = fc * (1 - fr), w10 = (1 - fc) * fr, w11 = fc * fr;
+          sum += w00 * t00[0].t + w01 * t00[1].t + w10 * t10[0].t + w11 * t10[1].t;
+          if (!derivatives) continue;
+          const float gx = w00 * t00[0].gx + w01 * t00[1].gx + w10 * t10[0].gx + w11 * t10[1].gx;
+          const float gy = w00 * t00[0].gy + w01 * t00[1].gy + w10 * t10[0].gy + w11 * t10[1].gy;
+          const float gmx = gx * inv_texel, gmy = -gy * inv_texel;
+          // A' = [r0 r1] seen through the projection's Jacobian (times z).
+          const float A00 = s.r0x - ux * s.r0z, A01 = s.r1x - ux * s.r1z;
+          const float A10 = s.r0y - uy * s.r0z, A11 = s.r1y - uy * s.r1z;
+          const float det = A00 * A11 - A01 * A10;
+          if (std::abs(det) < 1e-9f) {
+            ok = false;
+            break;
+          }
+          const float inv_det = 1.0f / det;
+          const float g0 = (gmx * A11 - gmy * A10) * inv_det, g1 = (-gmx * A01 + gmy * A00) * inv_det;
+          const float gz = -g0 * ux - g1 * uy;
+          // a = R_k [m, 0] = P - p_k, P = z (ux, uy, 1).
+          const float ax = ux * z - s.px, ay = uy * z - s.py, az = z - s.pz;
+          const float cx = g1 * az - gz * ay, cy = gz * ax - g0 * az, cz = g0 * ay - g1 * ax;
+          d[0] -= g0, d[1] -= g1, d[2] -= gz;
+          d[3] += cx, d[4] += cy, d[5] += cz;
+          // The sub-exposure at tau moves by tau dv and turns by tau dw.
+          d[6] -= s.tau * g0, d[7] -= s.tau * g1, d[8] -= s.tau * gz;
+          d[9] += s.tau * cx, d[10] += s.tau * cy, d[11] += s.tau * cz;
         }
+        if (!ok) {
+          if (select) continue;
+          // Degenerate geometry for a kept pixel: it counts as paper, unexplained.
+          sum = static_cast<float>(K), std::fill(d, d + 12, 0.0f);
+        }
+        if (select) used_now.push_back(static_cast<int>(i));
+        r.image.push_back(patch.at<float>(static_cast<int>(i) / pw, static_cast<int>(i) % pw));
+        r.s.push_back(sum * invK);
+        std::array<float, 12> dd;
+        for (int k = 0; k < 12; ++k) dd[k] = d[k] * invK;
+        r.d.push_back(dd);
       }
       if (select) used = std::move(used_now);
     };
@@ -443,8 +456,8 @@ BlurFitResult BlurFitter::fit(const cv::Mat& grey, const Pose& T_camera_tool, co
                                                                                                 : params_.fine_iterations;
     for (int it = 0; it < iterations; ++it) {
       ++out.iterations;
-      Matrix8d Hd = normal.H;
-      Vector8d gd = normal.g;
+      MatrixNd Hd = normal.H;
+      VectorNd gd = normal.g;
       // A weak prior holds the velocities near where they started (they are
       // nuisance parameters; a still marker does not fix them).
       // Motion along the line of sight and turns about the image axes barely
@@ -464,7 +477,7 @@ BlurFitResult BlurFitter::fit(const cv::Mat& grey, const Pose& T_camera_tool, co
           Hd(k, k) = 1;
         }
       for (int k = 0; k < kN; ++k) Hd(k, k) *= 1.0 + 1e-6;
-      Vector8d delta = Hd.ldlt().solve(gd);
+      VectorNd delta = Hd.ldlt().solve(gd);
       if (!delta.allFinite()) return out;
       // Trust region: at most max_step_m and max_step_rad per iteration.
       const double over = std::max({1.0, delta.head<3>().norm() / params_.max_step_m,
@@ -521,12 +534,12 @@ BlurFitResult BlurFitter::fit(const cv::Mat& grey, const Pose& T_camera_tool, co
   }
   out.ncc = cmm > 0 && cii > 0 ? cmi / std::sqrt(cmm * cii) : 0;
   out.inlier_share = static_cast<double>(inliers) / out.pixels;
-  Matrix8d Hf = last_normal.H;
+  MatrixNd Hf = last_normal.H;
   {
     const Eigen::Vector3d pv = prior_v(sigma), pw = prior_w(sigma);
     for (int k = 0; k < 3; ++k) Hf(6 + k, 6 + k) += pv[k], Hf(9 + k, 9 + k) += pw[k];
   }
-  const Matrix8d cov8 = Hf.inverse();
+  const MatrixNd cov8 = Hf.inverse();
   out.covariance = params_.covariance_inflation * sigma * sigma * cov8.topLeftCorner<6, 6>();
   out.velocity = v, out.angular_velocity = w;
   const double shift = (p - T_camera_tool.translation()).norm();

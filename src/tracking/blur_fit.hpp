@@ -46,6 +46,7 @@ struct BlurFitParams {
   double quiet_zone_cells = 1.0;     // white round the marker the model assumes (ArUco needs one cell)
   double sample_spacing_px = 1.0;    // most a point moves between two sub-exposures, in working pixels
   double fine_sample_spacing_px = 2.0;  // the same on the fine level (model and pixels smoothed by half of it)
+  bool fine_checkerboard = true;        // the fine level fits every other pixel
   int max_samples = 24;
   double fine_marker_px = 48;        // the fine level: coarsest where the marker is at least this wide
   double coarse_marker_px = 24;      // the coarse level: coarsest where the marker is at least this wide
