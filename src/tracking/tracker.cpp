@@ -133,6 +133,12 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
   const Pose T_world_camera = out.world_found ? out.T_world_camera : out.camera.pose;
   const PosePrediction predicted = tool_filter_.predict(t_ns);
   std::optional<ToolCandidates> tool;
+  const std::optional<PosePrediction> recent = extrapolate_recent(t_ns);
+  // A smeared tool followed by the fit: when the full frame misses it, the
+  // fit from the last fits' velocities goes first, and the region search
+  // (~3 ms) runs only if that fails.
+  std::optional<BlurFitResult> early_fit;
+  bool tried_recent = false;
   if (placed) {
     const Pose T_camera_world = T_world_camera.inverse();
     const std::vector<cv::Point2f> motion = predicted_corner_motion(T_camera_world, predicted);
@@ -140,7 +146,16 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
     std::optional<std::vector<cv::Point2f>> corners;
     for (size_t i = 0; i < d.ids.size() && !corners; ++i)
       if (d.ids[i] == detector_.layout().tool.id) corners = d.corners[i];
-    if (!corners && params_.region_search) {
+    if (!corners && params_.blur_fit && recent && recent_.back().has_velocity &&
+        out.tool_blur_px > params_.fit_min_blur_px) {
+      const Eigen::Matrix3d& R_cw = T_camera_world.linear();
+      out.fit_tried = tried_recent = true;
+      BlurFitResult r = fitter_.fit(grey, T_camera_world * recent->pose, R_cw * recent->velocity,
+                                    R_cw * recent->angular_velocity, params_.exposure_s);
+      out.fit_ncc = r.ncc;
+      if (r.verified) early_fit = r;
+    }
+    if (!corners && params_.region_search && !early_fit) {
       cv::Rect region;
       if (predicted.has_pose()) {
         region = predicted_region(T_camera_world, predicted, out.tool_blur_px);
@@ -200,10 +215,11 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
   std::optional<BlurFitResult> fitted;
   const bool smeared = out.tool_blur_px > params_.fit_min_blur_px;
   const bool doubtful = !quad || quad->odd;
-  if (placed && params_.blur_fit && predicted.has_pose() && (smeared || doubtful)) {
+  if (early_fit) {
+    fitted = early_fit;
+  } else if (placed && params_.blur_fit && predicted.has_pose() && (smeared || doubtful)) {
     const Pose T_camera_world = T_world_camera.inverse();
     const Eigen::Matrix3d& R_cw = T_camera_world.linear();
-    const std::optional<PosePrediction> recent = extrapolate_recent(t_ns);
     const PosePrediction& guess = recent ? *recent : predicted;
     Eigen::Vector3d v = R_cw * guess.velocity;
     const Eigen::Vector3d w = R_cw * guess.angular_velocity;
@@ -212,7 +228,8 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
     // blur, the smear's direction comes from the image.
     if (!smeared) v = fitter_.seed_velocity(grey, quad ? quad->T_camera_tool : from_prediction, params_.exposure_s);
     out.fit_tried = true;
-    BlurFitResult r = fitter_.fit(grey, quad ? quad->T_camera_tool : from_prediction, v, w, params_.exposure_s);
+    BlurFitResult r;
+    if (quad || !tried_recent || !recent) r = fitter_.fit(grey, quad ? quad->T_camera_tool : from_prediction, v, w, params_.exposure_s);
     if (!r.verified && quad) r = fitter_.fit(grey, from_prediction, v, w, params_.exposure_s);
     if (!r.verified && recent) {
       // The extrapolation strayed (a poor fit's velocity): from the filter's prediction.
