@@ -60,6 +60,11 @@ endfunction()
 
 # ---- warnings and sanitizers ------------------------------------------------
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
+# Unity builds (the sanitizer stages of scripts/test.sh) #include each .cpp into one
+# file, so GCC takes a test fixture in an anonymous namespace for one in a header.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
+endif()
 if(ARFLUID_SANITIZE STREQUAL "thread")
   # -Wno-tsan: moodycamel uses std::atomic_thread_fence, which TSan cannot model; the
   # runtime tests carry the suppressions that go with it.

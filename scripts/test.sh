@@ -24,7 +24,10 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   # Sanitizer builds at -O1 with line tables only (-g1): the sanitizers' own
   # advice for speed, stack traces keep file and line, and the compile takes
   # about 60 % of -O2 -g's time (measured on the live pipeline's largest file).
-  san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DARFLUID_BENCHMARKS=OFF)
+  # Unity builds (each library's files compiled as a few translation units):
+  # the ThreadSanitizer stage's build took 212 s instead of 403 s on 2 cores.
+  san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DARFLUID_BENCHMARKS=OFF
+             -DCMAKE_UNITY_BUILD=ON)
   echo "== tests: ThreadSanitizer (runtime, and a short stress run of the live pipeline)"
   cmake -S . -B build-tsan "${san_flags[@]}" -DARFLUID_SANITIZE=thread \
     "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
