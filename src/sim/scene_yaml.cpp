@@ -28,20 +28,32 @@ struct Line {
 
 bool starts_flow(char c) { return c == '{' || c == '[' || c == '"' || c == '\''; }
 
-// Cuts a comment: '#' at the start or after a blank, outside quotes (a quote
-// opens only where a scalar may start).
-std::string without_comment(const std::string& s) {
+// Quotes while a line is read left to right: a quote opens only where a
+// scalar may start (at the start, or after a blank, '{', '[' or ',').
+struct QuoteScan {
   char quote = 0;
-  for (size_t k = 0; k < s.size(); ++k) {
+  // Steps over s[k] (and an escaped character after it); true when s[k] is
+  // outside quotes and opens none.
+  bool outside(const std::string& s, size_t& k) {
     const char c = s[k];
     if (quote != 0) {
       if (c == '\\' && quote == '"') ++k;
       else if (c == quote) quote = 0;
-      continue;
+      return false;
     }
-    const bool after_blank = k == 0 || s[k - 1] == ' ' || s[k - 1] == '\t';
-    if ((c == '"' || c == '\'') && (after_blank || s[k - 1] == '{' || s[k - 1] == '[' || s[k - 1] == ',')) quote = c;
-    if (c == '#' && after_blank) return s.substr(0, k);
+    if ((c == '"' || c == '\'') && (k == 0 || std::string_view(" \t{[,").find(s[k - 1]) != std::string_view::npos)) {
+      quote = c;
+      return false;
+    }
+    return true;
+  }
+};
+
+// Cuts a comment: '#' at the start or after a blank, outside quotes.
+std::string without_comment(const std::string& s) {
+  QuoteScan scan;
+  for (size_t k = 0; k < s.size(); ++k) {
+    if (scan.outside(s, k) && s[k] == '#' && (k == 0 || s[k - 1] == ' ' || s[k - 1] == '\t')) return s.substr(0, k);
   }
   return s;
 }
@@ -182,8 +194,7 @@ class FlowReader {
     skip_blanks();
     if (at_end()) return {};
     const char c = peek();
-    if (c == '{') return flow_map();
-    if (c == '[') return flow_seq();
+    if (c == '{' || c == '[') return flow_collection();
     if (c == '"' || c == '\'') {
       SceneNode v;
       v.kind = SceneNode::Kind::string;
@@ -234,54 +245,37 @@ class FlowReader {
     return k;
   }
 
-  SceneNode flow_map() {
+  // A { } map or a [ ] sequence: elements separated by ',' up to the closing bracket.
+  SceneNode flow_collection() {
+    const char open = peek(), close = open == '{' ? '}' : ']';
     const int start_line = line();
-    ++pos_;  // '{'
-    SceneNode m;
-    m.kind = SceneNode::Kind::map;
+    ++pos_;
+    SceneNode c;
+    c.kind = open == '{' ? SceneNode::Kind::map : SceneNode::Kind::seq;
     skip_blanks();
-    if (!at_end() && peek() == '}') {
+    if (!at_end() && peek() == close) {
       ++pos_;
-      return m;
+      return c;
     }
     while (true) {
-      std::string key = flow_key();
-      skip_blanks();
-      if (at_end() || peek() != ':') fail(line(), "expected ':' after the key '" + key + "'");
-      ++pos_;
-      m.entries.emplace_back(std::move(key), value());
-      skip_blanks();
-      if (at_end()) fail(start_line, "a '{' that is never closed");
-      if (peek() == '}') {
+      if (open == '{') {
+        std::string key = flow_key();
+        skip_blanks();
+        if (at_end() || peek() != ':') fail(line(), "expected ':' after the key '" + key + "'");
         ++pos_;
-        return m;
+        c.entries.emplace_back(std::move(key), value());
+      } else {
+        c.items.push_back(value());
+      }
+      skip_blanks();
+      if (at_end()) fail(start_line, std::string("a '") + open + "' that is never closed");
+      if (peek() == close) {
+        ++pos_;
+        return c;
       }
       if (peek() != ',')
-        fail(line(), "expected ',' or '}' in the { } opened on line " + std::to_string(start_line) + ", found '" + std::string(1, peek()) + "'");
-      ++pos_;
-    }
-  }
-
-  SceneNode flow_seq() {
-    const int start_line = line();
-    ++pos_;  // '['
-    SceneNode s;
-    s.kind = SceneNode::Kind::seq;
-    skip_blanks();
-    if (!at_end() && peek() == ']') {
-      ++pos_;
-      return s;
-    }
-    while (true) {
-      s.items.push_back(value());
-      skip_blanks();
-      if (at_end()) fail(start_line, "a '[' that is never closed");
-      if (peek() == ']') {
-        ++pos_;
-        return s;
-      }
-      if (peek() != ',')
-        fail(line(), "expected ',' or ']' in the [ ] opened on line " + std::to_string(start_line) + ", found '" + std::string(1, peek()) + "'");
+        fail(line(), std::string("expected ',' or '") + close + "' in the " + open + " " + close + " opened on line " +
+                         std::to_string(start_line) + ", found '" + peek() + "'");
       ++pos_;
     }
   }
@@ -331,20 +325,12 @@ class BlockReader {
   SceneNode inline_value(std::string text, int number) {
     std::vector<std::pair<size_t, int>> starts{{0, number}};
     int depth = 0;
+    QuoteScan scan;
     auto balance = [&](const std::string& s) {
-      char quote = 0;
       for (size_t k = 0; k < s.size(); ++k) {
-        const char c = s[k];
-        if (quote != 0) {
-          if (c == '\\' && quote == '"') ++k;
-          else if (c == quote) quote = 0;
-        } else if (c == '"' || c == '\'') {
-          if (k == 0 || s[k - 1] == ' ' || s[k - 1] == '{' || s[k - 1] == '[' || s[k - 1] == ',') quote = c;
-        } else if (c == '{' || c == '[') {
-          ++depth;
-        } else if (c == '}' || c == ']') {
-          --depth;
-        }
+        if (!scan.outside(s, k)) continue;
+        if (s[k] == '{' || s[k] == '[') ++depth;
+        if (s[k] == '}' || s[k] == ']') --depth;
       }
     };
     if (!text.empty() && (text[0] == '{' || text[0] == '[')) {
