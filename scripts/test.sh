@@ -3,7 +3,8 @@
 # every test: the full build's suite, then the sanitizer builds
 # (ThreadSanitizer on the pipeline runtime and a short stress run of the live
 # pipeline, AddressSanitizer + UBSan on the runtime, simulation and meshing
-# core and the same stress run). CI runs exactly this (.ci/run).
+# core and the same stress run), then the core-only build that GPU machines
+# use. CI runs exactly this (.ci/run).
 #
 #   bash scripts/test.sh
 #   ARFLUID_SKIP_SANITIZERS=1 bash scripts/test.sh   # quicker local loop
@@ -46,6 +47,21 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   cmake --build build-asan -j "$JOBS" --target "${asan_tests[@]}"
   (cd build-asan && ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
     ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${asan_tests[*]}"))\$" --timeout 900) || status=1
+fi
+
+# The core-only build of GPU machines (no OpenCV or Vulkan; Eigen, moodycamel,
+# CLI11 and GoogleTest from .deps/, packed here from the Debian packages): it
+# must keep building, read scene files with its own YAML reader and run a scene.
+echo "== tests: core-only build (what GPU machines build: sim, mesh, the arfluid commands without OpenCV or Vulkan)"
+bash scripts/pack-core-deps.sh >/dev/null
+cmake -S . -B build-core -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARFLUID_CORE_ONLY=ON -DARFLUID_DEPS_DIR="$PWD/.deps" \
+  -DARFLUID_CUDA=OFF -DARFLUID_BENCHMARKS=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
+if cmake --build build-core -j "$JOBS" --target arfluid sim_scene_file_test; then
+  (cd build-core && ctest --output-on-failure -R '^sim_scene_file_test$' --timeout 300) || status=1
+  build-core/src/app/arfluid sim --scene calib/scenes/tank_ball.yaml --steps 12 --dump-every 12 --out build-core/sim-check \
+    --overwrite --mesh || status=1
+else
+  status=1
 fi
 
 echo "== tests finished in $(($(date +%s) - start)) s, status $status"
