@@ -30,15 +30,29 @@ void relative_velocity(const capture::SyntheticScript& s, double t, Eigen::Vecto
   w = d.axis() * d.angle() / (2 * e);
 }
 
+capture::SyntheticOptions noisy() {
+  capture::SyntheticOptions o;
+  o.noise_sigma = 2;
+  return o;
+}
+
+// The stir script's camera (sensor noise 2 grey levels) and a fitter for its marker.
+struct StirFrames {
+  capture::SyntheticScript script = capture::SyntheticScript::preset("stir", "test");
+  capture::SyntheticOptions options = noisy();
+  capture::CameraCalibration calib = capture::synthetic_calibration();
+  capture::SyntheticCamera camera{calib, capture::default_marker_layout(), script, options};
+  BlurFitter fitter{calib, capture::default_marker_layout()};
+};
+
 }  // namespace
 
 TEST(BlurFit, FitsTheSmearedMarkerOfTheStirScript) {
-  const capture::SyntheticScript s = capture::SyntheticScript::preset("stir", "test");
-  capture::SyntheticOptions o;
-  o.noise_sigma = 2;
-  const auto calib = capture::synthetic_calibration();
-  const capture::SyntheticCamera camera(calib, capture::default_marker_layout(), s, o);
-  const BlurFitter fitter(calib, capture::default_marker_layout());
+  const StirFrames f;
+  const capture::SyntheticScript& s = f.script;
+  const capture::SyntheticOptions& o = f.options;
+  const capture::SyntheticCamera& camera = f.camera;
+  const BlurFitter& fitter = f.fitter;
   int verified = 0, n = 0;
   for (double t : {1.2, 1.4, 1.7, 2.05, 2.4}) {
     const cv::Mat grey = to_grey(camera.render_at(t, 7));
@@ -71,12 +85,11 @@ TEST(BlurFit, FitsTheSmearedMarkerOfTheStirScript) {
 TEST(BlurFit, DoesNotVerifyWhereThereIsNoMarker) {
   // The stirred tool's frames, the fit started 8 cm off (on the table, the
   // board, the hand) or a frame where the tool is hidden: never a measurement.
-  const capture::SyntheticScript s = capture::SyntheticScript::preset("stir", "test");
-  capture::SyntheticOptions o;
-  o.noise_sigma = 2;
-  const auto calib = capture::synthetic_calibration();
-  const capture::SyntheticCamera camera(calib, capture::default_marker_layout(), s, o);
-  const BlurFitter fitter(calib, capture::default_marker_layout());
+  const StirFrames f;
+  const capture::SyntheticScript& s = f.script;
+  const capture::SyntheticOptions& o = f.options;
+  const capture::SyntheticCamera& camera = f.camera;
+  const BlurFitter& fitter = f.fitter;
   int tried = 0;
   for (double t : {1.4, 2.05, 4.5}) {
     const cv::Mat grey = to_grey(camera.render_at(t, 7));
