@@ -1,6 +1,6 @@
 // 1 000 frames with a liquid mesh whose size changes every frame: the liquid
 // buffers stop growing once they hold the largest mesh, resident memory does
-// not grow, and the validation layer stays silent throughout. And on a CPU
+// not keep growing, and the validation layer stays silent throughout. And on a CPU
 // device, the driver's per-frame memory is reused, not faulted back in from
 // the kernel every frame (cpu_device_heap.hpp).
 #include <cmath>
@@ -87,11 +87,24 @@ TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
   for (int i = 0; i < kWarmup; ++i) frame(i);
   renderer.finish();
   const RendererStats warm = renderer.stats();
+  // Resident memory every 100 frames. A leak grows it in nearly every
+  // interval (one page per 100 frames is 41 bytes a frame); the heap reaching
+  // a new high-water mark grows it in one step of about 1 MB, once or twice
+  // per run, at frames that differ between machines.
+  constexpr int kInterval = 100;
   const long rss_warm = resident_bytes();
-  for (int i = kWarmup; i < kWarmup + kFrames; ++i) frame(i);
-  renderer.finish();
+  long rss_done = rss_warm;
+  int intervals_grown = 0;
+  for (int i = kWarmup; i < kWarmup + kFrames; ++i) {
+    frame(i);
+    if ((i - kWarmup + 1) % kInterval == 0) {
+      renderer.finish();
+      const long rss = resident_bytes();
+      intervals_grown += rss > rss_done;
+      rss_done = rss;
+    }
+  }
   const RendererStats done = renderer.stats();
-  const long rss_done = resident_bytes();
 
   EXPECT_EQ(done.frames, static_cast<std::uint64_t>(kWarmup + kFrames));
   EXPECT_EQ(done.liquid_buffer_bytes, warm.liquid_buffer_bytes);
@@ -104,7 +117,9 @@ TEST(RendererSoak, ThousandFramesOfChangingMeshAllocateNothing) {
   const double bound = 2 * (2 * (1 + doublings(largest.positions.size(), first.positions.size())) +
                             (1 + doublings(largest.indices.size(), first.indices.size())));
   EXPECT_LE(static_cast<double>(warm.liquid_reallocations), bound);
-  EXPECT_LT(rss_done - rss_warm, 1L << 20) << "RSS grew from " << rss_warm << " to " << rss_done << " bytes";
+  EXPECT_LE(intervals_grown, 3) << "RSS grew in " << intervals_grown << " of " << kFrames / kInterval
+                                << " intervals of " << kInterval << " frames: a leak";
+  EXPECT_LT(rss_done - rss_warm, 4L << 20) << "RSS grew from " << rss_warm << " to " << rss_done << " bytes";
   EXPECT_EQ(done.validation_messages, 0u);
 }
 
