@@ -61,7 +61,22 @@ cv::Rect Tracker::predicted_region(const Pose& T_camera_world, const PosePredict
   return cv::Rect(r.x - grow, r.y - grow, r.width + 2 * grow, r.height + 2 * grow);
 }
 
-std::optional<PosePrediction> Tracker::extrapolate_recent(std::int64_t t_ns) const {
+std::optional<Tracker::Quadratic> Tracker::recent_quadratic(std::int64_t t_ns) const {
+  if (recent_.size() < 3 || t_ns - recent_.front().t_ns > s_to_ns(params_.fit_recent_span_s)) return std::nullopt;
+  // Lagrange's quadratic through the three positions, its derivatives at t.
+  const double t0 = ns_to_s(recent_[0].t_ns - t_ns), t1 = ns_to_s(recent_[1].t_ns - t_ns), t2 = ns_to_s(recent_[2].t_ns - t_ns);
+  if (!(t0 < t1 && t1 < t2)) return std::nullopt;
+  const Eigen::Vector3d &p0 = recent_[0].pose.translation(), &p1 = recent_[1].pose.translation(),
+                        &p2 = recent_[2].pose.translation();
+  const double w0 = 1.0 / ((t0 - t1) * (t0 - t2)), w1 = 1.0 / ((t1 - t0) * (t1 - t2)), w2 = 1.0 / ((t2 - t0) * (t2 - t1));
+  Quadratic q;
+  q.position = w0 * t1 * t2 * p0 + w1 * t0 * t2 * p1 + w2 * t0 * t1 * p2;
+  q.velocity = -(w0 * (t1 + t2) * p0 + w1 * (t0 + t2) * p1 + w2 * (t0 + t1) * p2);
+  q.acceleration = 2.0 * (w0 * p0 + w1 * p1 + w2 * p2);
+  return q;
+}
+
+std::optional<PosePrediction> Tracker::extrapolate_recent(std::int64_t t_ns, const Eigen::Vector3d& camera_position) const {
   if (recent_.empty() || t_ns - recent_.back().t_ns > s_to_ns(params_.fit_recent_span_s)) return std::nullopt;
   const RecentMeasurement& last = recent_.back();
   const double dt = ns_to_s(t_ns - last.t_ns);
@@ -73,34 +88,35 @@ std::optional<PosePrediction> Tracker::extrapolate_recent(std::int64_t t_ns) con
   };
   if (last.has_velocity) {
     // The fitted velocities, constant acceleration between the last two fits.
-    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v = last.velocity, a = Eigen::Vector3d::Zero();
     if (recent_.size() >= 2 && recent_[recent_.size() - 2].has_velocity) {
       const RecentMeasurement& prev = recent_[recent_.size() - 2];
       const double span = ns_to_s(last.t_ns - prev.t_ns);
       if (span > 0) a = (last.velocity - prev.velocity) / span;
       if (a.norm() > params_.fit_max_accel) a *= params_.fit_max_accel / a.norm();  // a poor fit's velocity
     }
-    out.pose.translation() = last.pose.translation() + dt * last.velocity + 0.5 * dt * dt * a;
-    out.velocity = last.velocity + dt * a;
+    // A smear shows the motion across the image, not along the line of
+    // sight: there the velocity and acceleration come from the last three
+    // positions (the derivatives of the quadratic through them).
+    if (const auto q = recent_quadratic(last.t_ns)) {
+      const Eigen::Vector3d u = (last.pose.translation() - camera_position).normalized();
+      v += u * u.dot(q->velocity - v);
+      a += u * u.dot(q->acceleration - a);
+    }
+    out.pose.translation() = last.pose.translation() + dt * v + 0.5 * dt * dt * a;
+    out.velocity = v + dt * a;
     out.angular_velocity = last.angular_velocity;
     out.pose.linear() = turn_by(dt * last.angular_velocity) * last.pose.linear();
     return out;
   }
-  if (recent_.size() < 3 || t_ns - recent_.front().t_ns > s_to_ns(params_.fit_recent_span_s)) return std::nullopt;
-  // Lagrange quadratic through the three positions, evaluated (and differentiated) at t.
-  const double t0 = ns_to_s(recent_[0].t_ns - t_ns), t1 = ns_to_s(recent_[1].t_ns - t_ns), t2 = ns_to_s(recent_[2].t_ns - t_ns);
-  if (!(t0 < t1 && t1 < t2 && t2 <= 0)) return std::nullopt;
-  const Eigen::Vector3d &p0 = recent_[0].pose.translation(), &p1 = recent_[1].pose.translation(),
-                        &p2 = recent_[2].pose.translation();
-  const double l0 = (t1 * t2) / ((t0 - t1) * (t0 - t2)), l1 = (t0 * t2) / ((t1 - t0) * (t1 - t2)),
-               l2 = (t0 * t1) / ((t2 - t0) * (t2 - t1));
-  const double d0 = -(t1 + t2) / ((t0 - t1) * (t0 - t2)), d1 = -(t0 + t2) / ((t1 - t0) * (t1 - t2)),
-               d2 = -(t0 + t1) / ((t2 - t0) * (t2 - t1));
-  out.velocity = d0 * p0 + d1 * p1 + d2 * p2;
+  const auto q = recent_quadratic(t_ns);
+  if (!q) return std::nullopt;
   // Rotation: the last two at a constant rate.
+  const double t1 = ns_to_s(recent_[1].t_ns - t_ns), t2 = ns_to_s(recent_[2].t_ns - t_ns);
   const Eigen::AngleAxisd turn(recent_[2].pose.linear() * recent_[1].pose.linear().transpose());
+  out.velocity = q->velocity;
   out.angular_velocity = turn.axis() * turn.angle() / (t2 - t1);
-  out.pose.translation() = l0 * p0 + l1 * p1 + l2 * p2;
+  out.pose.translation() = q->position;
   out.pose.linear() = turn_by(out.angular_velocity * (-t2)) * recent_[2].pose.linear();
   return out;
 }
@@ -133,7 +149,7 @@ TrackedFrame Tracker::process(std::int64_t frame_id, std::int64_t t_ns, const cv
   const Pose T_world_camera = out.world_found ? out.T_world_camera : out.camera.pose;
   const PosePrediction predicted = tool_filter_.predict(t_ns);
   std::optional<ToolCandidates> tool;
-  const std::optional<PosePrediction> recent = extrapolate_recent(t_ns);
+  const std::optional<PosePrediction> recent = extrapolate_recent(t_ns, T_world_camera.translation());
   // A smeared tool followed by the fit: when the full frame misses it, the
   // fit from the last fits' velocities goes first, and the region search
   // (~3 ms) runs only if that fails.

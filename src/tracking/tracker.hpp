@@ -139,7 +139,13 @@ class Tracker {
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero(), angular_velocity = Eigen::Vector3d::Zero();
   };
   std::vector<RecentMeasurement> recent_;
-  std::optional<PosePrediction> extrapolate_recent(std::int64_t t_ns) const;
+  // The quadratic through the last three measured positions, at t_ns.
+  struct Quadratic {
+    Eigen::Vector3d position, velocity, acceleration;
+  };
+  std::optional<Quadratic> recent_quadratic(std::int64_t t_ns) const;
+  // The last measurement carried to t_ns (camera_position: world, where the camera is).
+  std::optional<PosePrediction> extrapolate_recent(std::int64_t t_ns, const Eigen::Vector3d& camera_position) const;
   double usual_tool_rms_px_ = 0;  // running mean of log(rms) of the tool's measurements, as rms; 0: none yet
   int odd_in_row_ = 0;
 };

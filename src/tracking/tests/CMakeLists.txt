@@ -8,6 +8,7 @@ target_include_directories(tracking_synthetic_test PRIVATE ${CMAKE_CURRENT_SOURC
 # Motion blur: the stirred and far tools through 1/60 s exposures, beside plain OpenCV.
 arfluid_add_test(NAME tracking_blur_test SOURCES test_blur_tracking.cpp
   LIBS arfluid_tracking_bench LABELS tracking TIMEOUT 300)
+target_compile_definitions(tracking_blur_test PRIVATE ARFLUID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The blur fit on smeared frames of the stir script (a few frames: seconds).
 arfluid_add_test(NAME tracking_blur_fit_test SOURCES test_blur_fit.cpp
   LIBS arfluid_tracking LABELS tracking TIMEOUT 120)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -73,15 +74,21 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
   EXPECT_LE(filtered.t_p95_mm, 10.0);
 }
 
-TEST(BlurTracking, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
-  // The whole stir script (6.5 s): slow, 2 s of stirring at 1.06 m/s through
-  // 1/60 s exposures (a 40 px smear on a 110 px marker), still, hidden 1 s,
-  // back. The targets for found share, flips and the filtered
-  // median / p95 hold (the blur fit measures the smeared marker); the
-  // worst one-second window of filtered against raw is printed, not yet met.
+// The whole stir script (6.5 s): slow, 2 s of stirring at 1.06 m/s through
+// 1/60 s exposures (a 40 px smear on a 110 px marker), still, hidden 1 s,
+// back; through the exact lens and through a webcam-like one (barrel
+// distortion k1 = -0.25, the calibration the camera films through and the
+// tracker is given). The targets for found share, flips and the
+// filtered median / p95 hold (the blur fit measures the smeared marker); the
+// worst one-second window of filtered against raw is printed, not yet met.
+class StirThroughLens : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StirThroughLens, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
   SequenceOptions o;
   o.input = "synthetic:stir";
+  if (*GetParam() != '\0') o.calib = std::string(ARFLUID_SOURCE_DIR) + "/" + GetParam();
   const Sequence s = run_sequence(o);
+  std::printf("lens: %s\n", o.calib.empty() ? "exact" : o.calib.c_str());
   const int n = static_cast<int>(s.truth.size());
   const int a = static_cast<int>(s.script.stir_from_s * s.fps), b = static_cast<int>(s.script.stir_to_s * s.fps);
   const TrackScore raw = score(s.truth, s.raw, 0, n), plain = score(s.truth, s.plain, 0, n);
@@ -113,3 +120,9 @@ TEST(BlurTracking, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
     }
   EXPECT_EQ(checked, 1);
 }
+
+INSTANTIATE_TEST_SUITE_P(BlurTracking, StirThroughLens,
+                         ::testing::Values("", "calib/synthetic_1280x720_distorted.yaml"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           return std::string(*info.param == '\0' ? "ExactLens" : "DistortedLens");
+                         });
