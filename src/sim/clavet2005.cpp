@@ -6,6 +6,7 @@
 
 #include "sim/neighbour_grid.hpp"
 #include "sim/simd4.hpp"
+#include "sim/surface_energy.hpp"
 
 namespace arfluid::sim {
 
@@ -82,12 +83,15 @@ inline Unit unit_of(const Offsets& d, f4 r, float min_r, const uint32_t* j, uint
 
 inline int vectors(int count) { return (count + kLanes - 1) / kLanes; }
 
-// Calls f(z, n) for every wall within h of x, z its wall-weight sums and n the
-// direction they push along: container faces (n into the liquid) with their
-// edges' double-counted overlap taken off, and solids (n the outward normal).
+// Calls f(z, n, a) for every wall within h of x, z its wall-weight sums, n the
+// direction they push along and a = (1 + cos θ)(1 − d/h) the shape of its
+// adhesion's pull (surface_energy.hpp): container faces (n into the liquid)
+// with their edges' double-counted overlap taken off (no adhesion), and solids
+// (n the outward normal).
 template <class F>
-inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f) {
+inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, float container_adhesion, F&& f) {
   const WallWeight& ww = *b.wall_weight;
+  const float inv_h = 1.0f / h;
   float d[3];
   float sign[3];
   bool near[3];
@@ -98,21 +102,21 @@ inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f
     d[a] = std::min(d_lo, d_hi);
     sign[a] = d_lo <= d_hi ? 1.0f : -1.0f;
     near[a] = d[a] < h;
-    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)));
-    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)));
+    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)), container_adhesion * (1.0f - d_lo * inv_h));
+    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)), container_adhesion * (1.0f - d_hi * inv_h));
   }
   for (int a = 0; a < 3; ++a) {
     for (int c = a + 1; c < 3; ++c) {
       if (!near[a] || !near[c]) continue;
       const WallSample ea = ww.edge(d[a], d[c]), ec = ww.edge(d[c], d[a]);
-      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)));
-      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)));
+      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)), 0.0f);
+      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)), 0.0f);
     }
   }
   for (const Solid& solid : b.solids) {
     if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= h) continue;
     const SdfSample sdf = solid.sample(x);
-    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal);
+    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal, solid.adhesion * (1.0f - std::max(sdf.distance, 0.0f) * inv_h));
   }
 }
 
@@ -273,6 +277,9 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
+  const float inv_rest = 1.0f / p.rest_density;
+  const bool csf = p.surface_model == 3;
+  const bool gradient = p.surface_model == 2 || csf;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -285,6 +292,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     const int count = lists == ListKind::close ? s.close_count[i] : s.neighbour_count[i];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
     f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
+    f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
     int kept = 0;
     for (int q = 0; q < vectors(count); ++q) {
       const uint32_t* j = list + q * kLanes;
@@ -293,6 +301,12 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
       const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
       lane_rho += w * w;
       lane_rho_near += w * w * w;
+      if (gradient) {
+        const f4 u = w * (splat(2.0f) - w), uu = u * u;
+        gx += uu * d.x;
+        gy += uu * d.y;
+        gz += uu * d.z;
+      }
       // Branch-free append to the close list, as in the list build (the sentinel lies far away).
       const int keep = simd::bits(r < close_radius);
       const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
@@ -308,13 +322,31 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     // Padding: the sentinel with weight 0, which the displacement pass relies on.
     for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;
     float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
-    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
+    // The surface energy's tension (surface_energy.hpp), from the deficit of the liquid's own density.
+    const float surface = gradient ? 0.0f : p.surface_pressure * surface_energy::weight(1.0f - rho * inv_rest, p.surface_dead_zone, p.surface_knee);
+    if (gradient) {
+      const Vector3f G = Vector3f(simd::sum_lanes(gx), simd::sum_lanes(gy), simd::sum_lanes(gz)) * inv_h;
+      const float g = G.norm();
+      if (csf) {
+        float* r = &s.packed_normal[4 * static_cast<size_t>(i)];
+        const float omega = std::clamp((g - p.csf_min_gradient) / p.csf_min_gradient, 0.0f, 1.0f);
+        store_packed(s.packed_normal, static_cast<size_t>(i), omega > 0.0f ? Vector3f(G / g) : Vector3f::Zero());
+        r[3] = omega;
+        s.surface_pressure[i] = g;
+      } else {
+      const float m = surface_energy::weight(g, p.surface_dead_zone, p.gradient_knee);
+      store_packed(s.packed_normal, static_cast<size_t>(i), m > 0.0f ? Vector3f(G * (m / g)) : Vector3f::Zero());
+      }
+    }
+    for_each_wall(b, xi, h, 0.0f, [&](const WallSample& z, const Vector3f&, float) {
       rho += z.density;
       rho_near += z.near_density;
     });
     s.density[i] = rho;
     s.near_density[i] = rho_near;
-    s.pressures[2 * static_cast<size_t>(i)] = p.stiffness * (rho - p.pressure_density);
+    if (!csf) s.surface_pressure[i] = surface;
+    const float P = p.stiffness * (rho - p.pressure_density);
+    s.pressures[2 * static_cast<size_t>(i)] = (p.tension_free ? std::max(P, 0.0f) : P) - surface;
     s.pressures[2 * static_cast<size_t>(i) + 1] = p.near_stiffness * rho_near;
   }
   s.shares.add_busy(now_ns() - busy_from);
@@ -326,6 +358,9 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const f4 half_dt2 = splat(0.5f * dt * dt);
   const float dt2 = dt * dt;
   const float* packed = s.packed_pred.data();
+  const float dt2_adhesion = dt2 * p.adhesion_acceleration;
+  const bool gradient = p.surface_model == 2, csf = p.surface_model == 3;
+  const f4 dt2_surface = splat(dt2 * p.gradient_force), four_over_h2 = splat(4.0f / (h * h));
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -334,7 +369,11 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     const uint32_t* list = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+    const float* mi = &s.packed_normal[4 * static_cast<size_t>(i)];
+    const f4 mxi = splat(mi[0]), myi = splat(mi[1]), mzi = splat(mi[2]);
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+    f4 knum = splat(0.0f), kden = splat(0.0f);
+    const bool csf_i = csf && mi[3] > 0.0f;
     for (int q = 0; q < vectors(s.close_count[i]); ++q) {
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
@@ -348,10 +387,37 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
+      if (csf_i) {
+        // CSF curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²) over neighbours with a normal.
+        f4 nxj, nyj, nzj, oj;
+        simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, oj);
+        const f4 f = oj * w * w;
+        const f4 dn = d.x * mxi + d.y * myi + d.z * mzi;
+        knum += f * ((nxj - mxi) * d.x + (nyj - myi) * d.y + (nzj - mzi) * d.z);
+        kden += f * (d.x * d.x + d.y * d.y + d.z * d.z - dn * dn);
+      }
+      if (gradient && !csf) {
+        f4 mxj, myj, mzj;
+        simd::gather_xyz(s.packed_normal.data(), j, mxj, myj, mzj);
+        const f4 Dx = mxi - mxj, Dy = myi - myj, Dz = mzi - mzj;
+        const f4 u = w * (splat(2.0f) - w);
+        const f4 dD = four_over_h2 * (d.x * Dx + d.y * Dy + d.z * Dz);
+        const f4 c = dt2_surface * u;
+        ax += c * (u * Dx - dD * d.x);
+        ay += c * (u * Dy - dD * d.y);
+        az += c * (u * Dz - dD * d.z);
+      }
     }
     Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
-      dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
+    if (csf_i) {
+      const float den = simd::sum_lanes(kden);
+      const float kappa = den > 0.3f * p.spacing * p.spacing ? std::clamp(-2.0f * simd::sum_lanes(knum) / den, -1.0f / h, 1.0f / h) : 0.0f;
+      dx += (dt2 * p.csf_force * kappa * mi[3] * s.surface_pressure[i]) * Vector3f(mi[0], mi[1], mi[2]);
+    }
+    // The walls' virtual liquid is not part of the surface energy: it pushes with P less the surface's tension.
+    const float Pi_walls = Pi + (gradient ? 0.0f : s.surface_pressure[i]);
+    for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion) {
+      dx += (dt2 * (Pi_walls * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;

@@ -54,6 +54,7 @@ struct FluidState {
   std::vector<Eigen::Vector3f> v_tmp;
   std::vector<Eigen::Vector3f> x_build; // positions the neighbour lists were built at
   std::vector<float> density, near_density;
+  std::vector<float> surface_pressure;  // the surface energy's tension in P (surface_energy.hpp), ≥ 0
   // P and P_near of particle i at [2i] and [2i + 1] (the sentinel's too: 0):
   // the displacement pass reads both of a neighbour from one cache line.
   std::vector<float> pressures;
@@ -71,6 +72,7 @@ struct FluidState {
   static constexpr size_t kPad = 4;
   std::vector<float> px, py, pz;
   std::vector<float> packed_x, packed_v, packed_pred;
+  std::vector<float> packed_normal;  // gradient surface model: m = φ′(|G|) Ĝ per particle (sentinel 0)
 
   TeamShares shares;  // each thread's particles in the pair passes and contacts
 
@@ -99,6 +101,7 @@ struct FluidState {
     x_build.resize(n);
     density.resize(n);
     near_density.resize(n);
+    surface_pressure.assign(n, 0.0f);
     pressures.assign(2 * (n + 1), 0.0f);
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);
@@ -106,7 +109,7 @@ struct FluidState {
     close_count.resize(n);
     pair_weight.resize(n * kNeighbourSlots);
     for (std::vector<float>* a : {&px, &py, &pz}) a->assign(n + kPad, 0.0f);
-    for (std::vector<float>* a : {&packed_x, &packed_v, &packed_pred}) a->assign(4 * (n + 1), 0.0f);
+    for (std::vector<float>* a : {&packed_x, &packed_v, &packed_pred, &packed_normal}) a->assign(4 * (n + 1), 0.0f);
     for (std::vector<float>* a : {&packed_x, &packed_pred}) store_packed(*a, n, Eigen::Vector3f::Constant(kSentinelPosition));
     if (springs) {
       spring_partner.resize(n * kMaxSprings);

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-
+#include "sim/surface_energy.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
@@ -14,6 +14,10 @@ namespace {
 float fluid_height(const SceneDesc& s) {
   const Eigen::Vector3f down = s.gravity.norm() > 0 ? Eigen::Vector3f(s.gravity.normalized()) : Eigen::Vector3f(0, 0, -1);
   float lo = INFINITY, hi = -INFINITY;
+  for (const Drop& d : s.drops) {
+    lo = std::min(lo, -down.dot(d.centre) - d.radii.maxCoeff());
+    hi = std::max(hi, -down.dot(d.centre) + d.radii.maxCoeff());
+  }
   for (const Aabb& b : s.blocks) {
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3f p((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
@@ -78,6 +82,13 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.relaxation_cfl = f.relaxation_cfl.value_or(0.355f);
   p.relaxation_passes = f.relaxation_passes.value_or(2);
   p.max_substeps = f.max_substeps.value_or(64);
+  p.surface_tension = f.surface_tension.value_or(kWaterSurfaceTension);
+  p.mass_density = f.mass_density.value_or(kWaterDensity);
+  p.surface_pressure = static_cast<float>(surface_energy::surface_pressure(p.surface_tension, p.mass_density, p.rest_density, p.spacing, p.h));
+  p.surface_dead_zone = static_cast<float>(surface_energy::kDeadZone);
+  p.surface_knee = static_cast<float>(surface_energy::kKnee);
+  p.adhesion_acceleration = static_cast<float>(surface_energy::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
+  p.container_adhesion = surface_energy::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
   p.gravity = s.gravity;
   p.rate = s.rate;
   return p;

@@ -33,6 +33,12 @@ void require_non_negative(const std::optional<float>& v, const std::string& key,
   }
 }
 
+void require_contact_angle(const std::optional<float>& v, const std::string& key, const std::string& source) {
+  if (v && !(*v >= 0.0f && *v <= 180.0f)) {
+    throw InputError(source, key + ": must lie in [0, 180] degrees, got " + std::to_string(*v));
+  }
+}
+
 }  // namespace
 
 void validate(const SceneDesc& s, const std::string& source) {
@@ -46,7 +52,7 @@ void validate(const SceneDesc& s, const std::string& source) {
   if ((c.max - c.min).minCoeff() < 2.0f * s.particle_spacing) {
     throw InputError(source, "container: narrower than two particle spacings");
   }
-  if (s.blocks.empty()) throw InputError(source, "blocks: the scene has no fluid (no blocks)");
+  if (s.blocks.empty() && s.drops.empty()) throw InputError(source, "blocks: the scene has no fluid (no blocks or drops)");
   const float tol = 1e-4f * s.particle_spacing;
   for (size_t i = 0; i < s.blocks.size(); ++i) {
     const Aabb& b = s.blocks[i];
@@ -59,9 +65,21 @@ void validate(const SceneDesc& s, const std::string& source) {
                                    vec(c.min) + ".." + vec(c.max));
     }
   }
+  for (size_t i = 0; i < s.drops.size(); ++i) {
+    const Drop& d = s.drops[i];
+    const std::string key = "drops[" + std::to_string(i) + "]";
+    if (!d.centre.allFinite()) throw InputError(source, key + ".centre: must be finite");
+    for (int a = 0; a < 3; ++a) require_positive(d.radii[a], key + ".radius", source);
+    if (((d.centre - d.radii).array() < c.min.array() - tol).any() || ((d.centre + d.radii).array() > c.max.array() + tol).any()) {
+      throw InputError(source, key + ": drop " + vec(d.centre - d.radii) + ".." + vec(d.centre + d.radii) +
+                                   " is not inside the container " + vec(c.min) + ".." + vec(c.max));
+    }
+  }
+  require_contact_angle(s.container_contact_angle, "container.contact_angle", source);
   for (size_t i = 0; i < s.solids.size(); ++i) {
     const SolidDesc& d = s.solids[i];
     const std::string key = "solids[" + std::to_string(i) + "]";
+    require_contact_angle(d.contact_angle, key + ".contact_angle", source);
     switch (d.type) {
       case SolidType::sphere: require_positive(d.radius, key + ".radius", source); break;
       case SolidType::capsule:
@@ -99,6 +117,8 @@ void validate(const SceneDesc& s, const std::string& source) {
   if (f.relaxation_passes && (*f.relaxation_passes < 1 || *f.relaxation_passes > 4)) {
     throw InputError(source, "fluid.relaxation_passes: must be 1, 2, 3 or 4");
   }
+  require_non_negative(f.surface_tension, "fluid.surface_tension", source);
+  if (f.mass_density) require_positive(*f.mass_density, "fluid.mass_density", source);
   if (f.max_substeps && *f.max_substeps < 1) throw InputError(source, "fluid.max_substeps: must be at least 1");
 }
 

@@ -37,6 +37,8 @@ struct SolidDesc {
   Eigen::Vector3f half_extents = Eigen::Vector3f::Zero();    // box
   float half_length = 0;                                     // capsule: half its axis segment, along local z
   Attach attach = Attach::world;
+  // Wetting by the liquid: contact angle in degrees (0 wets fully, 180 not at all); unset = the default.
+  std::optional<float> contact_angle;
   // Pose of the solid in its parent frame (world, or tool for attach: tool).
   Eigen::Vector3f position = Eigen::Vector3f::Zero();
   Eigen::Quaternionf rotation = Eigen::Quaternionf::Identity();
@@ -65,14 +67,30 @@ struct FluidOverrides {
   std::optional<float> relaxation_cfl;       // relaxation's limit: c·Δt ≤ relaxation_passes·relaxation_cfl·h
   std::optional<int> relaxation_passes;      // relaxation passes per substep (Chebyshev-weighted), 1 to 4
   std::optional<int> max_substeps;           // substeps per scene step, at most
+  std::optional<float> surface_tension;      // sigma (N/m); 0 turns the cohesion off
+  std::optional<float> mass_density;         // kg/m^3, for the surface tension's accelerations
 };
+
+// A body of liquid filled on the lattice like a block: the cell centres inside
+// an ellipsoid of semi-axes `radii` about `centre` (a sphere when all are equal).
+struct Drop {
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  Eigen::Vector3f radii = Eigen::Vector3f::Zero();
+};
+
+// Water's defaults (src/sim/README.md, "Surface tension").
+constexpr float kWaterSurfaceTension = 0.072f;  // N/m at 20 °C
+constexpr float kWaterDensity = 998.0f;         // kg/m^3
+constexpr float kDefaultContactAngle = 70.0f;   // degrees: water on acrylic or lightly soiled glass
 
 struct SceneDesc {
   float particle_spacing = 0;
   Eigen::Vector3f gravity{0.0f, 0.0f, -9.81f};
   double rate = 120;  // scene steps per second
   Aabb container;
+  std::optional<float> container_contact_angle;  // degrees; unset = kDefaultContactAngle
   std::vector<Aabb> blocks;
+  std::vector<Drop> drops;
   std::vector<SolidDesc> solids;
   FluidOverrides fluid;
 };

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "runtime/errors.hpp"
+#include "sim/surface_energy.hpp"
 #include "sim/contacts.hpp"
 #include "sim/cpu_backend.hpp"
 #include "sim/solid_path.hpp"
@@ -29,6 +30,7 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
   s.radius = d.radius;
   s.half_extents = d.half_extents;
   s.half_length = d.half_length;
+  s.adhesion = surface_energy::adhesion_of_contact_angle(d.contact_angle.value_or(kDefaultContactAngle));
   s.R_world_solid = T_world_solid.linear();
   s.t_world_solid = T_world_solid.translation();
   return s;
@@ -98,6 +100,7 @@ void Simulation::fill_blocks(const std::string& source) {
   const float s = params_.spacing;
   double estimate = 0;
   for (const Aabb& b : scene_.blocks) estimate += ((b.max - b.min) / s).array().ceil().cast<double>().prod();
+  for (const Drop& d : scene_.drops) estimate += (2.0f * d.radii / s).array().ceil().cast<double>().prod();
   if (estimate > kMaxParticles) {
     throw InputError(source, "particle_spacing: the blocks would hold about " + std::to_string(static_cast<long long>(estimate)) +
                                  " particles (more than 50 000 000)");
@@ -118,6 +121,30 @@ void Simulation::fill_blocks(const std::string& source) {
             const Aabb& o = scene_.blocks[e];
             skip = (p.array() > o.min.array()).all() && (p.array() < o.max.array()).all();
           }
+          if (!skip) points.push_back(p);
+        }
+      }
+    }
+  }
+  // Drops: the lattice points inside each ellipsoid (the lattice of the
+  // drop's own bounding box), leaving out what the blocks and earlier drops hold.
+  for (size_t di = 0; di < scene_.drops.size(); ++di) {
+    const Drop& d = scene_.drops[di];
+    const Vector3f lo = d.centre - d.radii;
+    Eigen::Vector3i n;
+    for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::floor(2.0f * d.radii[a] / s + 1e-3f)));
+    const Vector3f offset = 0.5f * (2.0f * d.radii - s * n.cast<float>());  // centre the lattice on the drop
+    auto inside = [](const Drop& e, const Vector3f& p) { return ((p - e.centre).array() / e.radii.array()).matrix().squaredNorm() <= 1.0f; };
+    for (int k = 0; k < n.z(); ++k) {
+      for (int j = 0; j < n.y(); ++j) {
+        for (int i = 0; i < n.x(); ++i) {
+          const Vector3f p = lo + offset + s * Vector3f(i + 0.5f, j + 0.5f, k + 0.5f);
+          if (!inside(d, p)) continue;
+          if ((p.array() < scene_.container.min.array()).any() || (p.array() > scene_.container.max.array()).any()) continue;
+          bool skip = false;
+          for (const Solid& solid : solids_) skip = skip || solid.sample(p).distance < 0.5f * s;
+          for (const Aabb& o : scene_.blocks) skip = skip || ((p.array() > o.min.array()).all() && (p.array() < o.max.array()).all());
+          for (size_t e = 0; e < di && !skip; ++e) skip = inside(scene_.drops[e], p);
           if (!skip) points.push_back(p);
         }
       }
