@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "sim/neighbour_grid.hpp"
 #include "sim/simd4.hpp"
@@ -359,6 +360,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const float dt2 = dt * dt;
   const float* packed = s.packed_pred.data();
   const float dt2_adhesion = dt2 * p.adhesion_acceleration;
+  static const float wall_factor = std::getenv("ARFLUID_EXP_WALL") ? std::atof(std::getenv("ARFLUID_EXP_WALL")) : 1.0f;
   const bool gradient = p.surface_model == 2, csf = p.surface_model == 3;
   const f4 dt2_surface = splat(dt2 * p.gradient_force), four_over_h2 = splat(4.0f / (h * h));
   const int64_t busy_from = now_ns();
@@ -411,13 +413,13 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
     if (csf_i) {
       const float den = simd::sum_lanes(kden);
-      const float kappa = den > 0.3f * p.spacing * p.spacing ? std::clamp(-2.0f * simd::sum_lanes(knum) / den, -1.0f / h, 1.0f / h) : 0.0f;
+      const float kappa = std::clamp(-2.0f * simd::sum_lanes(knum) / std::max(den, p.csf_min_den * p.spacing * p.spacing), -1.0f / h, 1.0f / h);
       dx += (dt2 * p.csf_force * kappa * mi[3] * s.surface_pressure[i]) * Vector3f(mi[0], mi[1], mi[2]);
     }
     // The walls' virtual liquid is not part of the surface energy: it pushes with P less the surface's tension.
     const float Pi_walls = Pi + (gradient ? 0.0f : s.surface_pressure[i]);
     for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion) {
-      dx += (dt2 * (Pi_walls * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
+      dx += (wall_factor * dt2 * (Pi_walls * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include "sim/surface_energy.hpp"
 #include "sim/wall_weight.hpp"
 
@@ -65,7 +66,8 @@ SimParameters derive_parameters(const SceneDesc& s) {
   // liquid keeps its viscosity, anti-clustering and springs whatever its
   // compressibility (each is the value it had when c was 7 v_ref).
   const double v2 = static_cast<double>(p.reference_speed) * p.reference_speed;
-  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(0.1 * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
+  const double knf = std::getenv("ARFLUID_EXP_KNF") ? std::atof(std::getenv("ARFLUID_EXP_KNF")) : 1.0;
+  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(knf * 0.1 * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
   // Zero stress at a free surface: k (ρ − ρ_P) S1 + k_near ρ_near S2 = 0 at ρ = ρ0 (README).
   p.pressure_density = p.rest_density + static_cast<float>(p.near_stiffness / p.stiffness * lattice.near_density *
                                                            lattice.second_moment / lattice.first_moment);
@@ -84,6 +86,9 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.max_substeps = f.max_substeps.value_or(64);
   p.surface_tension = f.surface_tension.value_or(kWaterSurfaceTension);
   p.mass_density = f.mass_density.value_or(kWaterDensity);
+  p.tension_free = std::getenv("ARFLUID_EXP_TF") != nullptr;
+  p.surface_model = std::getenv("ARFLUID_EXP_MODEL") ? std::atoi(std::getenv("ARFLUID_EXP_MODEL")) : 3;
+  p.csf_force = static_cast<float>(p.surface_tension / (surface_energy::flat_surface_gradient(p.spacing, p.h, p.csf_min_gradient) * p.mass_density * p.spacing));
   p.surface_pressure = static_cast<float>(surface_energy::surface_pressure(p.surface_tension, p.mass_density, p.rest_density, p.spacing, p.h));
   p.surface_dead_zone = static_cast<float>(surface_energy::kDeadZone);
   p.surface_knee = static_cast<float>(surface_energy::kKnee);

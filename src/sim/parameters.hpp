@@ -54,6 +54,7 @@ struct SimParameters {
   int surface_model = 1;        // experiment: 1 deficit, 2 gradient, 3 CSF
   float csf_force = 0;          // σ / (S_G ρ_m s)
   float csf_min_gradient = 0.2f;
+  float csf_min_den = 1.0f;
   float gradient_force = 0;     // gradient model's C
   float gradient_knee = 0.3f;  // P = k max(ρ − ρ_P, 0): the equation of state holds no tension
   float sound_speed = 0;

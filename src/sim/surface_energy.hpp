@@ -75,6 +75,27 @@ inline double flat_surface_sum(double s, double h, double lo, double hi) {
   return sum;
 }
 
+// Σ_layers ω |G| of a flat (001) lattice surface, ω = clamp((|G| − g_min)/g_min, 0, 1).
+inline double flat_surface_gradient(double s, double h, double g_min) {
+  const int m = static_cast<int>(std::ceil(h / s)) + 1;
+  double sum = 0;
+  for (int layer = 0; layer <= m; ++layer) {
+    double gz = 0;
+    for (int k = -layer; k <= m; ++k) {
+      for (int j = -m; j <= m; ++j) {
+        for (int i = -m; i <= m; ++i) {
+          const double x = i * s, y = j * s, z = k * s, r2 = x * x + y * y + z * z;
+          if (r2 >= h * h || r2 == 0) continue;
+          const double u = 1.0 - r2 / (h * h);
+          gz += u * u * z / h;
+        }
+      }
+    }
+    sum += std::clamp((gz - g_min) / g_min, 0.0, 1.0) * gz;
+  }
+  return sum;
+}
+
 // The surface pressure's magnitude 4 σ β / (ρ0 ρ_m h s); P_surface,i = −this · φ′(δ_i).
 inline double surface_pressure(double sigma, double mass_density, double rest_density, double s, double h) {
   if (sigma <= 0) return 0;
