@@ -3,11 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include "sim/neighbour_grid.hpp"
 #include "sim/simd4.hpp"
-#include "sim/surface_energy.hpp"
+#include "sim/surface_tension.hpp"
 
 namespace arfluid::sim {
 
@@ -86,7 +85,7 @@ inline int vectors(int count) { return (count + kLanes - 1) / kLanes; }
 
 // Calls f(z, n, a) for every wall within h of x, z its wall-weight sums, n the
 // direction they push along and a = (1 + cos θ)(1 − d/h) the shape of its
-// adhesion's pull (surface_energy.hpp): container faces (n into the liquid)
+// adhesion's pull (surface_tension.hpp): container faces (n into the liquid)
 // with their edges' double-counted overlap taken off (no adhesion), and solids
 // (n the outward normal).
 template <class F>
@@ -278,9 +277,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
-  const float inv_rest = 1.0f / p.rest_density;
-  const bool csf = p.surface_model == 3;
-  const bool gradient = p.surface_model == 2 || csf;
+  const bool tension = p.csf_force > 0.0f;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -302,7 +299,8 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
       const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
       lane_rho += w * w;
       lane_rho_near += w * w * w;
-      if (gradient) {
+      if (tension) {
+        // The colour gradient G_i = Σ u² (x_j − x_i) / h, u = 1 − q² = w (2 − w) (surface_tension.hpp).
         const f4 u = w * (splat(2.0f) - w), uu = u * u;
         gx += uu * d.x;
         gy += uu * d.y;
@@ -323,21 +321,14 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     // Padding: the sentinel with weight 0, which the displacement pass relies on.
     for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;
     float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
-    // The surface energy's tension (surface_energy.hpp), from the deficit of the liquid's own density.
-    const float surface = gradient ? 0.0f : p.surface_pressure * surface_energy::weight(1.0f - rho * inv_rest, p.surface_dead_zone, p.surface_knee);
-    if (gradient) {
+    if (tension) {
       const Vector3f G = Vector3f(simd::sum_lanes(gx), simd::sum_lanes(gy), simd::sum_lanes(gz)) * inv_h;
       const float g = G.norm();
-      if (csf) {
-        float* r = &s.packed_normal[4 * static_cast<size_t>(i)];
-        const float omega = std::clamp((g - p.csf_min_gradient) / p.csf_min_gradient, 0.0f, 1.0f);
-        store_packed(s.packed_normal, static_cast<size_t>(i), omega > 0.0f ? Vector3f(G / g) : Vector3f::Zero());
-        r[3] = omega;
-        s.surface_pressure[i] = g;
-      } else {
-      const float m = surface_energy::weight(g, p.surface_dead_zone, p.gradient_knee);
-      store_packed(s.packed_normal, static_cast<size_t>(i), m > 0.0f ? Vector3f(G * (m / g)) : Vector3f::Zero());
-      }
+      const float omega = csf::surface_weight(g);
+      float* n = &s.packed_normal[4 * static_cast<size_t>(i)];
+      const Vector3f unit = omega > 0.0f ? Vector3f(G / g) : Vector3f::Zero();
+      n[0] = unit.x(), n[1] = unit.y(), n[2] = unit.z(), n[3] = omega;
+      s.surface_gradient[i] = g;
     }
     for_each_wall(b, xi, h, 0.0f, [&](const WallSample& z, const Vector3f&, float) {
       rho += z.density;
@@ -345,9 +336,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     });
     s.density[i] = rho;
     s.near_density[i] = rho_near;
-    if (!csf) s.surface_pressure[i] = surface;
-    const float P = p.stiffness * (rho - p.pressure_density);
-    s.pressures[2 * static_cast<size_t>(i)] = (p.tension_free ? std::max(P, 0.0f) : P) - surface;
+    s.pressures[2 * static_cast<size_t>(i)] = p.stiffness * (rho - p.pressure_density);
     s.pressures[2 * static_cast<size_t>(i) + 1] = p.near_stiffness * rho_near;
   }
   s.shares.add_busy(now_ns() - busy_from);
@@ -356,13 +345,12 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
 
 void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const float h = p.h;
-  const f4 half_dt2 = splat(0.5f * dt * dt);
-  const float dt2 = dt * dt;
+  const f4 half_dt2_4 = splat(0.5f * dt * dt);
+  const float dt2 = dt * dt, half_dt2 = 0.5f * dt2;
   const float* packed = s.packed_pred.data();
   const float dt2_adhesion = dt2 * p.adhesion_acceleration;
-  static const float wall_factor = std::getenv("ARFLUID_EXP_WALL") ? std::atof(std::getenv("ARFLUID_EXP_WALL")) : 1.0f;
-  const bool gradient = p.surface_model == 2, csf = p.surface_model == 3;
-  const f4 dt2_surface = splat(dt2 * p.gradient_force), four_over_h2 = splat(4.0f / (h * h));
+  const float dt2_tension = dt2 * p.csf_force;
+  const float min_den = csf::kMinCurvatureSupport * p.spacing * p.spacing, max_curvature = 1.0f / h;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -371,11 +359,11 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     const uint32_t* list = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-    const float* mi = &s.packed_normal[4 * static_cast<size_t>(i)];
-    const f4 mxi = splat(mi[0]), myi = splat(mi[1]), mzi = splat(mi[2]);
+    const float* ni = &s.packed_normal[4 * static_cast<size_t>(i)];
+    const bool surface = dt2_tension > 0.0f && ni[3] > 0.0f;
+    const f4 nxi = splat(ni[0]), nyi = splat(ni[1]), nzi = splat(ni[2]);
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
     f4 knum = splat(0.0f), kden = splat(0.0f);
-    const bool csf_i = csf && mi[3] > 0.0f;
     for (int q = 0; q < vectors(s.close_count[i]); ++q) {
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
@@ -385,41 +373,30 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h, j, static_cast<uint32_t>(i));
       f4 Pj, Pnj;
       simd::gather_pair(s.pressures.data(), j, Pj, Pnj);
-      const f4 push = half_dt2 * ((splat(Pi) + Pj) * w + (splat(Pni) + Pnj) * w * w);
+      const f4 push = half_dt2_4 * ((splat(Pi) + Pj) * w + (splat(Pni) + Pnj) * w * w);
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
-      if (csf_i) {
-        // CSF curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²) over neighbours with a normal.
+      if (surface) {
+        // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
         f4 nxj, nyj, nzj, oj;
         simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, oj);
         const f4 f = oj * w * w;
-        const f4 dn = d.x * mxi + d.y * myi + d.z * mzi;
-        knum += f * ((nxj - mxi) * d.x + (nyj - myi) * d.y + (nzj - mzi) * d.z);
+        const f4 dn = d.x * nxi + d.y * nyi + d.z * nzi;
+        knum += f * ((nxj - nxi) * d.x + (nyj - nyi) * d.y + (nzj - nzi) * d.z);
         kden += f * (d.x * d.x + d.y * d.y + d.z * d.z - dn * dn);
-      }
-      if (gradient && !csf) {
-        f4 mxj, myj, mzj;
-        simd::gather_xyz(s.packed_normal.data(), j, mxj, myj, mzj);
-        const f4 Dx = mxi - mxj, Dy = myi - myj, Dz = mzi - mzj;
-        const f4 u = w * (splat(2.0f) - w);
-        const f4 dD = four_over_h2 * (d.x * Dx + d.y * Dy + d.z * Dz);
-        const f4 c = dt2_surface * u;
-        ax += c * (u * Dx - dD * d.x);
-        ay += c * (u * Dy - dD * d.y);
-        az += c * (u * Dz - dD * d.z);
       }
     }
     Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-    if (csf_i) {
-      const float den = simd::sum_lanes(kden);
-      const float kappa = std::clamp(-2.0f * simd::sum_lanes(knum) / std::max(den, p.csf_min_den * p.spacing * p.spacing), -1.0f / h, 1.0f / h);
-      dx += (dt2 * p.csf_force * kappa * mi[3] * s.surface_pressure[i]) * Vector3f(mi[0], mi[1], mi[2]);
+    if (surface) {
+      // CSF (surface_tension.hpp): a = σ κ n̂ ω |G| / (S ρ_m s), κ = −∇·n̂.
+      const float kappa = std::clamp(-2.0f * simd::sum_lanes(knum) / std::max(simd::sum_lanes(kden), min_den), -max_curvature, max_curvature);
+      dx += (dt2_tension * kappa * ni[3] * s.surface_gradient[i]) * Vector3f(ni[0], ni[1], ni[2]);
     }
-    // The walls' virtual liquid is not part of the surface energy: it pushes with P less the surface's tension.
-    const float Pi_walls = Pi + (gradient ? 0.0f : s.surface_pressure[i]);
+    // The walls: the gradient of the same energy as the pairs' push (the
+    // particle's own P and P_near, not a mirror pressure), and the adhesion.
     for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion) {
-      dx += (wall_factor * dt2 * (Pi_walls * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
+      dx += (half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;

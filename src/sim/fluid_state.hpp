@@ -54,7 +54,7 @@ struct FluidState {
   std::vector<Eigen::Vector3f> v_tmp;
   std::vector<Eigen::Vector3f> x_build; // positions the neighbour lists were built at
   std::vector<float> density, near_density;
-  std::vector<float> surface_pressure;  // the surface energy's tension in P (surface_energy.hpp), ≥ 0
+  std::vector<float> surface_gradient;  // |G| of the colour gradient at the last density pass (surface_tension.hpp)
   // P and P_near of particle i at [2i] and [2i + 1] (the sentinel's too: 0):
   // the displacement pass reads both of a neighbour from one cache line.
   std::vector<float> pressures;
@@ -72,7 +72,9 @@ struct FluidState {
   static constexpr size_t kPad = 4;
   std::vector<float> px, py, pz;
   std::vector<float> packed_x, packed_v, packed_pred;
-  std::vector<float> packed_normal;  // gradient surface model: m = φ′(|G|) Ĝ per particle (sentinel 0)
+  // The surface normal n̂ (inward) and surface weight ω of each particle at the
+  // last density pass (surface_tension.hpp): x, y, z, ω; the sentinel's 0.
+  std::vector<float> packed_normal;
 
   TeamShares shares;  // each thread's particles in the pair passes and contacts
 
@@ -101,7 +103,7 @@ struct FluidState {
     x_build.resize(n);
     density.resize(n);
     near_density.resize(n);
-    surface_pressure.assign(n, 0.0f);
+    surface_gradient.assign(n, 0.0f);
     pressures.assign(2 * (n + 1), 0.0f);
     neighbours.resize(n * kNeighbourSlots);
     neighbour_count.resize(n);

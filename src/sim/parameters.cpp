@@ -3,13 +3,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include "sim/surface_energy.hpp"
+#include "sim/surface_tension.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
 
 namespace {
+
+// k_near as a fraction of k at c = 7 v_ref: small enough that the liquid at
+// rest has no shear rigidity to speak of beside its surface tension (README,
+// "Surface tension and adhesion"; it was 0.1, which made the liquid an
+// elastic solid), large enough to keep particles from pairing.
+constexpr double kNearStiffness = 0.002;
 
 // The fluid's height along gravity (along z when there is none).
 float fluid_height(const SceneDesc& s) {
@@ -66,8 +71,7 @@ SimParameters derive_parameters(const SceneDesc& s) {
   // liquid keeps its viscosity, anti-clustering and springs whatever its
   // compressibility (each is the value it had when c was 7 v_ref).
   const double v2 = static_cast<double>(p.reference_speed) * p.reference_speed;
-  const double knf = std::getenv("ARFLUID_EXP_KNF") ? std::atof(std::getenv("ARFLUID_EXP_KNF")) : 1.0;
-  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(knf * 0.1 * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
+  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(kNearStiffness * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
   // Zero stress at a free surface: k (ρ − ρ_P) S1 + k_near ρ_near S2 = 0 at ρ = ρ0 (README).
   p.pressure_density = p.rest_density + static_cast<float>(p.near_stiffness / p.stiffness * lattice.near_density *
                                                            lattice.second_moment / lattice.first_moment);
@@ -86,14 +90,9 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.max_substeps = f.max_substeps.value_or(64);
   p.surface_tension = f.surface_tension.value_or(kWaterSurfaceTension);
   p.mass_density = f.mass_density.value_or(kWaterDensity);
-  p.tension_free = std::getenv("ARFLUID_EXP_TF") != nullptr;
-  p.surface_model = std::getenv("ARFLUID_EXP_MODEL") ? std::atoi(std::getenv("ARFLUID_EXP_MODEL")) : 3;
-  p.csf_force = static_cast<float>(p.surface_tension / (surface_energy::flat_surface_gradient(p.spacing, p.h, p.csf_min_gradient) * p.mass_density * p.spacing));
-  p.surface_pressure = static_cast<float>(surface_energy::surface_pressure(p.surface_tension, p.mass_density, p.rest_density, p.spacing, p.h));
-  p.surface_dead_zone = static_cast<float>(surface_energy::kDeadZone);
-  p.surface_knee = static_cast<float>(surface_energy::kKnee);
-  p.adhesion_acceleration = static_cast<float>(surface_energy::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
-  p.container_adhesion = surface_energy::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
+  p.csf_force = static_cast<float>(csf::force_coefficient(p.surface_tension, p.mass_density, p.spacing, p.h));
+  p.adhesion_acceleration = static_cast<float>(csf::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
+  p.container_adhesion = csf::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
   p.gravity = s.gravity;
   p.rate = s.rate;
   return p;

@@ -7,7 +7,7 @@
 //   k      = 6 c² / (ρ0 Σ_lattice (1 − r/h) r)    from linearising the relaxation
 //   k_near = 0.1 k₇ (k₇: k at c = 7 v_ref),  σ = 1.4 v_ref/h,  β = 0.5/h
 //   ρ_P    = ρ0 + (k_near/k) ρ_near0 S2/S1        where P = 0: the interior rests at ρ0
-//   P_s    = 4 σ β / (ρ0 ρ_m h s)                 surface energy's tension (surface_energy.hpp)
+//   CSF    = σ / (S ρ_m s),  adhesion 6 σ (1 + cos θ) / (ρ_m h²)   (surface_tension.hpp)
 // and the substep from the motion and the relaxation's stability (simulation.hpp,
 // substep_limit): Δt ≤ cfl·h of travel and c Δt ≤ relaxation_cfl·h.
 #pragma once
@@ -39,24 +39,15 @@ struct SimParameters {
   float relaxation_cfl = 0;
   int relaxation_passes = 1;  // relaxation passes per substep (Chebyshev-weighted)
   int max_substeps = 0;
-  // Surface tension and adhesion (surface_energy.hpp): σ (N/m), the liquid's
-  // mass density, the surface pressure P_s (P's units), φ's dead zone and knee
-  // (in δ), the adhesion's acceleration per unit 1 + cos θ (m/s²) and the
-  // container's 1 + cos θ (each solid carries its own).
+  // Surface tension and adhesion (surface_tension.hpp): σ (N/m), the liquid's
+  // mass density (kg/m³), the CSF coefficient σ / (S ρ_m s), the adhesion's
+  // pull per unit (1 + cos θ)(1 − d/h) (m/s²), and the container's 1 + cos θ
+  // (each solid carries its own).
   float surface_tension = 0;
   float mass_density = 0;
-  float surface_pressure = 0;
-  float surface_dead_zone = 0;
-  float surface_knee = 0;
+  float csf_force = 0;
   float adhesion_acceleration = 0;
   float container_adhesion = 0;
-  bool tension_free = false;
-  int surface_model = 1;        // experiment: 1 deficit, 2 gradient, 3 CSF
-  float csf_force = 0;          // σ / (S_G ρ_m s)
-  float csf_min_gradient = 0.2f;
-  float csf_min_den = 1.0f;
-  float gradient_force = 0;     // gradient model's C
-  float gradient_knee = 0.3f;  // P = k max(ρ − ρ_P, 0): the equation of state holds no tension
   float sound_speed = 0;
   float reference_speed = 0;
   Eigen::Vector3f gravity = Eigen::Vector3f::Zero();

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "runtime/errors.hpp"
-#include "sim/surface_energy.hpp"
+#include "sim/surface_tension.hpp"
 #include "sim/contacts.hpp"
 #include "sim/cpu_backend.hpp"
 #include "sim/solid_path.hpp"
@@ -30,7 +30,7 @@ Solid make_solid(const SolidDesc& d, const Eigen::Isometry3f& T_world_solid) {
   s.radius = d.radius;
   s.half_extents = d.half_extents;
   s.half_length = d.half_length;
-  s.adhesion = surface_energy::adhesion_of_contact_angle(d.contact_angle.value_or(kDefaultContactAngle));
+  s.adhesion = csf::adhesion_of_contact_angle(d.contact_angle.value_or(kDefaultContactAngle));
   s.R_world_solid = T_world_solid.linear();
   s.t_world_solid = T_world_solid.translation();
   return s;

@@ -32,7 +32,7 @@ struct Solid {
   Eigen::Vector3f t_world_solid = Eigen::Vector3f::Zero();
   Eigen::Vector3f linear_velocity = Eigen::Vector3f::Zero();   // of the solid's origin (m/s)
   Eigen::Vector3f angular_velocity = Eigen::Vector3f::Zero();  // (rad/s)
-  float adhesion = 0;  // 1 + cos θ of its contact angle θ (surface_energy.hpp)
+  float adhesion = 0;  // 1 + cos θ of its contact angle θ (surface_tension.hpp)
 
   // A sphere bounding the solid: cheap rejection of particles far away.
   float bounding_radius() const {
