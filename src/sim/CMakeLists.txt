@@ -40,6 +40,8 @@ arfluid_add_test(NAME sim_core_test SOURCES tests/test_core.cpp
   LIBS arfluid_sim LABELS "sim;sanitize" TIMEOUT 120)
 arfluid_add_test(NAME sim_physics_test SOURCES tests/test_physics.cpp
   LIBS arfluid_sim LABELS "sim" TIMEOUT 300)
+arfluid_add_test(NAME sim_surface_tension_test SOURCES tests/test_surface_tension.cpp
+  LIBS arfluid_sim LABELS "sim" TIMEOUT 300)
 arfluid_add_test(NAME sim_step_rule_test SOURCES tests/test_step_rule.cpp
   LIBS arfluid_sim LABELS "sim" TIMEOUT 120)
 

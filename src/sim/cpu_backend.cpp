@@ -228,6 +228,11 @@ StepTotals CpuBackend::end_step() {
   return t;
 }
 
+void CpuBackend::upload_velocities(const FluidState& state) {
+  // The state is this backend's own; the passes read neighbours' velocities from packed_v.
+  for (size_t i = 0; i < state.size(); ++i) store_packed(state_.packed_v, i, state.v[i]);
+}
+
 std::unique_ptr<SolverBackend> make_cpu_backend(const SolverSetup& setup) { return std::make_unique<CpuBackend>(setup); }
 
 }  // namespace arfluid::sim

@@ -36,6 +36,7 @@ class CpuBackend final : public SolverBackend {
   StepTotals end_step() override;
 
   void download(FluidState&) override {}
+  void upload_velocities(const FluidState& state) override;
   void wait() override {}
   uint64_t list_builds() const override { return list_builds_; }
   float list_skin() const override { return skin_; }

@@ -92,6 +92,7 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.mass_density = f.mass_density.value_or(kWaterDensity);
   p.csf_force = static_cast<float>(csf::force_coefficient(p.surface_tension, p.mass_density, p.spacing, p.h));
   p.adhesion_acceleration = static_cast<float>(csf::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
+  p.capillary_cfl = f.capillary_cfl.value_or(0.25f);
   p.container_adhesion = csf::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
   p.gravity = s.gravity;
   p.rate = s.rate;

@@ -67,7 +67,8 @@ struct FluidOverrides {
   std::optional<float> relaxation_cfl;       // relaxation's limit: c·Δt ≤ relaxation_passes·relaxation_cfl·h
   std::optional<int> relaxation_passes;      // relaxation passes per substep (Chebyshev-weighted), 1 to 4
   std::optional<int> max_substeps;           // substeps per scene step, at most
-  std::optional<float> surface_tension;      // sigma (N/m); 0 turns the cohesion off
+  std::optional<float> surface_tension;      // sigma (N/m); 0 turns surface tension and adhesion off
+  std::optional<float> capillary_cfl;        // capillary step limit: Δt ≤ this · √(ρ_m s³ / (2π σ))
   std::optional<float> mass_density;         // kg/m^3, for the surface tension's accelerations
 };
 

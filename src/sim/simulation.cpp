@@ -64,6 +64,12 @@ float substep_limit(const SimParameters& p, float particle_speed) {
   // The relaxation: Δt² k enters each substep; it is stable while c Δt ≤ relaxation_cfl·h,
   // and n Chebyshev-weighted passes hold the same over n times the step.
   float dt = std::min(dt_motion, static_cast<float>(p.relaxation_passes) * p.relaxation_cfl * p.h / p.sound_speed);
+  // Capillary waves of the shortest wavelength the particles carry (Brackbill,
+  // Kothe & Zemach 1992): Δt ≤ capillary_cfl √(ρ_m s³ / (2π σ)); at 0.5 a
+  // weightless 1 cm cube of water at 1 mm threw particles out after 1.4 s.
+  if (p.surface_tension > 0) {
+    dt = std::min(dt, p.capillary_cfl * std::sqrt(p.mass_density * p.spacing * p.spacing * p.spacing / (6.2831853f * p.surface_tension)));
+  }
   // Springs likewise (Δt² k_s), their wave speed h √(10 k_s) in the place of c.
   if (p.springs && p.spring_stiffness > 0) dt = std::min(dt, p.relaxation_cfl / std::sqrt(10.0f * p.spring_stiffness));
   return dt;
@@ -94,6 +100,12 @@ const FluidState& Simulation::state() const {
     host_stale_ = false;
   }
   return state_;
+}
+
+void Simulation::add_velocity(const std::function<Vector3f(const Vector3f&)>& dv) {
+  state();  // the host copy up to date
+  for (size_t i = 0; i < state_.size(); ++i) state_.v[i] += dv(state_.x[i]);
+  backend_->upload_velocities(state_);
 }
 
 void Simulation::fill_blocks(const std::string& source) {

@@ -92,6 +92,10 @@ class Simulation {
   // The host copy of the particles, up to date. Of the backend's scratch arrays
   // only the CPU's are meaningful here.
   const FluidState& state() const;
+  // Adds dv(x) to every particle's velocity (experiments and tests: a kick of
+  // a given flow field). Backends that keep the particles elsewhere may refuse
+  // (SolverBackend::upload_velocities).
+  void add_velocity(const std::function<Eigen::Vector3f(const Eigen::Vector3f&)>& dv);
   // The backend the passes run on.
   const SolverBackend& backend() const { return *backend_; }
   // Everything the backend was given has finished (for timing).

@@ -26,6 +26,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 
 #include "sim/fluid_state.hpp"
@@ -88,6 +89,12 @@ class SolverBackend {
 
   // The host state up to date (the GPU copies its particles back when they changed).
   virtual void download(FluidState& state) = 0;
+  // Takes the host state's velocities as they are (Simulation::add_velocity);
+  // a backend that cannot throws std::logic_error.
+  virtual void upload_velocities(const FluidState& state) {
+    (void)state;
+    throw std::logic_error(std::string(name()) + ": velocities cannot be set from the host");
+  }
   // Everything enqueued has finished (benchmarks time batches of substeps with it).
   virtual void wait() = 0;
 

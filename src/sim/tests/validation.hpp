@@ -203,23 +203,33 @@ inline void tank_at_rest_settles(const BackendFactory& backend) {
   EXPECT_LT(settled, first / 10) << sim.backend().name();
   EXPECT_LT(settled, 2e-4) << sim.backend().name() << ": mean KE per unit mass (J/kg) over the last second";
 
-  // Interior: more than h from every wall and below the surface layer.
-  double sum = 0;
+  // Interior: more than h from every wall and below the surface layer. Its
+  // density is the hydrostatic compression g (H − z) / c² (c the liquid's
+  // sound speed, H the fill height), up to 2 % particle by particle (the
+  // liquid is not a lattice: without the near pressure's rigidity its
+  // particles settle disordered).
+  const float g = p.gravity.norm(), c2 = p.sound_speed * p.sound_speed;
+  double sum = 0, sum_dev = 0;
   int count = 0;
-  float worst = 0;
+  float worst = 0, worst_dev = 0;
   for (size_t i = 0; i < sim.particle_count(); ++i) {
     const Vector3f x = sim.positions()[i];
     if (x.x() < p.h || x.x() > 0.2f - p.h || x.y() < p.h || x.y() > 0.1f - p.h || x.z() < p.h || x.z() > 0.1f - 2 * p.h) continue;
     const float rel = sim.densities()[i] / p.rest_density - 1.0f;
+    const float dev = rel - g * (0.1f - x.z()) / c2;
     sum += rel;
+    sum_dev += dev;
     worst = std::max(worst, std::abs(rel));
+    worst_dev = std::max(worst_dev, std::abs(dev));
     ++count;
   }
-  std::printf("tank at rest on %s: KE first window %.3g, last second %.3g J/kg; interior density mean %+.4f worst %.4f (%d particles)\n",
-              sim.backend().name(), first, settled, sum / count, worst, count);
+  std::printf("tank at rest on %s: KE first window %.3g, last second %.3g J/kg; interior density mean %+.4f worst %.4f, "
+              "from hydrostatic mean %+.4f worst %.4f (%d particles)\n",
+              sim.backend().name(), first, settled, sum / count, worst, sum_dev / count, worst_dev, count);
   ASSERT_GT(count, 50);
   EXPECT_LT(std::abs(sum / count), 0.03) << sim.backend().name() << ": mean interior density vs rest";
-  EXPECT_LT(worst, 0.03) << sim.backend().name() << ": worst interior density vs rest";
+  EXPECT_LT(std::abs(sum_dev / count), 0.005) << sim.backend().name() << ": mean interior density vs hydrostatic";
+  EXPECT_LT(worst_dev, 0.02) << sim.backend().name() << ": worst interior density vs hydrostatic";
 
   // Free surface: the top particle of every 2 x 2 spacing patch (the particles no
   // longer stand in lattice columns) lies within one spacing of the others.
