@@ -125,7 +125,7 @@ struct Reader {
   }
 
   SolidDesc solid(const SceneNode& n, const std::string& key) const {
-    only_keys(n, key, {"type", "radius", "half_extents", "half_length", "attach", "position", "rotation", "path"});
+    only_keys(n, key, {"type", "radius", "half_extents", "half_length", "attach", "position", "rotation", "path", "contact_angle"});
     SolidDesc d;
     if (n["type"].empty()) fail(key + ".type", "missing (sphere, box or capsule)");
     const std::string type = text(n["type"], key + ".type");
@@ -164,6 +164,7 @@ struct Reader {
     }
     if (!n["position"].empty()) d.position = position(n["position"], key + ".position");
     if (!n["rotation"].empty()) d.rotation = quat(n["rotation"], key + ".rotation");
+    if (!n["contact_angle"].empty()) d.contact_angle = static_cast<float>(number_in(n["contact_angle"], key + ".contact_angle", 0, 180, "degrees"));
     const SceneNode& path = n["path"];
     if (!path.empty()) {
       if (!path.is_seq()) fail(key + ".path", "expected a sequence of keyframes {t, position, rotation}");
@@ -181,11 +182,27 @@ struct Reader {
     return d;
   }
 
+  // A drop: {centre, radius} (a sphere) or {centre, radii: [a, b, c]} (an ellipsoid).
+  Drop drop(const SceneNode& n, const std::string& key) const {
+    only_keys(n, key, {"centre", "radius", "radii"});
+    if (n["centre"].empty()) fail(key + ".centre", "missing");
+    if (n["radius"].empty() == n["radii"].empty()) fail(key, "needs radius (a sphere) or radii (an ellipsoid), one of them");
+    Drop d;
+    d.centre = position(n["centre"], key + ".centre");
+    if (!n["radius"].empty()) {
+      d.radii = Eigen::Vector3f::Constant(static_cast<float>(number_in(n["radius"], key + ".radius", 0, kMaxSizeM, "m")));
+    } else {
+      d.radii = vec3(n["radii"], key + ".radii");
+      for (int a = 0; a < 3; ++a) in_range(d.radii[a], key + ".radii", 0, kMaxSizeM, "m");
+    }
+    return d;
+  }
+
   FluidOverrides fluid(const SceneNode& n) const {
     only_keys(n, "fluid",
               {"smoothing_radius", "rest_density", "stiffness", "near_stiffness", "viscosity_linear", "viscosity_quadratic",
                "springs", "spring_stiffness", "plasticity", "yield_ratio", "friction", "restitution", "max_speed", "cfl",
-               "relaxation_cfl", "relaxation_passes", "max_substeps"});
+               "relaxation_cfl", "relaxation_passes", "max_substeps", "surface_tension", "mass_density", "capillary_cfl"});
     const std::string p = "fluid.";
     FluidOverrides f;
     f.smoothing_radius = opt_float(n, "smoothing_radius", p);
@@ -203,6 +220,9 @@ struct Reader {
     f.max_speed = opt_float(n, "max_speed", p);
     f.cfl = opt_float(n, "cfl", p);
     f.relaxation_cfl = opt_float(n, "relaxation_cfl", p);
+    f.surface_tension = opt_float(n, "surface_tension", p);
+    f.mass_density = opt_float(n, "mass_density", p);
+    f.capillary_cfl = opt_float(n, "capillary_cfl", p);
     if (!n["relaxation_passes"].empty()) {
       if (!n["relaxation_passes"].is_int()) fail("fluid.relaxation_passes", "expected a whole number");
       f.relaxation_passes = static_cast<int>(n["relaxation_passes"].number);
@@ -222,6 +242,10 @@ void check_physics(const SceneDesc& s, const Reader& r) {
   double particles = 0;
   for (const Aabb& b : s.blocks) {
     const Eigen::Vector3d cells = ((b.max - b.min) / s.particle_spacing).cast<double>();
+    particles += std::ceil(cells.x()) * std::ceil(cells.y()) * std::ceil(cells.z());
+  }
+  for (const Drop& d : s.drops) {
+    const Eigen::Vector3d cells = (2.0f * d.radii / s.particle_spacing).cast<double>();
     particles += std::ceil(cells.x()) * std::ceil(cells.y()) * std::ceil(cells.z());
   }
   const std::string memory = particle_memory_fault(particles, "particles at particle_spacing " + fmt(s.particle_spacing) + " m");
@@ -247,6 +271,9 @@ void check_physics(const SceneDesc& s, const Reader& r) {
   if (f.cfl) r.in_range(*f.cfl, "fluid.cfl", 1e-3, 1, "");
   if (f.relaxation_cfl) r.in_range(*f.relaxation_cfl, "fluid.relaxation_cfl", 1e-3, 2, "");
   if (f.max_substeps) r.in_range(*f.max_substeps, "fluid.max_substeps", 1, 1000, "substeps");
+  if (f.surface_tension) r.in_range(*f.surface_tension, "fluid.surface_tension", 0, 10, "N/m (water 0.072)");
+  if (f.mass_density) r.in_range(*f.mass_density, "fluid.mass_density", 1, 1e5, "kg/m^3 (water 998)");
+  if (f.capillary_cfl) r.in_range(*f.capillary_cfl, "fluid.capillary_cfl", 1e-3, 2, "");
 }
 
 }  // namespace
@@ -264,7 +291,7 @@ SceneDesc load_scene(const std::string& path) {
   const SceneNode root = read_scene_tree(path);
   const Reader r{path};
   SceneDesc s;
-  r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "solids", "fluid"});
+  r.only_keys(root, "", {"particle_spacing", "gravity", "rate", "container", "blocks", "drops", "solids", "fluid"});
   if (root["particle_spacing"].empty()) r.fail("particle_spacing", "missing");
   s.particle_spacing = static_cast<float>(r.number_in(root["particle_spacing"], "particle_spacing", 1e-4, 1, "m"));
   if (!root["gravity"].empty()) {
@@ -273,11 +300,22 @@ SceneDesc load_scene(const std::string& path) {
   }
   if (!root["rate"].empty()) s.rate = r.number_in(root["rate"], "rate", 1, 100000, "steps per second");
   if (root["container"].empty()) r.fail("container", "missing (a box {min, max} the fluid stays inside)");
-  s.container = r.box(root["container"], "container");
+  {
+    // The container is a box {min, max} with, optionally, the contact angle of its walls.
+    SceneNode box = root["container"];
+    if (box.is_map() && !box["contact_angle"].empty()) {
+      s.container_contact_angle = static_cast<float>(r.number_in(box["contact_angle"], "container.contact_angle", 0, 180, "degrees"));
+      std::erase_if(box.entries, [](const auto& e) { return e.first == "contact_angle"; });
+    }
+    s.container = r.box(box, "container");
+  }
   const SceneNode& blocks = root["blocks"];
-  if (blocks.empty()) r.fail("blocks", "the scene has no fluid (no blocks)");
-  if (!blocks.is_seq()) r.fail("blocks", "expected a sequence of {min, max} boxes");
+  const SceneNode& drops = root["drops"];
+  if (blocks.empty() && drops.empty()) r.fail("blocks", "the scene has no fluid (no blocks or drops)");
+  if (!blocks.empty() && !blocks.is_seq()) r.fail("blocks", "expected a sequence of {min, max} boxes");
   for (size_t i = 0; i < blocks.size(); ++i) s.blocks.push_back(r.box(blocks[i], "blocks[" + std::to_string(i) + "]"));
+  if (!drops.empty() && !drops.is_seq()) r.fail("drops", "expected a sequence of {centre, radius} drops");
+  for (size_t i = 0; i < drops.size(); ++i) s.drops.push_back(r.drop(drops[i], "drops[" + std::to_string(i) + "]"));
   const SceneNode& solids = root["solids"];
   if (!solids.empty()) {
     if (!solids.is_seq()) r.fail("solids", "expected a sequence of solids");

@@ -28,12 +28,16 @@ std::string write_scene(const std::string& name, const std::string& text) {
 const char* kGood = R"(particle_spacing: 0.01
 rate: 240
 gravity: [0, 0, -9.0]
-container: { min: [0, 0, 0], max: [0.5, 0.2, 0.4] }
+container: { min: [0, 0, 0], max: [0.5, 0.2, 0.4], contact_angle: 40 }
 blocks:
   - { min: [0, 0, 0], max: [0.1, 0.2, 0.2] }
+drops:
+  - { centre: [0.3, 0.1, 0.3], radius: 0.02 }
+  - { centre: [0.3, 0.1, 0.3], radii: [0.01, 0.02, 0.03] }
 solids:
   - type: sphere
     radius: 0.03
+    contact_angle: 120
     attach: tool
     position: [0.0, 0.0, 0.05]
     rotation: [1, 0, 0, 0]
@@ -51,6 +55,9 @@ fluid:
   springs: 1
   relaxation_cfl: 0.3
   max_substeps: 12
+  surface_tension: 0.05
+  mass_density: 1200
+  capillary_cfl: 0.2
 )";
 
 // Replaces `from` in kGood by `to` (once) and expects the load to fail with all `needles` in the message.
@@ -98,6 +105,16 @@ TEST(SceneFile, ReadsEveryKey) {
   EXPECT_EQ(s.fluid.max_substeps, 12);
   EXPECT_EQ(s.fluid.relaxation_cfl, 0.3f);
   EXPECT_FALSE(s.fluid.near_stiffness.has_value());
+  EXPECT_EQ(s.container_contact_angle, 40.0f);
+  ASSERT_EQ(s.drops.size(), 2u);
+  EXPECT_FLOAT_EQ(s.drops[0].radii.y(), 0.02f);
+  EXPECT_FLOAT_EQ(s.drops[1].radii.z(), 0.03f);
+  EXPECT_FLOAT_EQ(s.drops[1].centre.x(), 0.3f);
+  EXPECT_EQ(s.solids[0].contact_angle, 120.0f);
+  EXPECT_FALSE(s.solids[1].contact_angle.has_value());
+  EXPECT_EQ(s.fluid.surface_tension, 0.05f);
+  EXPECT_EQ(s.fluid.mass_density, 1200.0f);
+  EXPECT_EQ(s.fluid.capillary_cfl, 0.2f);
 }
 
 TEST(SceneFile, DefaultsGravityAndRate) {
@@ -115,13 +132,17 @@ TEST(SceneFile, RejectsBadInputNamingTheKey) {
   expect_rejected("rate: 240", "rate: 240\nrate: 120", {"rate", "given twice"});
   expect_rejected("  stiffness: 1500", "  stiffness: 1.0e30", {"fluid.stiffness", "outside the sane range", "times the default"});
   expect_rejected("  relaxation_cfl: 0.3", "  relaxation_cfl: 5", {"fluid.relaxation_cfl", "outside the sane range"});
+  expect_rejected("contact_angle: 120", "contact_angle: 200", {"solids[0].contact_angle", "outside the sane range"});
+  expect_rejected("contact_angle: 40", "contact_angle: -1", {"container.contact_angle", "outside the sane range"});
+  expect_rejected("  surface_tension: 0.05", "  surface_tension: 50", {"fluid.surface_tension", "outside the sane range"});
+  expect_rejected("radius: 0.02 }", "radius: 0.02, radii: [1, 1, 1] }", {"drops[0]", "one of them"});
   expect_rejected("particle_spacing: 0.01", "particle_spacing: 0.0001", {"blocks", "particles", "GB"});
   expect_rejected("type: sphere", "type: torus", {"solids[0].type", "torus"});
   expect_rejected("rate: 240", "rate: 240\nviscosity: 3", {"viscosity", "unknown key"});
   expect_rejected("  stiffness: 1500", "  stiffnes: 1500", {"fluid.stiffnes", "unknown key"});
   expect_rejected("max: [0.1, 0.2, 0.2]", "max: [0.1, 0.2, 0.9]", {"blocks[0]", "not inside the container"});
-  expect_rejected("blocks:\n  - { min: [0, 0, 0], max: [0.1, 0.2, 0.2] }", "blocks: []", {"blocks", "no fluid"});
-  expect_rejected("blocks:\n  - { min: [0, 0, 0], max: [0.1, 0.2, 0.2] }", "", {"blocks", "no fluid"});
+  expect_rejected("blocks:\n  - { min: [0, 0, 0], max: [0.1, 0.2, 0.2] }\ndrops:\n  - { centre: [0.3, 0.1, 0.3], radius: 0.02 }\n  - { centre: [0.3, 0.1, 0.3], radii: [0.01, 0.02, 0.03] }", "blocks: []", {"blocks", "no fluid"});
+  expect_rejected("blocks:\n  - { min: [0, 0, 0], max: [0.1, 0.2, 0.2] }\ndrops:\n  - { centre: [0.3, 0.1, 0.3], radius: 0.02 }\n  - { centre: [0.3, 0.1, 0.3], radii: [0.01, 0.02, 0.03] }", "", {"blocks", "no fluid"});
   expect_rejected("radius: 0.03", "radius: [1, 2]", {"solids[0].radius", "number"});
   expect_rejected("    half_length: 0.05\n", "", {"solids[1].half_length", "missing"});
   expect_rejected("position: [0.0, 0.0, 0.05]", "position: [0.0, 0.05]", {"solids[0].position", "3 numbers"});
@@ -129,7 +150,7 @@ TEST(SceneFile, RejectsBadInputNamingTheKey) {
   expect_rejected("{ t: 1.0,", "{ t: 0.0,", {"solids[1].path[1].t", "increase"});
   expect_rejected("attach: tool", "attach: hand", {"solids[0].attach", "hand"});
   expect_rejected("springs: 1", "springs: maybe", {"fluid.springs"});
-  expect_rejected("container: { min: [0, 0, 0], max: [0.5, 0.2, 0.4] }", "container: { min: [0, 0, 0], max: [0.5, 0.2, 0] }",
+  expect_rejected("container: { min: [0, 0, 0], max: [0.5, 0.2, 0.4], contact_angle: 40 }", "container: { min: [0, 0, 0], max: [0.5, 0.2, 0] }",
                   {"container", "exceed"});
 }
 
