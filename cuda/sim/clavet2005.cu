@@ -88,7 +88,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
   const float Pi = p.pressure[i], Pni = p.near_pressure[i];
-  const float half_dt2 = 0.5f * dt * dt, dt2 = dt * dt;
+  const float half_dt2 = 0.5f * dt * dt;
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   for_each_candidate(g, xi, c.h + drift_reach(totals), [&](uint32_t j) {
     if (j == static_cast<uint32_t>(i)) return;
@@ -100,7 +100,8 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
     const float push = half_dt2 * ((Pi + __ldg(&p.pressure[j])) * w + (Pni + __ldg(&p.near_pressure[j])) * w * w);
     dx -= push * e;
   });
-  for_each_wall(b, xi, c.h, [&](float4 z, float3 n) { dx += (dt2 * (Pi * z.z + Pni * z.w)) * n; });
+  // The gradient of the pairs' energy (the particle's own P), as on the CPU (src/sim/README.md).
+  for_each_wall(b, xi, c.h, [&](float4 z, float3 n) { dx += (half_dt2 * (Pi * z.z + Pni * z.w)) * n; });
   p.x_relaxed[i] = record(xi + dx);
   const float3 moved = xi + dx - xyz(p.x[i]);
   moved2 = dot(moved, moved);

@@ -267,8 +267,9 @@ inline double corner_ratio(const Simulation& sim) {
   return rmax / r_eq;
 }
 
-// No gravity: surface tension (the negative pressure of Clavet's density term
-// at the surface) pulls a cube of liquid towards a sphere. A cube's principal
+// No gravity: surface tension (the CSF of surface_tension.hpp, and what is
+// left of the negative pressure of Clavet's density term at the surface)
+// pulls a cube of liquid towards a sphere. A cube's principal
 // radii of gyration are already equal, so the cube is also judged by its corners.
 inline void drop_cube_relaxes_towards_a_sphere(const BackendFactory& backend) {
   Simulation sim(drop(Vector3f::Constant(0.05f)), "drop", backend);
