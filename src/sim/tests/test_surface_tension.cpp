@@ -85,7 +85,9 @@ void expect_rayleigh_period(float R, float s) {
   sim.add_velocity([&](const Vector3f& x) { return Vector3f(A * Vector3f(-(x - c).x(), -(x - c).y(), 2 * (x - c).z())); });
   std::vector<double> t, D;
   for (int k = 0; k <= 0.8 * 480; ++k) {
-    if (k > 0) ASSERT_TRUE(sim.step());
+    if (k > 0) {
+      ASSERT_TRUE(sim.step());
+    }
     t.push_back(k / 480.0);
     D.push_back(deformation(sim));
   }
