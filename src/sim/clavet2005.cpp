@@ -6,6 +6,7 @@
 
 #include "sim/neighbour_grid.hpp"
 #include "sim/simd4.hpp"
+#include "sim/surface_tension.hpp"
 
 namespace arfluid::sim {
 
@@ -82,12 +83,15 @@ inline Unit unit_of(const Offsets& d, f4 r, float min_r, const uint32_t* j, uint
 
 inline int vectors(int count) { return (count + kLanes - 1) / kLanes; }
 
-// Calls f(z, n) for every wall within h of x, z its wall-weight sums and n the
-// direction they push along: container faces (n into the liquid) with their
-// edges' double-counted overlap taken off, and solids (n the outward normal).
+// Calls f(z, n, a) for every wall within h of x, z its wall-weight sums, n the
+// direction they push along and a = (1 + cos θ)(1 − d/h) the shape of its
+// adhesion's pull (surface_tension.hpp): container faces (n into the liquid)
+// with their edges' double-counted overlap taken off (no adhesion), and solids
+// (n the outward normal).
 template <class F>
-inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f) {
+inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, float container_adhesion, F&& f) {
   const WallWeight& ww = *b.wall_weight;
+  const float inv_h = 1.0f / h;
   float d[3];
   float sign[3];
   bool near[3];
@@ -98,21 +102,21 @@ inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, F&& f
     d[a] = std::min(d_lo, d_hi);
     sign[a] = d_lo <= d_hi ? 1.0f : -1.0f;
     near[a] = d[a] < h;
-    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)));
-    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)));
+    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)), container_adhesion * (1.0f - d_lo * inv_h));
+    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)), container_adhesion * (1.0f - d_hi * inv_h));
   }
   for (int a = 0; a < 3; ++a) {
     for (int c = a + 1; c < 3; ++c) {
       if (!near[a] || !near[c]) continue;
       const WallSample ea = ww.edge(d[a], d[c]), ec = ww.edge(d[c], d[a]);
-      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)));
-      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)));
+      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)), 0.0f);
+      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)), 0.0f);
     }
   }
   for (const Solid& solid : b.solids) {
     if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= h) continue;
     const SdfSample sdf = solid.sample(x);
-    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal);
+    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal, solid.adhesion * (1.0f - std::max(sdf.distance, 0.0f) * inv_h));
   }
 }
 
@@ -273,6 +277,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
+  const bool tension = p.csf_force > 0.0f;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -285,6 +290,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     const int count = lists == ListKind::close ? s.close_count[i] : s.neighbour_count[i];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
     f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
+    f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
     int kept = 0;
     for (int q = 0; q < vectors(count); ++q) {
       const uint32_t* j = list + q * kLanes;
@@ -293,6 +299,13 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
       const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
       lane_rho += w * w;
       lane_rho_near += w * w * w;
+      if (tension) {
+        // The colour gradient G_i = Σ u² (x_j − x_i) / h, u = 1 − q² = w (2 − w) (surface_tension.hpp).
+        const f4 u = w * (splat(2.0f) - w), uu = u * u;
+        gx += uu * d.x;
+        gy += uu * d.y;
+        gz += uu * d.z;
+      }
       // Branch-free append to the close list, as in the list build (the sentinel lies far away).
       const int keep = simd::bits(r < close_radius);
       const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
@@ -308,7 +321,16 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     // Padding: the sentinel with weight 0, which the displacement pass relies on.
     for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;
     float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
-    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f&) {
+    if (tension) {
+      const Vector3f G = Vector3f(simd::sum_lanes(gx), simd::sum_lanes(gy), simd::sum_lanes(gz)) * inv_h;
+      const float g = G.norm();
+      const float omega = csf::surface_weight(g);
+      float* n = &s.packed_normal[4 * static_cast<size_t>(i)];
+      const Vector3f unit = omega > 0.0f ? Vector3f(G / g) : Vector3f::Zero();
+      n[0] = unit.x(), n[1] = unit.y(), n[2] = unit.z(), n[3] = omega;
+      s.surface_gradient[i] = g;
+    }
+    for_each_wall(b, xi, h, 0.0f, [&](const WallSample& z, const Vector3f&, float) {
       rho += z.density;
       rho_near += z.near_density;
     });
@@ -323,9 +345,12 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
 
 void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const float h = p.h;
-  const f4 half_dt2 = splat(0.5f * dt * dt);
-  const float dt2 = dt * dt;
+  const f4 half_dt2_4 = splat(0.5f * dt * dt);
+  const float dt2 = dt * dt, half_dt2 = 0.5f * dt2;
   const float* packed = s.packed_pred.data();
+  const float dt2_adhesion = dt2 * p.adhesion_acceleration;
+  const float dt2_tension = dt2 * p.csf_force;
+  const float min_den = csf::kMinCurvatureSupport * p.spacing * p.spacing, max_curvature = 1.0f / h;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -334,7 +359,11 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     const uint32_t* list = &s.close[static_cast<size_t>(i) * kNeighbourSlots];
     const float* weight = &s.pair_weight[static_cast<size_t>(i) * kNeighbourSlots];
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
+    const float* ni = &s.packed_normal[4 * static_cast<size_t>(i)];
+    const bool surface = dt2_tension > 0.0f && ni[3] > 0.0f;
+    const f4 nxi = splat(ni[0]), nyi = splat(ni[1]), nzi = splat(ni[2]);
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
+    f4 knum = splat(0.0f), kden = splat(0.0f);
     for (int q = 0; q < vectors(s.close_count[i]); ++q) {
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
@@ -344,14 +373,30 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h, j, static_cast<uint32_t>(i));
       f4 Pj, Pnj;
       simd::gather_pair(s.pressures.data(), j, Pj, Pnj);
-      const f4 push = half_dt2 * ((splat(Pi) + Pj) * w + (splat(Pni) + Pnj) * w * w);
+      const f4 push = half_dt2_4 * ((splat(Pi) + Pj) * w + (splat(Pni) + Pnj) * w * w);
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
+      if (surface) {
+        // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
+        f4 nxj, nyj, nzj, oj;
+        simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, oj);
+        const f4 f = oj * w * w;
+        const f4 dn = d.x * nxi + d.y * nyi + d.z * nzi;
+        knum += f * ((nxj - nxi) * d.x + (nyj - nyi) * d.y + (nzj - nzi) * d.z);
+        kden += f * (d.x * d.x + d.y * d.y + d.z * d.z - dn * dn);
+      }
     }
     Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-    for_each_wall(b, xi, h, [&](const WallSample& z, const Vector3f& normal) {
-      dx += (dt2 * (Pi * z.push + Pni * z.near_push)) * normal;
+    if (surface) {
+      // CSF (surface_tension.hpp): a = σ κ n̂ ω |G| / (S ρ_m s), κ = −∇·n̂.
+      const float kappa = std::clamp(-2.0f * simd::sum_lanes(knum) / std::max(simd::sum_lanes(kden), min_den), -max_curvature, max_curvature);
+      dx += (dt2_tension * kappa * ni[3] * s.surface_gradient[i]) * Vector3f(ni[0], ni[1], ni[2]);
+    }
+    // The walls: the gradient of the same energy as the pairs' push (the
+    // particle's own P and P_near, not a mirror pressure), and the adhesion.
+    for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion) {
+      dx += (half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;

@@ -3,17 +3,27 @@
 
 #include <algorithm>
 #include <cmath>
-
+#include "sim/surface_tension.hpp"
 #include "sim/wall_weight.hpp"
 
 namespace arfluid::sim {
 
 namespace {
 
+// k_near as a fraction of k at c = 7 v_ref: small enough that the liquid at
+// rest has no shear rigidity to speak of beside its surface tension (README,
+// "Surface tension and adhesion"; it was 0.1, which made the liquid an
+// elastic solid), large enough to keep particles from pairing.
+constexpr double kNearStiffness = 0.002;
+
 // The fluid's height along gravity (along z when there is none).
 float fluid_height(const SceneDesc& s) {
   const Eigen::Vector3f down = s.gravity.norm() > 0 ? Eigen::Vector3f(s.gravity.normalized()) : Eigen::Vector3f(0, 0, -1);
   float lo = INFINITY, hi = -INFINITY;
+  for (const Drop& d : s.drops) {
+    lo = std::min(lo, -down.dot(d.centre) - d.radii.maxCoeff());
+    hi = std::max(hi, -down.dot(d.centre) + d.radii.maxCoeff());
+  }
   for (const Aabb& b : s.blocks) {
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3f p((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
@@ -61,7 +71,7 @@ SimParameters derive_parameters(const SceneDesc& s) {
   // liquid keeps its viscosity, anti-clustering and springs whatever its
   // compressibility (each is the value it had when c was 7 v_ref).
   const double v2 = static_cast<double>(p.reference_speed) * p.reference_speed;
-  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(0.1 * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
+  p.near_stiffness = f.near_stiffness.value_or(static_cast<float>(kNearStiffness * 6.0 * 49.0 * v2 / (lattice.first_moment * p.rest_density)));
   // Zero stress at a free surface: k (ρ − ρ_P) S1 + k_near ρ_near S2 = 0 at ρ = ρ0 (README).
   p.pressure_density = p.rest_density + static_cast<float>(p.near_stiffness / p.stiffness * lattice.near_density *
                                                            lattice.second_moment / lattice.first_moment);
@@ -78,6 +88,12 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.relaxation_cfl = f.relaxation_cfl.value_or(0.355f);
   p.relaxation_passes = f.relaxation_passes.value_or(2);
   p.max_substeps = f.max_substeps.value_or(64);
+  p.surface_tension = f.surface_tension.value_or(kWaterSurfaceTension);
+  p.mass_density = f.mass_density.value_or(kWaterDensity);
+  p.csf_force = static_cast<float>(csf::force_coefficient(p.surface_tension, p.mass_density, p.spacing, p.h));
+  p.adhesion_acceleration = static_cast<float>(csf::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
+  p.capillary_cfl = f.capillary_cfl.value_or(0.25f);
+  p.container_adhesion = csf::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
   p.gravity = s.gravity;
   p.rate = s.rate;
   return p;
