@@ -63,25 +63,8 @@ inline u4 load(const uint32_t* p) {
 }
 inline void store(float* p, f4 v) { std::memcpy(p, &v, sizeof v); }
 
-// From records of four floats (x, y, z, unused) at packed + 4 j[l]: the x, y and
-// z of the four records, one load each and a 4×4 transpose.
-inline void gather_xyz(const float* packed, const uint32_t* j, f4& x, f4& y, f4& z) {
-#if defined(__SSE__)
-  __m128 a = _mm_loadu_ps(packed + 4 * size_t{j[0]}), b = _mm_loadu_ps(packed + 4 * size_t{j[1]});
-  __m128 c = _mm_loadu_ps(packed + 4 * size_t{j[2]}), d = _mm_loadu_ps(packed + 4 * size_t{j[3]});
-  _MM_TRANSPOSE4_PS(a, b, c, d);
-  x = a;
-  y = b;
-  z = c;
-#else
-  const float* r[kLanes] = {packed + 4 * size_t{j[0]}, packed + 4 * size_t{j[1]}, packed + 4 * size_t{j[2]}, packed + 4 * size_t{j[3]}};
-  x = f4{r[0][0], r[1][0], r[2][0], r[3][0]};
-  y = f4{r[0][1], r[1][1], r[2][1], r[3][1]};
-  z = f4{r[0][2], r[1][2], r[2][2], r[3][2]};
-#endif
-}
-
-// The same, with the records' fourth floats.
+// From records of four floats (x, y, z, w) at packed + 4 j[l]: the four
+// fields of the four records, one load each and a 4×4 transpose.
 inline void gather_xyzw(const float* packed, const uint32_t* j, f4& x, f4& y, f4& z, f4& w) {
 #if defined(__SSE__)
   __m128 a = _mm_loadu_ps(packed + 4 * size_t{j[0]}), b = _mm_loadu_ps(packed + 4 * size_t{j[1]});
@@ -98,6 +81,12 @@ inline void gather_xyzw(const float* packed, const uint32_t* j, f4& x, f4& y, f4
   z = f4{r[0][2], r[1][2], r[2][2], r[3][2]};
   w = f4{r[0][3], r[1][3], r[2][3], r[3][3]};
 #endif
+}
+
+// The same without the fourth floats (the transpose makes them anyway).
+inline void gather_xyz(const float* packed, const uint32_t* j, f4& x, f4& y, f4& z) {
+  f4 unused;
+  gather_xyzw(packed, j, x, y, z, unused);
 }
 
 // From pairs of floats (a, b) at pairs + 2 j[l]: the a and b of the four pairs.
