@@ -118,6 +118,13 @@ void Simulation::fill_blocks(const std::string& source) {
                                  " particles (more than 50 000 000)");
   }
   std::vector<Vector3f> points;
+  // A lattice point may hold fluid: inside the container, not within half a spacing of a solid.
+  auto open_to_fluid = [&](const Vector3f& p) {
+    if ((p.array() < scene_.container.min.array()).any() || (p.array() > scene_.container.max.array()).any()) return false;
+    for (const Solid& solid : solids_)
+      if (solid.sample(p).distance < 0.5f * s) return false;
+    return true;
+  };
   for (size_t bi = 0; bi < scene_.blocks.size(); ++bi) {
     const Aabb& b = scene_.blocks[bi];
     Eigen::Vector3i n;
@@ -126,9 +133,8 @@ void Simulation::fill_blocks(const std::string& source) {
       for (int j = 0; j < n.y(); ++j) {
         for (int i = 0; i < n.x(); ++i) {
           const Vector3f p = b.min + s * Vector3f(i + 0.5f, j + 0.5f, k + 0.5f);
-          if ((p.array() < scene_.container.min.array()).any() || (p.array() > scene_.container.max.array()).any()) continue;
+          if (!open_to_fluid(p)) continue;
           bool skip = false;
-          for (const Solid& solid : solids_) skip = skip || solid.sample(p).distance < 0.5f * s;
           for (size_t e = 0; e < bi && !skip; ++e) {
             const Aabb& o = scene_.blocks[e];
             skip = (p.array() > o.min.array()).all() && (p.array() < o.max.array()).all();
@@ -152,9 +158,8 @@ void Simulation::fill_blocks(const std::string& source) {
         for (int i = 0; i < n.x(); ++i) {
           const Vector3f p = lo + offset + s * Vector3f(i + 0.5f, j + 0.5f, k + 0.5f);
           if (!inside(d, p)) continue;
-          if ((p.array() < scene_.container.min.array()).any() || (p.array() > scene_.container.max.array()).any()) continue;
+          if (!open_to_fluid(p)) continue;
           bool skip = false;
-          for (const Solid& solid : solids_) skip = skip || solid.sample(p).distance < 0.5f * s;
           for (const Aabb& o : scene_.blocks) skip = skip || ((p.array() > o.min.array()).all() && (p.array() < o.max.array()).all());
           for (size_t e = 0; e < di && !skip; ++e) skip = inside(scene_.drops[e], p);
           if (!skip) points.push_back(p);
