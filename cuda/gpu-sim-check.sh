@@ -51,7 +51,7 @@ test -x "$BIN/cuda_sim_test" || { echo "no programs"; exit 1; }
   timeout $T_TESTS "$BIN/cuda_sim_test" >"$OUT/gpu-sim-tests.log" 2>&1 &
   timeout $T_TESTS "$BIN/cuda_mesh_test" >"$OUT/gpu-mesh-tests.log" 2>&1 &
   wait
-  grep -hE "^(first|dam|tank|drop|ball|two|one-layer|CUDA|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[  (FAILED|PASSED|SKIPPED) |\[       OK \] )" \
+  grep -hE "^(first|dam|tank|drop|cube|ball|two|one-layer|CUDA|NO GPU|.*Failure|Expected|  Actual|Which is|Value of|\[  (FAILED|PASSED|SKIPPED) |\[       OK \] )" \
     "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 } 2>&1 | tee "$OUT/gpu-tests.log"
 timeout $T_SIM "$BIN/arfluid_cuda_sim_bench" "$SECONDS_PER_COUNT" 100000 1000000 2>&1 | tee "$OUT/cuda-bench.log"

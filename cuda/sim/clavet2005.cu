@@ -2,9 +2,11 @@
 #include "cuda/sim/clavet2005.hpp"
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/sim/close_lists.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/totals.cuh"
 #include "cuda/sim/wall_weight.cuh"
+#include "sim/surface_tension.hpp"
 
 namespace arfluid::cuda::sim {
 
@@ -16,6 +18,12 @@ constexpr int kBlock = 128;
 constexpr float kMinSeparation = 1e-5f;
 
 int blocks(int n) { return (n + kBlock - 1) / kBlock; }
+
+// ω = clamp((|G| − g₀)/g₀, 0, 1): csf::surface_weight on the device.
+__device__ inline float surface_weight(float g) {
+  constexpr float g0 = arfluid::sim::csf::kSurfaceGradient;
+  return fminf(fmaxf((g - g0) / g0, 0.0f), 1.0f);
+}
 
 __device__ inline float3 unit_or_z(float3 d, float r, float min_r, uint32_t j, uint32_t i) {
   if (r > min_r) return (1.0f / r) * d;
@@ -58,23 +66,52 @@ __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, De
   max_float(&totals->drift2_bits, drift2);
 }
 
+// make_lists: the substep's first density pass, which searches the grid and
+// writes the close lists (close_lists.cuh); the others read them where fresh.
 __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
-                                 const DeviceTotals* totals) {
+                                 const DeviceTotals* totals, bool make_lists) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= p.n) return;
   const float3 xi = xyz(p.x_pred[i]);
+  const bool tension = c.csf_force > 0.0f;
+  const float list_radius = (1.0f + kListMargin) * c.h;
+  const uint32_t n = static_cast<uint32_t>(p.n);
+  uint32_t listed = 0;
   float rho = 0.0f, rho_near = 0.0f;
-  for_each_candidate(g, xi, c.h + drift_reach(totals), [&](uint32_t j) {
-    if (j == static_cast<uint32_t>(i)) return;
+  float3 G = make_float3(0.0f, 0.0f, 0.0f);
+  const float reach = (make_lists ? list_radius : c.h) + drift_reach(totals);
+  for_each_close(p, g, i, xi, reach, !make_lists && lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
-    const float w = fmaxf(1.0f - norm(d) * c.inv_h, 0.0f);
+    const float r = norm(d);
+    if (make_lists && r < list_radius) {
+      if (listed < kCloseSlots) p.close[listed * n + static_cast<uint32_t>(i)] = j;
+      ++listed;
+    }
+    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
     rho += w * w;
     rho_near += w * w * w;
+    if (tension) {
+      // The colour gradient G_i = Σ u² (x_j − x_i) / h, u = 1 − q² = w (2 − w) (surface_tension.hpp).
+      const float u = w * (2.0f - w);
+      G += (u * u) * d;
+    }
   });
-  for_each_wall(b, xi, c.h, [&](float4 z, float3) {
+  if (tension) {
+    G = c.inv_h * G;
+    const float gn = norm(G);
+    const float omega = surface_weight(gn);
+    const float3 unit = omega > 0.0f ? (1.0f / gn) * G : make_float3(0.0f, 0.0f, 0.0f);
+    p.normal[i] = make_float4(unit.x, unit.y, unit.z, omega);
+    p.surface_gradient[i] = gn;
+  }
+  for_each_wall(b, xi, c.h, 0.0f, [&](float4 z, float3, float) {
     rho += z.x;
     rho_near += z.y;
   });
+  if (make_lists) {
+    p.close_count[i] = listed <= kCloseSlots ? listed : kNoList;
+    p.x_list[i] = p.x_pred[i];
+  }
   p.density[i] = rho;
   p.near_density[i] = rho_near;
   p.pressure[i] = c.stiffness * (rho - c.pressure_density);
@@ -84,14 +121,17 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
 __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                                 float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  float moved2 = 0.0f;
+  float moved2 = 0.0f, list_moved2 = 0.0f;
   if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
   const float Pi = p.pressure[i], Pni = p.near_pressure[i];
-  const float half_dt2 = 0.5f * dt * dt;
+  const float dt2 = dt * dt, half_dt2 = 0.5f * dt2;
+  const float4 ni = c.csf_force > 0.0f ? p.normal[i] : make_float4(0.0f, 0.0f, 0.0f, 0.0f);
+  const bool surface = ni.w > 0.0f;
+  const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
-  for_each_candidate(g, xi, c.h + drift_reach(totals), [&](uint32_t j) {
-    if (j == static_cast<uint32_t>(i)) return;
+  float knum = 0.0f, kden = 0.0f;
+  for_each_close(p, g, i, xi, c.h + drift_reach(totals), lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
     const float r = norm(d);
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
@@ -99,19 +139,43 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
     const float3 e = unit_or_z(d, r, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
     const float push = half_dt2 * ((Pi + __ldg(&p.pressure[j])) * w + (Pni + __ldg(&p.near_pressure[j])) * w * w);
     dx -= push * e;
+    if (surface) {
+      // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
+      const float4 nj = __ldg(&p.normal[j]);
+      const float f = nj.w * w * w;
+      const float dn = dot(d, n_i);
+      knum += f * dot(xyz(nj) - n_i, d);
+      kden += f * (dot(d, d) - dn * dn);
+    }
   });
-  // The gradient of the pairs' energy (the particle's own P), as on the CPU (src/sim/README.md).
-  for_each_wall(b, xi, c.h, [&](float4 z, float3 n) { dx += (half_dt2 * (Pi * z.z + Pni * z.w)) * n; });
+  if (surface) {
+    // CSF (surface_tension.hpp): a = σ κ n̂ ω |G| / (S ρ_m s), κ = −∇·n̂.
+    const float kappa =
+        fminf(fmaxf(-2.0f * knum / fmaxf(kden, c.min_curvature_support), -c.max_curvature), c.max_curvature);
+    dx += (dt2 * c.csf_force * kappa * ni.w * p.surface_gradient[i]) * n_i;
+  }
+  // The gradient of the pairs' energy (the particle's own P), as on the CPU
+  // (src/sim/README.md), and the adhesion's pull toward the wall.
+  const float dt2_adhesion = dt2 * c.adhesion_acceleration;
+  for_each_wall(b, xi, c.h, c.container_adhesion, [&](float4 z, float3 n, float adhesion) {
+    dx += (half_dt2 * (Pi * z.z + Pni * z.w) - dt2_adhesion * adhesion) * n;
+  });
   p.x_relaxed[i] = record(xi + dx);
   const float3 moved = xi + dx - xyz(p.x[i]);
   moved2 = dot(moved, moved);
+  const float3 off_list = xi + dx - xyz(p.x_list[i]);
+  list_moved2 = dot(off_list, off_list);
   }
-  // Its own field: this kernel's search reads drift2.
+  // Their own fields: this kernel's search reads drift2 and list_drift2.
   max_float(&totals->relaxed_drift2_bits, moved2);
+  max_float(&totals->relaxed_list_drift2_bits, list_moved2);
 }
 
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
   totals->drift2_bits = max(totals->drift2_bits, totals->relaxed_drift2_bits);  // non-negative floats order as their bits
+  // The lists are judged by where the particles are now: the last pass's motion from them.
+  totals->list_drift2_bits = totals->relaxed_list_drift2_bits;
+  totals->relaxed_list_drift2_bits = 0;
 }
 
 }  // namespace
@@ -123,8 +187,8 @@ void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const 
 }
 
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
-               const DeviceTotals* totals, cudaStream_t stream) {
-  densities_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
+               const DeviceTotals* totals, bool make_lists, cudaStream_t stream) {
+  densities_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals, make_lists);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

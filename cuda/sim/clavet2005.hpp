@@ -4,8 +4,9 @@
 // bits every time. The neighbours are searched on the cell grid built at the
 // substep's start positions x (neighbour_grid.hpp); the passes at the
 // predicted positions widen their reach by the prediction's largest drift,
-// read on the device, so every pair within h is seen without a list, a
-// rebuild test or a round trip to the host.
+// read on the device, so every pair within h is seen without a rebuild test
+// or a round trip to the host. The substep's first density pass also keeps
+// each particle's close list, which the later passes read (close_lists.cuh).
 #pragma once
 
 #include <cuda_runtime_api.h>
@@ -20,20 +21,23 @@ void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const 
                            DeviceTotals* totals, cudaStream_t stream);
 
 // Alg. 2, first loop, at x_pred: ρ = Σ (1 − q)² + Z_wall, ρ_near = Σ (1 − q)³ + Z_wall_near,
-// P = k (ρ − ρ0), P_near = k_near ρ_near.
+// P = k (ρ − ρ0), P_near = k_near ρ_near. make_lists (the substep's first
+// pass): also the close lists and x_list (close_lists.cuh); otherwise the
+// neighbours come from the lists where they are still fresh.
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
-               const DeviceTotals* totals, cudaStream_t stream);
+               const DeviceTotals* totals, bool make_lists, cudaStream_t stream);
 
 // Alg. 2, second loop: x_relaxed = x_pred
 //   − ½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //   + Δt² Σ_walls [P_i G_wall + P_near_i G_wall_near] n_wall.
-// relaxed_drift2 ← max |x_relaxed − x|².
+// relaxed_drift2 ← max |x_relaxed − x|², relaxed_list_drift2 ← max |x_relaxed − x_list|².
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
 
 // Before a further relaxation pass of the substep (which reads x_pred, the
 // caller having swapped in the last pass's x_relaxed): drift2 ← max(drift2,
-// relaxed_drift2), so the passes' grid search reaches as far as the particles went.
+// relaxed_drift2), so the passes' grid search reaches as far as the particles went,
+// and list_drift2 ← relaxed_list_drift2, which says whether the lists still hold.
 void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim

@@ -12,6 +12,7 @@
 #include "cuda/cuda_check.hpp"
 #include "cuda/sim/clavet2005.hpp"
 #include "cuda/sim/contacts.hpp"
+#include "sim/surface_tension.hpp"
 
 namespace arfluid::cuda::sim {
 
@@ -59,6 +60,7 @@ DeviceSolid device_solid(const host::Solid& s) {
     d.angular_velocity[a] = s.angular_velocity[a];
     for (int b = 0; b < 3; ++b) d.R[3 * a + b] = s.R_world_solid(a, b);
   }
+  d.adhesion = s.adhesion;
   return d;
 }
 
@@ -93,7 +95,7 @@ T* CudaBackend::Allocations::pinned_array(size_t count) {
   return static_cast<T*>(p);
 }
 
-CudaBackend::CudaBackend(const host::SolverSetup& setup) {
+CudaBackend::CudaBackend(const host::SolverSetup& setup, int cells_per_h) {
   const host::SimParameters& sp = setup.params;
   if (sp.springs) throw std::invalid_argument("viscoelastic springs (fluid.springs) are not in the CUDA backend");
   if (setup.solids.size() > static_cast<size_t>(kMaxSolids)) {
@@ -115,9 +117,15 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup) {
   params_.max_speed = sp.max_speed;
   params_.spacing = sp.spacing;
   for (int a = 0; a < 3; ++a) params_.gravity[a] = sp.gravity[a];
+  params_.csf_force = sp.csf_force;
+  params_.adhesion_acceleration = sp.adhesion_acceleration;
+  params_.container_adhesion = sp.container_adhesion;
+  params_.min_curvature_support = host::csf::kMinCurvatureSupport * sp.spacing * sp.spacing;
+  params_.max_curvature = 1.0f / sp.h;
+  params_.close_lists = 1;
 
-  // Cells of h over the container and a margin of h around it.
-  float cell = sp.h;
+  // Cells of h / cells_per_h over the container and a margin of h around it.
+  float cell = sp.h / static_cast<float>(std::max(cells_per_h, 1));
   const Eigen::Vector3f lo = setup.container.min - Eigen::Vector3f::Constant(sp.h);
   const Eigen::Vector3f extent = setup.container.max - setup.container.min + Eigen::Vector3f::Constant(2 * sp.h);
   for (;;) {
@@ -140,6 +148,11 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup) {
   for (float** a : {&particles_.density, &particles_.near_density, &particles_.pressure, &particles_.near_pressure}) {
     *a = memory_.device_array<float>(n);
   }
+  particles_.close = memory_.device_array<uint32_t>(static_cast<size_t>(n) * kCloseSlots);
+  particles_.close_count = memory_.device_array<uint32_t>(n);
+  particles_.x_list = memory_.device_array<float4>(n);
+  particles_.normal = memory_.device_array<float4>(n);
+  particles_.surface_gradient = memory_.device_array<float>(n);
   for (uint32_t** a : {&particles_.id, &g.id_alt, &g.keys, &g.keys_sorted, &g.order, &g.order_sorted}) {
     *a = memory_.device_array<uint32_t>(n);
   }
@@ -224,6 +237,8 @@ void CudaBackend::predict_on_grid(float dt) {
   // drift2 and relaxed_drift2: this substep's alone.
   reset_totals_field(offsetof(DeviceTotals, drift2_bits), sizeof(uint32_t), 0);
   reset_totals_field(offsetof(DeviceTotals, relaxed_drift2_bits), sizeof(uint32_t), 0);
+  reset_totals_field(offsetof(DeviceTotals, list_drift2_bits), sizeof(uint32_t), 0);
+  reset_totals_field(offsetof(DeviceTotals, relaxed_list_drift2_bits), sizeof(uint32_t), 0);
   relaxed_ = false;
   sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_);
 }
@@ -233,12 +248,13 @@ void CudaBackend::springs(float) {
 }
 
 void CudaBackend::densities() {
-  // A further relaxation pass of the substep starts where the last one left the particles.
+  // A further relaxation pass of the substep starts where the last one left
+  // the particles; the first makes the substep's close lists.
   if (relaxed_) {
     std::swap(particles_.x_pred, particles_.x_relaxed);
     fold_relaxed_drift(totals_, stream_);
   }
-  sim::densities(particles_, grid_, params_, boundaries_, totals_, stream_);
+  sim::densities(particles_, grid_, params_, boundaries_, totals_, !relaxed_, stream_);
 }
 
 void CudaBackend::relaxation_displacements(float dt) {
@@ -278,6 +294,14 @@ void CudaBackend::download(host::FluidState& s) {
     s.index_of_id[id_host_[i]] = static_cast<uint32_t>(i);
     s.density[i] = density_host_[i];
   }
+}
+
+void CudaBackend::upload_velocities(const host::FluidState& s) {
+  const int n = particles_.n;
+  wait();  // the staging buffer may still be read by an earlier copy
+  for (int i = 0; i < n; ++i) v_host_[i] = record(s.v[i]);
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(particles_.v, v_host_, n * sizeof(float4), cudaMemcpyHostToDevice, stream_));
+  wait();
 }
 
 void CudaBackend::wait() { ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_)); }

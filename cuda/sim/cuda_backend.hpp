@@ -41,7 +41,9 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   // Uploads the particles and tables and computes the initial densities.
   // Throws CudaError (no device, out of memory) or std::invalid_argument for a
   // scene it does not run.
-  explicit CudaBackend(const arfluid::sim::SolverSetup& setup);
+  // cells_per_h: the grid's cells per h along an axis (1: cells of h, 27 or
+  // more cells searched; 2: cells of h/2, fewer candidates in more rows).
+  explicit CudaBackend(const arfluid::sim::SolverSetup& setup, int cells_per_h = 1);
   ~CudaBackend() override;
   CudaBackend(const CudaBackend&) = delete;
   CudaBackend& operator=(const CudaBackend&) = delete;
@@ -61,10 +63,17 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   arfluid::sim::StepTotals end_step() override;
 
   void download(arfluid::sim::FluidState& state) override;
+  // The host state's velocities, in this backend's order (the state is the last download()).
+  void upload_velocities(const arfluid::sim::FluidState& state) override;
   void wait() override;
   uint64_t list_builds() const override { return grid_builds_; }
   float list_skin() const override { return 0.0f; }  // no lists: the grid is rebuilt every substep
   void set_pair_pass_observer(arfluid::sim::PairPassObserver f) override;
+
+  // Whether the later pair passes of a substep read the close lists (the
+  // default) or search the grid like the first (close_lists.cuh); the same
+  // bits either way, which a test checks.
+  void use_close_lists(bool on) { params_.close_lists = on ? 1 : 0; }
 
   // The stream every pass is enqueued on (benchmarks record events on it).
   cudaStream_t stream() const { return stream_; }

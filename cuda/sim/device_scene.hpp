@@ -17,6 +17,11 @@ namespace arfluid::cuda::sim {
 // Solids a kernel can see at once; a scene with more runs on the CPU.
 inline constexpr int kMaxSolids = 16;
 
+// The close lists' margin beyond h (relative to h) and their slots per
+// particle (cuda/sim/close_lists.cuh).
+inline constexpr float kListMargin = 0.2f;
+inline constexpr uint32_t kCloseSlots = 96;
+
 // A rigid solid as sim::Solid (solid.hpp): shape in its own frame, pose, motion.
 struct DeviceSolid {
   int type = 0;  // sim::SolidType: 0 sphere, 1 box, 2 capsule
@@ -28,6 +33,7 @@ struct DeviceSolid {
   float t[3] = {0, 0, 0};                    // t_world_solid
   float linear_velocity[3] = {0, 0, 0};
   float angular_velocity[3] = {0, 0, 0};
+  float adhesion = 0;  // 1 + cos θ of its contact angle (sim::Solid::adhesion)
 };
 
 // The container and the solids, with the Harada 2007 wall-weight tables
@@ -57,6 +63,12 @@ struct DeviceParams {
   float friction, restitution, max_speed;
   float spacing;
   float gravity[3];
+  // Surface tension and adhesion (src/sim/surface_tension.hpp), SimParameters':
+  // the CSF coefficient (0: off), the adhesion's pull, the container's 1 + cos θ,
+  // and the curvature's floor of support (1.5 s²) and bound (1/h).
+  float csf_force, adhesion_acceleration, container_adhesion;
+  float min_curvature_support, max_curvature;
+  int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
 };
 
 // Reductions of a substep or step, integer atomics only (maxima of
@@ -68,6 +80,8 @@ struct DeviceTotals {
   uint32_t drift2_bits;   // max |x_pred − x|² of this substep's prediction
   uint32_t first_bad_id;  // lowest id gone non-finite (0xffffffff: none)
   uint32_t relaxed_drift2_bits;  // max |x_relaxed − x|² of this substep's relaxation passes so far
+  uint32_t list_drift2_bits;          // max |x_pred − x_list|²: the close lists hold while 2√ ≤ margin
+  uint32_t relaxed_list_drift2_bits;  // max |x_relaxed − x_list|² of the last relaxation pass
 };
 
 // The particle arrays (device pointers), in sorted order.
@@ -82,6 +96,15 @@ struct DeviceParticles {
   float* near_density = nullptr;
   float* pressure = nullptr;
   float* near_pressure = nullptr;
+  // Surface tension only: the unit colour gradient n̂ and the surface weight ω
+  // (x, y, z, w), and |G| (surface_tension.hpp), from the density pass.
+  float4* normal = nullptr;
+  float* surface_gradient = nullptr;
+  // The close lists (close_lists.cuh): kCloseSlots × n indices, slot-major;
+  // each particle's count (kNoList: overflowed); the positions they were made at.
+  uint32_t* close = nullptr;
+  uint32_t* close_count = nullptr;
+  float4* x_list = nullptr;
 };
 
 }  // namespace arfluid::cuda::sim

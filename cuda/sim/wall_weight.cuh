@@ -38,11 +38,13 @@ __host__ __device__ inline float4 edge_at(const DeviceBoundaries& b, float h, fl
                      (1 - wa) * lo.w + wa * hi.w);
 }
 
-// Calls f(z, n) for every wall within h of x, z its wall-weight sums and n the
+// Calls f(z, n, a) for every wall within h of x, z its wall-weight sums, n the
 // direction they push along (into the liquid for container faces, the outward
-// normal for solids).
+// normal for solids) and a = (1 + cos θ)(1 − d/h) the shape of its adhesion's
+// pull (none for the edges' overlap), as the CPU's for_each_wall.
 template <class F>
-__device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float h, F&& f) {
+__device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float h, float container_adhesion, F&& f) {
+  const float inv_h = 1.0f / h;
   float d[3], sign[3];
   bool near[3];
   // Unrolled: the per-axis arrays stay in registers.
@@ -55,8 +57,8 @@ __device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float 
     d[a] = fminf(d_lo, d_hi);
     sign[a] = d_lo <= d_hi ? 1.0f : -1.0f;
     near[a] = d[a] < h;
-    if (d_lo < h) f(wall_at(b, h, d_lo), unit(a, 1.0f));
-    if (d_hi < h) f(wall_at(b, h, d_hi), unit(a, -1.0f));
+    if (d_lo < h) f(wall_at(b, h, d_lo), unit(a, 1.0f), container_adhesion * (1.0f - d_lo * inv_h));
+    if (d_hi < h) f(wall_at(b, h, d_hi), unit(a, -1.0f), container_adhesion * (1.0f - d_hi * inv_h));
   }
 #pragma unroll
   for (int a = 0; a < 3; ++a) {
@@ -64,14 +66,16 @@ __device__ inline void for_each_wall(const DeviceBoundaries& b, float3 x, float 
     for (int c = a + 1; c < 3; ++c) {
       if (!near[a] || !near[c]) continue;
       const float4 ea = edge_at(b, h, d[a], d[c]), ec = edge_at(b, h, d[c], d[a]);
-      f(make_float4(-ea.x, -ea.y, -ea.z, -ea.w), unit(a, sign[a]));
-      f(make_float4(0.0f, 0.0f, -ec.z, -ec.w), unit(c, sign[c]));
+      f(make_float4(-ea.x, -ea.y, -ea.z, -ea.w), unit(a, sign[a]), 0.0f);
+      f(make_float4(0.0f, 0.0f, -ec.z, -ec.w), unit(c, sign[c]), 0.0f);
     }
   }
   for (int s = 0; s < b.solid_count; ++s) {
     if (bounding_gap(b.solids[s], x) >= h) continue;
     const Sdf sdf = sample(b.solids[s], x);
-    if (sdf.distance < h) f(wall_at(b, h, sdf.distance), sdf.normal);
+    if (sdf.distance < h) {
+      f(wall_at(b, h, sdf.distance), sdf.normal, b.solids[s].adhesion * (1.0f - fmaxf(sdf.distance, 0.0f) * inv_h));
+    }
   }
 }
 

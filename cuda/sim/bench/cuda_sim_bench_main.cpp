@@ -10,14 +10,15 @@
 //
 // Beside the times: the pairs each substep evaluates (counted on the host on
 // the state after the warm-up, with the CPU's grid in cells of h, as the GPU
-// searches: candidates in the 27 cells, and those within h; three pair passes
-// a substep), and a bandwidth roofline: the bytes a substep must move through
+// searches: candidates in the 27 cells, and those within h; 1 + 2 × relaxation_passes
+// pair passes a substep), and a bandwidth roofline: the bytes a substep must move through
 // device memory (the floor model in profiling/cuda.md, 300 B a particle) over
 // the card's device-to-device copy rate, measured here first.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include <cuda_runtime_api.h>
@@ -59,7 +60,6 @@ double event_ms(cudaStream_t stream, F&& f) {
 
 // Bytes a substep must move per particle (profiling/cuda.md, "The floor of one substep").
 constexpr double kFloorBytesPerParticle = 300;
-constexpr int kPairPasses = 3;  // viscosity, densities, displacements
 
 // Device-to-device copy rate (bytes read + written per second) over 1 GiB, median of 10.
 double copy_rate() {
@@ -103,9 +103,11 @@ PairCounts count_pairs(const Simulation& sim) {
   return {static_cast<double>(candidates) / n, static_cast<double>(within) / n};
 }
 
-void bench(size_t count, double seconds, double copy_bytes_per_s) {
+void bench(size_t count, double seconds, double copy_bytes_per_s, int cells_per_h) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
-  Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
+  Simulation sim(scene, "bench scene", [cells_per_h](const arfluid::sim::SolverSetup& setup) {
+    return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, cells_per_h);
+  });
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
   const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
   for (int k = 0; k < warm_steps; ++k) sim.step();
@@ -130,27 +132,55 @@ void bench(size_t count, double seconds, double copy_bytes_per_s) {
     step_ms.push_back(ms);
     spent += ms;
   }
-  // Each launch group of a substep alone: events between them, medians over the batches.
+  // Where a substep's time goes: events between its launch groups, in the
+  // order Simulation::substep enqueues them (sort, viscosity + prediction,
+  // `relaxation_passes` × (densities, relaxation), velocities + contacts),
+  // waited for once at the end; medians over 50 substeps.
   auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
-  std::vector<double> part_ms[5];
+  const int passes = sim.parameters().relaxation_passes;
+  const int marks = 4 + 2 * passes;
+  std::vector<cudaEvent_t> events(static_cast<size_t>(marks));
+  for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventCreate(&e));
+  std::vector<std::vector<double>> part_ms(static_cast<size_t>(marks - 1));
   for (int k = 0; k < 50; ++k) {
-    part_ms[0].push_back(event_ms(stream, [&] { backend.sort_by_cell(); }));
-    part_ms[1].push_back(event_ms(stream, [&] { backend.predict_on_grid(dt); }));
-    part_ms[2].push_back(event_ms(stream, [&] { backend.densities(); }));
-    part_ms[3].push_back(event_ms(stream, [&] { backend.relaxation_displacements(dt); }));
-    part_ms[4].push_back(event_ms(stream, [&] { backend.velocities_and_contacts(dt); }));
+    int m = 0;
+    auto mark = [&] { ARFLUID_CUDA_CHECK(cudaEventRecord(events[static_cast<size_t>(m++)], stream)); };
+    mark();
+    backend.sort_by_cell();
+    mark();
+    backend.predict_on_grid(dt);
+    mark();
+    for (int pass = 0; pass < passes; ++pass) {
+      backend.densities();
+      mark();
+      backend.relaxation_displacements(dt / std::sqrt(static_cast<float>(passes)));
+      mark();
+    }
+    backend.velocities_and_contacts(dt);
+    mark();
+    ARFLUID_CUDA_CHECK(cudaEventSynchronize(events.back()));
+    for (int a = 0; a + 1 < marks; ++a) {
+      float t = 0;
+      ARFLUID_CUDA_CHECK(cudaEventElapsedTime(&t, events[static_cast<size_t>(a)], events[static_cast<size_t>(a) + 1]));
+      part_ms[static_cast<size_t>(a)].push_back(t);
+    }
   }
-  std::printf("%10zu passes (ms, median of 50): sort %.4f, viscosity+predict %.4f, densities %.4f, relaxation %.4f, "
-              "velocities+contacts %.4f\n",
-              sim.particle_count(), median(part_ms[0]), median(part_ms[1]), median(part_ms[2]), median(part_ms[3]),
-              median(part_ms[4]));
+  for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventDestroy(e));
+  std::printf("%10zu passes of one substep (ms, median of 50): sort %.4f, viscosity+predict %.4f", sim.particle_count(),
+              median(part_ms[0]), median(part_ms[1]));
+  for (int pass = 0; pass < passes; ++pass) {
+    std::printf(", densities %.4f, relaxation %.4f", median(part_ms[static_cast<size_t>(2 + 2 * pass)]),
+                median(part_ms[static_cast<size_t>(3 + 2 * pass)]));
+  }
+  std::printf(", velocities+contacts %.4f\n", median(part_ms.back()));
   const double ms = median(substep_ms);
+  const int pair_passes = 1 + 2 * passes;  // viscosity, then densities and displacements per relaxation pass
   const double n = static_cast<double>(sim.particle_count());
   const double floor_ms = 1e3 * kFloorBytesPerParticle * n / copy_bytes_per_s;
   std::printf("%10zu %12.4f %12.1f %16.1f %10d %14.4f %15.1f %8zu %11.0f %9.1f %12.1f %12.1f %10.4f %8.2f\n",
               sim.particle_count(), ms, 1e3 / ms, 1e-6 * n / (ms * 1e-3), sim.last_step().substeps, median(step_ms),
               1e3 / median(step_ms), substep_ms.size(), pairs.candidates, pairs.within_h,
-              1e-9 * kPairPasses * pairs.candidates * n / (ms * 1e-3), 1e-9 * kPairPasses * pairs.within_h * n / (ms * 1e-3),
+              1e-9 * pair_passes * pairs.candidates * n / (ms * 1e-3), 1e-9 * pair_passes * pairs.within_h * n / (ms * 1e-3),
               floor_ms, floor_ms / ms);
   std::fflush(stdout);
 }
@@ -170,7 +200,10 @@ int main(int argc, char** argv) {
     std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
                 "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
                 "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");
-    for (size_t n : counts) bench(n, seconds, rate);
+    for (size_t n : counts) bench(n, seconds, rate, 1);
+    // The same on a grid of cells of h/2 (CudaBackend's cells_per_h = 2).
+    std::printf("bench cuda sim: the grid in cells of h/2\n");
+    for (size_t n : counts) bench(n, seconds, rate, 2);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());
     return 1;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
 #include "sim/simulation.hpp"
+#include "sim/tests/surface_tension_checks.hpp"
 #include "sim/tests/validation.hpp"
 
 using namespace arfluid::sim;
@@ -100,9 +102,22 @@ TEST(CudaSim, FirstStepsAgreeWithCpu) {
 }
 
 // The dam break on both backends after `steps` scene steps: mean density,
-// kinetic energy, centre of mass (against the tank's length) and the front
-// within the given fractions of the CPU's.
+// centre of mass (against the tank's length) and the front within the given
+// fractions of the CPU's. The kinetic energy of a splashing flow is not a
+// number two rounding orders share: a velocity change of 1 µm/s at the start,
+// far below any one step's rounding, moves the CPU's own energy by 3 % after
+// 240 steps and 7 % after 1 000 (profiling/cuda.md). So the GPU's energy is
+// held to the CPU's own spread: the CPU run again with such kicks of 1 µm/s
+// and 10 µm/s, and the GPU within 1.5 times the farthest of them from the
+// CPU's, or within energy_tol where that is wider.
 namespace {
+
+double kicked_kinetic_energy(int steps, float kick) {
+  Simulation cpu(dam_break(), "cpu");
+  cpu.add_velocity([kick](const Vector3f& x) { return Vector3f(kick * std::sin(1000.0f * x.z()), 0, 0); });
+  run_steps(cpu, steps);
+  return bulk(cpu).kinetic_energy;
+}
 
 void expect_dam_break_bulk_agrees(int steps, double density_tol, double energy_tol, double front_tol) {
   Simulation cpu(dam_break(), "cpu");
@@ -110,12 +125,14 @@ void expect_dam_break_bulk_agrees(int steps, double density_tol, double energy_t
   run_steps(cpu, steps);
   run_steps(gpu, steps);
   const Bulk a = bulk(cpu), b = bulk(gpu);
-  std::printf("dam break after %d steps: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g; front cpu %.4f gpu %.4f; "
-              "centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
-              steps, a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, a.front, b.front, a.centre.x(),
-              a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
+  double spread = 0;
+  for (float kick : {1e-6f, 1e-5f}) spread = std::max(spread, std::abs(kicked_kinetic_energy(steps, kick) - a.kinetic_energy));
+  std::printf("dam break after %d steps: mean density cpu %.5f gpu %.5f; KE cpu %.5g gpu %.5g (cpu kicked by 1-10 um/s: "
+              "within %.3g); front cpu %.4f gpu %.4f; centre cpu (%.4f %.4f %.4f) gpu (%.4f %.4f %.4f)\n",
+              steps, a.mean_density, b.mean_density, a.kinetic_energy, b.kinetic_energy, spread, a.front, b.front,
+              a.centre.x(), a.centre.y(), a.centre.z(), b.centre.x(), b.centre.y(), b.centre.z());
   EXPECT_NEAR(b.mean_density, a.mean_density, density_tol * a.mean_density);
-  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, energy_tol * a.kinetic_energy);
+  EXPECT_NEAR(b.kinetic_energy, a.kinetic_energy, std::max(energy_tol * a.kinetic_energy, 1.5 * spread));
   EXPECT_LT((a.centre - b.centre).norm(), 0.01f * 0.6f) << "centre of mass, against the tank's length";
   EXPECT_NEAR(b.front, a.front, front_tol * a.front);
 }
@@ -130,13 +147,13 @@ TEST(CudaSim, DamBreakBulkAgreesWithCpu) {
 }
 
 // Issue 14's bulk check: after 1 000 steps (4.2 s, the column fallen and
-// sloshing) mean density, kinetic energy, centre of mass and the front within 1 %.
+// sloshing) mean density, centre of mass and the front within 1 %, the
+// kinetic energy within the CPU's own spread (above).
 TEST(CudaSim, DamBreakBulkAgreesWithCpuAfter1000Steps) {
   REQUIRE_GPU();
   expect_dam_break_bulk_agrees(1000, 0.01, 0.01, 0.01);
 }
 
-// The CPU's validation checks (sim/tests/validation.hpp) on the GPU.
 TEST(CudaSim, DamBreakFrontMatchesMartinMoyce1952) {
   REQUIRE_GPU();
   dam_break_front_matches_martin_moyce_1952(arfluid::cuda::sim::make_cuda_backend);
@@ -154,6 +171,20 @@ TEST(CudaSim, BallDrivenThroughTankNeverPenetrated) {
   ball_driven_through_tank_never_penetrated(arfluid::cuda::sim::make_cuda_backend);
 }
 
+// Surface tension and adhesion (issue 16) on the GPU: the CPU's checks, the same bounds.
+TEST(CudaSim, OscillatingDropR1cmAt1mmHasRayleighsPeriod) {
+  REQUIRE_GPU();
+  arfluid::sim::surface_tension_checks::expect_rayleigh_period(0.01f, 0.001f, arfluid::cuda::sim::make_cuda_backend);
+}
+TEST(CudaSim, OscillatingDropR1Point5cmAt1Point5mmHasRayleighsPeriod) {
+  REQUIRE_GPU();
+  arfluid::sim::surface_tension_checks::expect_rayleigh_period(0.015f, 0.0015f, arfluid::cuda::sim::make_cuda_backend);
+}
+TEST(CudaSim, CubeRelaxesToASphereLosingNoParticle) {
+  REQUIRE_GPU();
+  arfluid::sim::surface_tension_checks::cube_relaxes_to_a_sphere_losing_no_particle(arfluid::cuda::sim::make_cuda_backend);
+}
+
 // Gathers in a sorted order and integer reductions: the same bits every run.
 TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
   REQUIRE_GPU();
@@ -167,6 +198,26 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
   EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
   EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
   EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0) << "densities";
+}
+
+// The close lists (cuda/sim/close_lists.cuh) hold every pair within h, in
+// the grid's order: reading them gives the grid search's bits. A pair missing
+// from a list, or one out of order, would change them.
+TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
+  REQUIRE_GPU();
+  auto run = [](bool lists) {
+    Simulation gpu(dam_break_with_turning_box(), "gpu", [lists](const arfluid::sim::SolverSetup& setup) {
+      auto backend = std::make_unique<arfluid::cuda::sim::CudaBackend>(setup);
+      backend->use_close_lists(lists);
+      return backend;
+    });
+    run_steps(gpu, 40);
+    return by_id(gpu);
+  };
+  const ById a = run(true), b = run(false);
+  ASSERT_EQ(a.x.size(), b.x.size());
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
+  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
 }
 
 // --backend: auto takes the GPU where there is one; without, auto says why

@@ -1,0 +1,48 @@
+// The close lists of a substep (the GPU's twin of the CPU's close lists, in
+// src/sim/clavet2005.hpp): the first density pass of a substep searches the
+// grid and keeps, per particle, every neighbour within h + m (m = kListMargin h)
+// of its predicted position, slot-major (close[k n + i], so a warp's reads of
+// slot k are one coalesced line). The later pair passes of the substep read
+// the lists instead of the ~200 grid candidates, while the lists still hold
+// every pair within h: a pair missing from them was h + m apart and closed by
+// at least m, so one of its two particles moved m/2 or more since the lists
+// were made. Hence the test, on the device, of the largest such motion
+// (list_drift2); a pass that finds it too large, and a particle whose list
+// overflowed, search the grid as before. The list keeps the candidates' order
+// (increasing sorted index, as the grid visits them), so the sums read from a
+// list add the same non-zero terms in the same order as the grid search: the
+// bits do not depend on which of the two a pass took.
+#pragma once
+
+#include <cstdint>
+
+#include "cuda/sim/device_scene.hpp"
+#include "cuda/sim/grid_search.cuh"
+
+namespace arfluid::cuda::sim {
+
+// close_count of a particle whose list overflowed: it searches the grid.
+inline constexpr uint32_t kNoList = 0xffffffffu;
+
+// The lists hold every pair within h at the positions the passes now read.
+__device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParams& c) {
+  return c.close_lists != 0 && 2.0f * sqrtf(__uint_as_float(totals->list_drift2_bits)) <= kListMargin * c.h;
+}
+
+// Calls f(j) for particle i's neighbours j ≠ i: its list where `fresh` and it
+// has one, else the grid's candidates within `reach`.
+template <class F>
+__device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
+                                      bool fresh, F&& f) {
+  const uint32_t count = fresh ? p.close_count[i] : kNoList;
+  if (count != kNoList) {
+    const uint32_t n = static_cast<uint32_t>(p.n);
+    for (uint32_t k = 0; k < count; ++k) f(load(&p.close[k * n + static_cast<uint32_t>(i)]));
+    return;
+  }
+  for_each_candidate(g, xi, reach, [&](uint32_t j) {
+    if (j != static_cast<uint32_t>(i)) f(j);
+  });
+}
+
+}  // namespace arfluid::cuda::sim
