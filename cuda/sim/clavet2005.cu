@@ -74,17 +74,16 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   if (i >= p.n) return;
   const float3 xi = xyz(p.x_pred[i]);
   const bool tension = c.csf_force > 0.0f;
-  const float list_radius = (1.0f + kListMargin) * c.h;
-  const uint32_t n = static_cast<uint32_t>(p.n);
+  const float list_radius = c.h + list_margin(totals, c);
   uint32_t listed = 0;
   float rho = 0.0f, rho_near = 0.0f;
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float reach = (make_lists ? list_radius : c.h) + drift_reach(totals);
-  for_each_close(p, g, i, xi, reach, !make_lists && lists_fresh(totals, c), [&](uint32_t j) {
+  for_each_close(p, c, g, i, xi, reach, !make_lists && lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
     const float r = norm(d);
     if (make_lists && r < list_radius) {
-      if (listed < kCloseSlots) p.close[listed * n + static_cast<uint32_t>(i)] = j;
+      if (listed < kCloseSlots) p.close[close_slot(p, i, listed)] = j;
       ++listed;
     }
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
@@ -131,7 +130,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, g, i, xi, c.h + drift_reach(totals), lists_fresh(totals, c), [&](uint32_t j) {
+  for_each_close(p, c, g, i, xi, c.h + drift_reach(totals), lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
     const float r = norm(d);
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
@@ -171,6 +170,15 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   max_float(&totals->relaxed_list_drift2_bits, list_moved2);
 }
 
+__global__ void start_substep_drift_kernel(DeviceTotals* totals) {
+  // The last substep's lists: how far its last relaxation took the particles from them.
+  totals->last_list_drift2_bits = max(totals->list_drift2_bits, totals->relaxed_list_drift2_bits);
+  totals->drift2_bits = 0;
+  totals->relaxed_drift2_bits = 0;
+  totals->list_drift2_bits = 0;
+  totals->relaxed_list_drift2_bits = 0;
+}
+
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
   totals->drift2_bits = max(totals->drift2_bits, totals->relaxed_drift2_bits);  // non-negative floats order as their bits
   // The lists are judged by where the particles are now: the last pass's motion from them.
@@ -195,6 +203,11 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream) {
   relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void start_substep_drift(DeviceTotals* totals, cudaStream_t stream) {
+  start_substep_drift_kernel<<<1, 1, 0, stream>>>(totals);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -34,6 +34,10 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
 
+// At a substep's start: last_list_drift2 ← the last substep's farthest motion
+// from its lists (it sets this substep's margin), and the drifts zeroed.
+void start_substep_drift(DeviceTotals* totals, cudaStream_t stream);
+
 // Before a further relaxation pass of the substep (which reads x_pred, the
 // caller having swapped in the last pass's x_relaxed): drift2 ← max(drift2,
 // relaxed_drift2), so the passes' grid search reaches as far as the particles went,

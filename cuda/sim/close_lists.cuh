@@ -1,8 +1,9 @@
 // The close lists of a substep (the GPU's twin of the CPU's close lists, in
 // src/sim/clavet2005.hpp): the first density pass of a substep searches the
-// grid and keeps, per particle, every neighbour within h + m (m = kListMargin h)
-// of its predicted position, slot-major (close[k n + i], so a warp's reads of
-// slot k are one coalesced line). The later pair passes of the substep read
+// grid and keeps, per particle, every neighbour within h + m of its predicted
+// position, slot-major (close[k n + i], so a warp's reads of slot k are one
+// coalesced line; particle-major lists measured slower, profiling/cuda.md).
+// The later pair passes of the substep read
 // the lists instead of the ~200 grid candidates, while the lists still hold
 // every pair within h: a pair missing from them was h + m apart and closed by
 // at least m, so one of its two particles moved m/2 or more since the lists
@@ -12,6 +13,11 @@
 // (increasing sorted index, as the grid visits them), so the sums read from a
 // list add the same non-zero terms in the same order as the grid search: the
 // bits do not depend on which of the two a pass took.
+//
+// The margin follows the liquid: 2.5 times the farthest any particle moved
+// from the previous substep's lists, between 0.08 h and 0.3 h. Too thin and
+// the lists go stale (every later pass searches the grid), too thick and
+// every pass reads more entries (∝ (1 + m/h)³).
 #pragma once
 
 #include <cstdint>
@@ -25,19 +31,32 @@ namespace arfluid::cuda::sim {
 inline constexpr uint32_t kNoList = 0xffffffffu;
 
 // The lists hold every pair within h at the positions the passes now read.
+inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;  // in h
+
+// m of this substep's lists (the same value for every thread and pass of it).
+__device__ inline float list_margin(const DeviceTotals* totals, const DeviceParams& c) {
+  const float last = sqrtf(__uint_as_float(totals->last_list_drift2_bits));
+  return fminf(fmaxf(2.5f * last, kMinListMargin * c.h), kMaxListMargin * c.h);
+}
+
+// The lists hold every pair within h at the positions the passes now read.
 __device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParams& c) {
-  return c.close_lists != 0 && 2.0f * sqrtf(__uint_as_float(totals->list_drift2_bits)) <= kListMargin * c.h;
+  return c.close_lists != 0 && 2.0f * sqrtf(__uint_as_float(totals->list_drift2_bits)) <= list_margin(totals, c);
 }
 
 // Calls f(j) for particle i's neighbours j ≠ i: its list where `fresh` and it
 // has one, else the grid's candidates within `reach`.
+// Where entry k of particle i's list lives.
+__device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t k) {
+  return k * static_cast<uint32_t>(p.n) + static_cast<uint32_t>(i);
+}
+
 template <class F>
-__device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
-                                      bool fresh, F&& f) {
+__device__ inline void for_each_close(const DeviceParticles& p, const DeviceParams& c, const DeviceGrid& g, int i,
+                                      float3 xi, float reach, bool fresh, F&& f) {
   const uint32_t count = fresh ? p.close_count[i] : kNoList;
   if (count != kNoList) {
-    const uint32_t n = static_cast<uint32_t>(p.n);
-    for (uint32_t k = 0; k < count; ++k) f(load(&p.close[k * n + static_cast<uint32_t>(i)]));
+    for (uint32_t k = 0; k < count; ++k) f(load(&p.close[close_slot(p, i, k)]));
     return;
   }
   for_each_candidate(g, xi, reach, [&](uint32_t j) {

@@ -95,7 +95,7 @@ T* CudaBackend::Allocations::pinned_array(size_t count) {
   return static_cast<T*>(p);
 }
 
-CudaBackend::CudaBackend(const host::SolverSetup& setup, int cells_per_h) {
+CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& options) {
   const host::SimParameters& sp = setup.params;
   if (sp.springs) throw std::invalid_argument("viscoelastic springs (fluid.springs) are not in the CUDA backend");
   if (setup.solids.size() > static_cast<size_t>(kMaxSolids)) {
@@ -125,7 +125,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, int cells_per_h) {
   params_.close_lists = 1;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
-  float cell = sp.h / static_cast<float>(std::max(cells_per_h, 1));
+  float cell = sp.h / static_cast<float>(std::max(options.cells_per_h, 1));
   const Eigen::Vector3f lo = setup.container.min - Eigen::Vector3f::Constant(sp.h);
   const Eigen::Vector3f extent = setup.container.max - setup.container.min + Eigen::Vector3f::Constant(2 * sp.h);
   for (;;) {
@@ -192,6 +192,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, int cells_per_h) {
   ARFLUID_CUDA_CHECK(cudaMemcpyAsync(particles_.id, id_host_, n * sizeof(uint32_t), cudaMemcpyHostToDevice, stream_));
 
   // The densities of the initial lattice, so densities() means something before the first step.
+  reset_totals_field(0, sizeof(DeviceTotals), 0);
   begin_substep(setup.solids);
   begin_step();
   sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
@@ -212,7 +213,8 @@ void CudaBackend::reset_totals_field(size_t offset, size_t bytes, int value) {
 }
 
 void CudaBackend::begin_step() {
-  reset_totals_field(0, sizeof(DeviceTotals), 0);
+  // All but last_list_drift2 (the last field), which carries the lists' margin from step to step.
+  reset_totals_field(0, offsetof(DeviceTotals, last_list_drift2_bits), 0);
   reset_totals_field(offsetof(DeviceTotals, first_bad_id), sizeof(uint32_t), 0xff);
 }
 
@@ -234,11 +236,8 @@ void CudaBackend::sort_by_cell() {
 }
 
 void CudaBackend::predict_on_grid(float dt) {
-  // drift2 and relaxed_drift2: this substep's alone.
-  reset_totals_field(offsetof(DeviceTotals, drift2_bits), sizeof(uint32_t), 0);
-  reset_totals_field(offsetof(DeviceTotals, relaxed_drift2_bits), sizeof(uint32_t), 0);
-  reset_totals_field(offsetof(DeviceTotals, list_drift2_bits), sizeof(uint32_t), 0);
-  reset_totals_field(offsetof(DeviceTotals, relaxed_list_drift2_bits), sizeof(uint32_t), 0);
+  // The drifts: this substep's alone (the last one's sets the lists' margin).
+  start_substep_drift(totals_, stream_);
   relaxed_ = false;
   sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_);
 }

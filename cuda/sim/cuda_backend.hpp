@@ -36,14 +36,19 @@ DeviceSolid device_solid(const arfluid::sim::Solid& s);
 // Why this backend cannot run the scene, or empty when it can.
 std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 
+// How the backend lays out its search. cells_per_h: the grid's cells per h
+// along an axis (2, the default, measured faster at 1 M particles:
+// profiling/cuda.md; 1: cells of h, 27 or more searched).
+struct CudaOptions {
+  int cells_per_h = 2;
+};
+
 class CudaBackend final : public arfluid::sim::SolverBackend {
  public:
   // Uploads the particles and tables and computes the initial densities.
   // Throws CudaError (no device, out of memory) or std::invalid_argument for a
   // scene it does not run.
-  // cells_per_h: the grid's cells per h along an axis (1: cells of h, 27 or
-  // more cells searched; 2: cells of h/2, fewer candidates in more rows).
-  explicit CudaBackend(const arfluid::sim::SolverSetup& setup, int cells_per_h = 1);
+  explicit CudaBackend(const arfluid::sim::SolverSetup& setup, const CudaOptions& options = {});
   ~CudaBackend() override;
   CudaBackend(const CudaBackend&) = delete;
   CudaBackend& operator=(const CudaBackend&) = delete;

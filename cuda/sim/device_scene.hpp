@@ -17,9 +17,7 @@ namespace arfluid::cuda::sim {
 // Solids a kernel can see at once; a scene with more runs on the CPU.
 inline constexpr int kMaxSolids = 16;
 
-// The close lists' margin beyond h (relative to h) and their slots per
-// particle (cuda/sim/close_lists.cuh).
-inline constexpr float kListMargin = 0.2f;
+// The close lists' slots per particle (cuda/sim/close_lists.cuh).
 inline constexpr uint32_t kCloseSlots = 96;
 
 // A rigid solid as sim::Solid (solid.hpp): shape in its own frame, pose, motion.
@@ -82,6 +80,7 @@ struct DeviceTotals {
   uint32_t relaxed_drift2_bits;  // max |x_relaxed − x|² of this substep's relaxation passes so far
   uint32_t list_drift2_bits;          // max |x_pred − x_list|²: the close lists hold while 2√ ≤ margin
   uint32_t relaxed_list_drift2_bits;  // max |x_relaxed − x_list|² of the last relaxation pass
+  uint32_t last_list_drift2_bits;     // the previous substep's farthest motion from its lists (sets the margin)
 };
 
 // The particle arrays (device pointers), in sorted order.

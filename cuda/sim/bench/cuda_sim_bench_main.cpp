@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <cuda_runtime_api.h>
@@ -103,10 +104,10 @@ PairCounts count_pairs(const Simulation& sim) {
   return {static_cast<double>(candidates) / n, static_cast<double>(within) / n};
 }
 
-void bench(size_t count, double seconds, double copy_bytes_per_s, int cells_per_h) {
+void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid::cuda::sim::CudaOptions& options) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
-  Simulation sim(scene, "bench scene", [cells_per_h](const arfluid::sim::SolverSetup& setup) {
-    return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, cells_per_h);
+  Simulation sim(scene, "bench scene", [options](const arfluid::sim::SolverSetup& setup) {
+    return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
   });
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
   const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
@@ -200,10 +201,12 @@ int main(int argc, char** argv) {
     std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
                 "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
                 "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");
-    for (size_t n : counts) bench(n, seconds, rate, 1);
-    // The same on a grid of cells of h/2 (CudaBackend's cells_per_h = 2).
-    std::printf("bench cuda sim: the grid in cells of h/2\n");
-    for (size_t n : counts) bench(n, seconds, rate, 2);
+    for (size_t n : counts) bench(n, seconds, rate, {});
+    // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
+    if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
+      std::printf("bench cuda sim: cells of h\n");
+      for (size_t n : counts) bench(n, seconds, rate, {1});
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());
     return 1;

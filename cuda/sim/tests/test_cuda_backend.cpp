@@ -205,19 +205,21 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
 // from a list, or one out of order, would change them.
 TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
   REQUIRE_GPU();
-  auto run = [](bool lists) {
-    Simulation gpu(dam_break_with_turning_box(), "gpu", [lists](const arfluid::sim::SolverSetup& setup) {
-      auto backend = std::make_unique<arfluid::cuda::sim::CudaBackend>(setup);
-      backend->use_close_lists(lists);
-      return backend;
-    });
-    run_steps(gpu, 40);
-    return by_id(gpu);
-  };
-  const ById a = run(true), b = run(false);
-  ASSERT_EQ(a.x.size(), b.x.size());
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
-  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
+  for (int cells_per_h : {1, 2}) {
+    auto run = [cells_per_h](bool lists) {
+      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
+        auto backend = std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, arfluid::cuda::sim::CudaOptions{cells_per_h});
+        backend->use_close_lists(lists);
+        return backend;
+      });
+      run_steps(gpu, 40);
+      return by_id(gpu);
+    };
+    const ById a = run(true), b = run(false);
+    ASSERT_EQ(a.x.size(), b.x.size());
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, cells of h/" << cells_per_h;
+    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, cells of h/" << cells_per_h;
+  }
 }
 
 // --backend: auto takes the GPU where there is one; without, auto says why
