@@ -103,7 +103,10 @@ void MarkerDetector::adapt_scale(const Detections& d, cv::Size image) {
   double smallest = 1e9;
   for (const auto& c : d.corners)
     for (int k = 0; k < 4; ++k) smallest = std::min(smallest, static_cast<double>(cv::norm(c[k] - c[(k + 1) % 4])));
-  const double ratio = d.corners.empty() ? kMinRatio : 0.75 * smallest / std::max(image.width, image.height);
+  // 0.6, not more: at 3/4 a board of 46 px markers (0.85 m away) was found
+  // in only 2 frames of 3 (the next frame's scale lost its smallest markers,
+  // the one after found none and fell back to 1.2%).
+  const double ratio = d.corners.empty() ? kMinRatio : 0.6 * smallest / std::max(image.width, image.height);
   params_->minMarkerLengthRatioOriginalImg = static_cast<float>(std::clamp(ratio, kMinRatio, kMaxRatio));
 }
 

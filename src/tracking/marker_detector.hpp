@@ -76,7 +76,7 @@ class MarkerDetector {
   Detections detect(const cv::Mat& image) const;  // BGR or grey
   Detections detect_grey(const cv::Mat& grey) const;
   // ArUco3's scale follows the markers: the next frame's smallest marker of
-  // interest is set to 3/4 of the smallest side found in this one (between
+  // interest is set to 0.6 of the smallest side found in this one (between
   // 1.2% and 3% of the image's longer side; the smallest when none was found).
   void adapt_scale(const Detections& d, cv::Size image);
   double marker_length_ratio() const { return params_->minMarkerLengthRatioOriginalImg; }

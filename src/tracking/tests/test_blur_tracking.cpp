@@ -66,9 +66,14 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
   const int n = static_cast<int>(s.truth.size());
   const TrackScore raw = score(s.truth, s.raw, 0, n), filtered = score(s.truth, s.filtered, 0, n),
                    plain = score(s.truth, s.plain, 0, n);
-  std::printf("far tool: found %.3f (plain OpenCV %.3f); filtered median %.2f mm p95 %.2f mm, flips %d raw %d\n",
-              raw.found_share, plain.found_share, filtered.t_p50_mm, filtered.t_p95_mm, filtered.flips, raw.flips);
+  int board_found = 0;
+  for (const auto& camera : s.raw.camera) board_found += camera.has_value();
+  const double board_share = static_cast<double>(board_found) / n;
+  std::printf("far tool: found %.3f (plain OpenCV %.3f); filtered median %.2f mm p95 %.2f mm, flips %d raw %d; board found %.3f\n",
+              raw.found_share, plain.found_share, filtered.t_p50_mm, filtered.t_p95_mm, filtered.flips, raw.flips, board_share);
   EXPECT_GE(raw.found_share, 0.98);
+  // The board 0.85 m away (46 px markers) in every frame, not in two of three.
+  EXPECT_GE(board_share, 0.98);
   EXPECT_EQ(filtered.flips, 0);
   EXPECT_LE(filtered.t_p50_mm, 3.0);
   EXPECT_LE(filtered.t_p95_mm, 10.0);
