@@ -20,19 +20,39 @@ __host__ __device__ inline uint32_t linear_cell(const DeviceGrid& g, float3 p) {
   return static_cast<uint32_t>(i + g.dims[0] * (j + g.dims[1] * k));
 }
 
-// Calls f(j) for every sorted particle index j in the cells overlapping the
-// cube of half-size `reach` around p: rows by increasing k, j, each row of
-// cells one contiguous index range, indices increasing within it.
+// Distance along an axis from x to the slab of cell k (zero inside it); the
+// grid's first and last cells also hold whatever lies beyond the grid
+// (cell_along clamps), so their slabs run on to infinity.
+__host__ __device__ inline float gap_to_cell(float x, float origin, float cell, int k, int dims) {
+  const float lo = k == 0 ? -INFINITY : origin + static_cast<float>(k) * cell;
+  const float hi = k == dims - 1 ? INFINITY : origin + static_cast<float>(k + 1) * cell;
+  return fmaxf(fmaxf(lo - x, x - hi), 0.0f);
+}
+
+// Calls f(j) for every sorted particle index j in the cells that may hold a
+// point within `reach` of p: rows by increasing k, j, each row of cells one
+// contiguous index range, indices increasing within it. A row (j, k) is
+// searched only along the x-extent of the ball of radius `reach` where it
+// crosses that row's slab, so the corners of the cube of cells around p are
+// skipped (they lie beyond reach; a slack of 1e-4 of a cell covers the
+// rounding of the slabs' bounds against cell_along's).
 template <class F>
-__device__ inline void for_each_candidate(const DeviceGrid& g, float3 p, float reach, F&& f) {
-  const int i0 = cell_along(p.x - reach, g.origin[0], g.inv_cell_size, g.dims[0]);
-  const int i1 = cell_along(p.x + reach, g.origin[0], g.inv_cell_size, g.dims[0]);
+__host__ __device__ inline void for_each_candidate(const DeviceGrid& g, float3 p, float reach, F&& f) {
+  const float cell = 1.0f / g.inv_cell_size, slack = 1e-4f * cell;
+  const float reach2 = (reach + slack) * (reach + slack);
   const int j0 = cell_along(p.y - reach, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int j1 = cell_along(p.y + reach, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int k0 = cell_along(p.z - reach, g.origin[2], g.inv_cell_size, g.dims[2]);
   const int k1 = cell_along(p.z + reach, g.origin[2], g.inv_cell_size, g.dims[2]);
   for (int k = k0; k <= k1; ++k) {
+    const float dz = gap_to_cell(p.z, g.origin[2], cell, k, g.dims[2]);
     for (int j = j0; j <= j1; ++j) {
+      const float dy = gap_to_cell(p.y, g.origin[1], cell, j, g.dims[1]);
+      const float across2 = reach2 - dy * dy - dz * dz;
+      if (across2 < 0.0f) continue;
+      const float half = sqrtf(across2);
+      const int i0 = cell_along(p.x - half, g.origin[0], g.inv_cell_size, g.dims[0]);
+      const int i1 = cell_along(p.x + half, g.origin[0], g.inv_cell_size, g.dims[0]);
       const int row = g.dims[0] * (j + g.dims[1] * k);
       const uint32_t begin = load(&g.cell_start[row + i0]), end = load(&g.cell_start[row + i1 + 1]);
       for (uint32_t s = begin; s < end; ++s) f(s);

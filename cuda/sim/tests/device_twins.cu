@@ -20,4 +20,25 @@ float4 edge_sums(const DeviceBoundaries& b, float h, float d_a, float d_b) { ret
 
 uint32_t cell_index(const DeviceGrid& g, float x, float y, float z) { return linear_cell(g, make_float3(x, y, z)); }
 
+namespace {
+
+// The visitor for_each_candidate calls on the host (a host lambda would be
+// called from its __host__ __device__ body).
+struct Collect {
+  std::vector<uint32_t>* out;
+  __host__ __device__ void operator()(uint32_t j) const {
+#ifndef __CUDA_ARCH__
+    out->push_back(j);
+#endif
+  }
+};
+
+}  // namespace
+
+std::vector<uint32_t> candidates(const DeviceGrid& g, float x, float y, float z, float reach) {
+  std::vector<uint32_t> out;
+  for_each_candidate(g, make_float3(x, y, z), reach, Collect{&out});
+  return out;
+}
+
 }  // namespace arfluid::cuda::sim::twins

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <vector_types.h>
 
@@ -20,5 +21,7 @@ SdfResult sample_solid(const DeviceSolid& s, float x, float y, float z);
 float4 wall_sums(const DeviceBoundaries& b, float h, float d);
 float4 edge_sums(const DeviceBoundaries& b, float h, float d_a, float d_b);
 uint32_t cell_index(const DeviceGrid& g, float x, float y, float z);
+// The sorted indices for_each_candidate visits around (x, y, z), in its order.
+std::vector<uint32_t> candidates(const DeviceGrid& g, float x, float y, float z, float reach);
 
 }  // namespace arfluid::cuda::sim::twins

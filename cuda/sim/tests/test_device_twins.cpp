@@ -5,7 +5,9 @@
 // sim::NeighbourGrid.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -113,3 +115,52 @@ TEST(CudaTwins, CellIndexMatchesTheCpuGrid) {
   const Vector3f nan = Vector3f::Constant(std::nanf(""));
   EXPECT_EQ(cuda::sim::twins::cell_index(gpu, nan.x(), nan.y(), nan.z()), 0u);
 }
+
+// The grid search skips the cells beyond reach of the point (the cube's
+// corners) but no particle within reach: points sorted by cell as the GPU
+// sorts them, queried at random points and reaches (some outside the grid,
+// clamped into its border cells), against every pair by brute force; the
+// visited indices increase (the order the sums and the close lists rely on).
+TEST(CudaTwins, GridSearchVisitsEveryPointWithinReachInIncreasingOrder) {
+  cuda::sim::DeviceGrid g{};
+  const float cell = 0.01f;
+  const int dims[3] = {14, 9, 11};
+  for (int a = 0; a < 3; ++a) g.origin[a] = -0.02f, g.dims[a] = dims[a];
+  g.inv_cell_size = 1.0f / cell;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-0.05f, 0.16f);
+  std::vector<Vector3f> points(6000);
+  for (Vector3f& p : points) p = Vector3f(u(rng), u(rng), u(rng));
+  auto key = [&](const Vector3f& p) { return cuda::sim::twins::cell_index(g, p.x(), p.y(), p.z()); };
+  std::stable_sort(points.begin(), points.end(), [&](const Vector3f& a, const Vector3f& b) { return key(a) < key(b); });
+  const int cells = dims[0] * dims[1] * dims[2];
+  std::vector<uint32_t> start(static_cast<size_t>(cells) + 1);
+  for (int c = 0, i = 0; c <= cells; ++c) {
+    while (i < static_cast<int>(points.size()) && static_cast<int>(key(points[static_cast<size_t>(i)])) < c) ++i;
+    start[static_cast<size_t>(c)] = static_cast<uint32_t>(i);
+  }
+  g.cell_start = start.data();
+  size_t visited = 0, cube = 0;
+  for (int q = 0; q < 400; ++q) {
+    const Vector3f p(u(rng), u(rng), u(rng));
+    const float reach = std::uniform_real_distribution<float>(0.5f * cell, 2.6f * cell)(rng);
+    const std::vector<uint32_t> seen = cuda::sim::twins::candidates(g, p.x(), p.y(), p.z(), reach);
+    ASSERT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+    ASSERT_TRUE(std::adjacent_find(seen.begin(), seen.end()) == seen.end()) << "an index visited twice";
+    for (uint32_t j = 0; j < points.size(); ++j) {
+      if ((points[j] - p).norm() >= reach) continue;
+      ASSERT_TRUE(std::binary_search(seen.begin(), seen.end(), j)) << "point " << j << " within reach missed";
+    }
+    visited += seen.size();
+    // What a search of the whole cube of cells in reach would visit.
+    auto along = [&](float x, int a) { return std::clamp(static_cast<int>(std::floor((x - g.origin[a]) / cell)), 0, dims[a] - 1); };
+    for (const Vector3f& x : points) {
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) inside &= along(x[a], a) >= along(p[a] - reach, a) && along(x[a], a) <= along(p[a] + reach, a);
+      cube += inside;
+    }
+  }
+  std::printf("grid search: %zu candidates visited, against %zu in the cubes of cells in reach\n", visited, cube);
+  EXPECT_LT(visited, cube) << "no cell was skipped";
+}
+
