@@ -128,17 +128,38 @@ void bench_stage(size_t count, int steps) {
   CudaSurfaceMesher gpu(p);
   Mesh m;
   const double budget_ms = 1e3 / 120.0;
-  std::vector<double> step_ms;
-  int on_time = 0, substeps = 0;
+  std::vector<double> step_ms, sim_ms_of_late, mesh_ms;
+  std::vector<int> substeps_of_late, substeps_of_all;
+  int on_time = 0, substeps = 0, late_meshed = 0;
   for (int k = 0; k < steps; ++k) {
     const Clock::time_point t0 = Clock::now();
     if (!sim.step()) throw std::runtime_error("the stage scene went non-finite");
-    if (k % 4 == 0) gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), m);
+    const double sim_ms = ms_since(t0);
+    const bool meshed = k % 4 == 0;
+    if (meshed) {
+      gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), m);
+      mesh_ms.push_back(ms_since(t0) - sim_ms);
+    }
     const double ms = ms_since(t0);
     step_ms.push_back(ms);
     on_time += ms <= budget_ms;
     substeps += sim.last_step().substeps;
+    substeps_of_all.push_back(sim.last_step().substeps);
+    if (ms > budget_ms) {
+      late_meshed += meshed;
+      sim_ms_of_late.push_back(sim_ms);
+      substeps_of_late.push_back(sim.last_step().substeps);
+    }
   }
+  // What the late steps were: meshed or not, their substeps and sim time.
+  std::sort(substeps_of_all.begin(), substeps_of_all.end());
+  std::sort(substeps_of_late.begin(), substeps_of_late.end());
+  std::printf("stage: late steps %zu (%d with a mesh); their substeps %d-%d (all steps %d-%d), their sim median %.3f ms; "
+              "mesh median %.3f ms, max %.3f ms\n",
+              sim_ms_of_late.size(), late_meshed, substeps_of_late.empty() ? 0 : substeps_of_late.front(),
+              substeps_of_late.empty() ? 0 : substeps_of_late.back(), substeps_of_all.front(), substeps_of_all.back(),
+              sim_ms_of_late.empty() ? 0.0 : median(sim_ms_of_late), median(mesh_ms),
+              *std::max_element(mesh_ms.begin(), mesh_ms.end()));
   std::sort(step_ms.begin(), step_ms.end());
   std::printf("stage: %zu particles, %d scene steps (%.1f substeps each), mesh every 4th: median %.3f ms, p99 %.3f ms, "
               "worst %.3f ms a step; %d of %d (%.2f %%) within 1/120 s; last mesh %zu triangles\n",
