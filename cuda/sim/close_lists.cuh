@@ -14,7 +14,7 @@
 // list add the same non-zero terms in the same order as the grid search: the
 // bits do not depend on which of the two a pass took.
 //
-// The margin follows the liquid: 2.5 times the farthest any particle moved
+// The margin follows the liquid: `list_margin_factor` (CudaOptions) times the farthest any particle moved
 // from the previous substep's lists, between 0.08 h and 0.3 h. Too thin and
 // the lists go stale (every later pass searches the grid), too thick and
 // every pass reads more entries (∝ (1 + m/h)³).
@@ -36,7 +36,7 @@ inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;  // in h
 // m of this substep's lists (the same value for every thread and pass of it).
 __device__ inline float list_margin(const DeviceTotals* totals, const DeviceParams& c) {
   const float last = sqrtf(__uint_as_float(totals->last_list_drift2_bits));
-  return fminf(fmaxf(2.5f * last, kMinListMargin * c.h), kMaxListMargin * c.h);
+  return fminf(fmaxf(c.list_margin_factor * last, kMinListMargin * c.h), kMaxListMargin * c.h);
 }
 
 // The lists hold every pair within h at the positions the passes now read.

@@ -123,6 +123,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.min_curvature_support = host::csf::kMinCurvatureSupport * sp.spacing * sp.spacing;
   params_.max_curvature = 1.0f / sp.h;
   params_.close_lists = 1;
+  params_.list_margin_factor = options.list_margin_factor;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
   float cell = sp.h / static_cast<float>(std::max(options.cells_per_h, 1));

@@ -39,8 +39,11 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // How the backend lays out its search. cells_per_h: the grid's cells per h
 // along an axis (2, the default, measured faster at 1 M particles:
 // profiling/cuda.md; 1: cells of h, 27 or more searched).
+// list_margin_factor: the close lists' margin over the farthest any particle
+// moved from the last substep's lists (close_lists.cuh).
 struct CudaOptions {
   int cells_per_h = 2;
+  float list_margin_factor = 2.5f;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {

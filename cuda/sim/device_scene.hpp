@@ -67,6 +67,7 @@ struct DeviceParams {
   float csf_force, adhesion_acceleration, container_adhesion;
   float min_curvature_support, max_curvature;
   int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
+  float list_margin_factor;  // the lists' margin over the last substep's farthest motion from them
 };
 
 // Reductions of a substep or step, integer atomics only (maxima of

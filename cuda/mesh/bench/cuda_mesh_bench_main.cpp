@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -119,9 +120,11 @@ std::vector<Eigen::Vector3f> dam_break_after(size_t count, double seconds_simula
 }
 
 // 120 scene steps a second of the 100k dam break, a mesh every 4th, on the GPU.
-void bench_stage(size_t count, int steps) {
+void bench_stage(size_t count, int steps, const arfluid::cuda::sim::CudaOptions& options = {}) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
-  arfluid::sim::Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
+  arfluid::sim::Simulation sim(scene, "bench scene", [options](const arfluid::sim::SolverSetup& setup) {
+    return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
+  });
   const auto& backend = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend());
   arfluid::mesh::SurfaceParams p;
   p.particle_spacing = scene.particle_spacing;
@@ -187,6 +190,13 @@ int main(int argc, char** argv) {
     bench_liquid("block_1m", arfluid::mesh::lattice_fill(Eigen::Vector3f::Zero(), Eigen::Vector3f::Constant(99 * s), s, all),
                  s, seconds);
     bench_stage(100000, 600);
+    // The stage with thicker close-list margins (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
+    if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
+      for (float factor : {4.0f, 6.0f}) {
+        std::printf("stage with the list margin at %.1f times the last substep's motion:\n", factor);
+        bench_stage(100000, 600, {2, factor});
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_mesh_bench: %s\n", e.what());
     return 1;

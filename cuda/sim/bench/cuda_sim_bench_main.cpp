@@ -206,6 +206,10 @@ int main(int argc, char** argv) {
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
       std::printf("bench cuda sim: cells of h\n");
       for (size_t n : counts) bench(n, seconds, rate, {1});
+      for (float factor : {4.0f, 6.0f}) {
+        std::printf("bench cuda sim: list margin %.1f times the last substep's motion\n", factor);
+        for (size_t n : counts) bench(n, seconds, rate, {2, factor});
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());
