@@ -45,7 +45,11 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   asan_tests=("${runtime_tests[@]}" sim_neighbour_grid_test sim_core_test sim_scene_file_test
               mesh_marching_cubes_test mesh_surface_test mesh_io_test tracking_filter_test live_stress_test)
   cmake --build build-asan -j "$JOBS" --target "${asan_tests[@]}"
-  (cd build-asan && ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1" \
+  # A 16 MB quarantine (ASan's default is 256 MB): freed memory sits there
+  # unreused, so with the default the stress run's resident memory climbs for
+  # hundreds of MB and its 5 % growth check fails on the quarantine, not a leak
+  # (36 MB, 5.6 %, on this session's machine, with and without its changes).
+  (cd build-asan && ASAN_OPTIONS="detect_leaks=1:quarantine_size_mb=16" UBSAN_OPTIONS="print_stacktrace=1" \
     ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${asan_tests[*]}"))\$" --timeout 900) || status=1
 fi
 
