@@ -109,7 +109,7 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   });
   if (make_lists) {
     p.close_count[i] = listed <= kCloseSlots ? listed : kNoList;
-    p.x_list[i] = p.x_pred[i];
+    p.x_list[i] = record(xi);
   }
   p.density[i] = rho;
   p.near_density[i] = rho_near;

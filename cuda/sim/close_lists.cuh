@@ -3,8 +3,8 @@
 // grid and keeps, per particle, every neighbour within h + m of its predicted
 // position, slot-major (close[k n + i], so a warp's reads of slot k are one
 // coalesced line; particle-major lists measured slower, profiling/cuda.md).
-// The later pair passes of the substep read
-// the lists instead of the ~200 grid candidates, while the lists still hold
+// The later pair passes of the substep read the lists instead of the ~200
+// grid candidates, while the lists still hold
 // every pair within h: a pair missing from them was h + m apart and closed by
 // at least m, so one of its two particles moved m/2 or more since the lists
 // were made. Hence the test, on the device, of the largest such motion
@@ -14,8 +14,9 @@
 // list add the same non-zero terms in the same order as the grid search: the
 // bits do not depend on which of the two a pass took.
 //
-// The margin follows the liquid: `list_margin_factor` (CudaOptions) times the farthest any particle moved
-// from the previous substep's lists, between 0.08 h and 0.3 h. Too thin and
+// The margin follows the liquid: `list_margin_factor` (CudaOptions) times the
+// farthest any particle moved from the previous substep's lists, between
+// 0.08 h and 0.3 h. Too thin and
 // the lists go stale (every later pass searches the grid), too thick and
 // every pass reads more entries (∝ (1 + m/h)³).
 #pragma once
@@ -30,8 +31,8 @@ namespace arfluid::cuda::sim {
 // close_count of a particle whose list overflowed: it searches the grid.
 inline constexpr uint32_t kNoList = 0xffffffffu;
 
-// The lists hold every pair within h at the positions the passes now read.
-inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;  // in h
+// The margin's bounds, in h.
+inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;
 
 // m of this substep's lists (the same value for every thread and pass of it).
 __device__ inline float list_margin(const DeviceTotals* totals, const DeviceParams& c) {
@@ -44,13 +45,13 @@ __device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParam
   return c.close_lists != 0 && 2.0f * sqrtf(__uint_as_float(totals->list_drift2_bits)) <= list_margin(totals, c);
 }
 
-// Calls f(j) for particle i's neighbours j ≠ i: its list where `fresh` and it
-// has one, else the grid's candidates within `reach`.
 // Where entry k of particle i's list lives.
 __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t k) {
   return k * static_cast<uint32_t>(p.n) + static_cast<uint32_t>(i);
 }
 
+// Calls f(j) for particle i's neighbours j ≠ i: its list where `fresh` and it
+// has one, else the grid's candidates within `reach`.
 template <class F>
 __device__ inline void for_each_close(const DeviceParticles& p, const DeviceParams& c, const DeviceGrid& g, int i,
                                       float3 xi, float reach, bool fresh, F&& f) {

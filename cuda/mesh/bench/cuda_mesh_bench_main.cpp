@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -133,20 +134,17 @@ void bench_stage(size_t count, int steps, const arfluid::cuda::sim::CudaOptions&
   const double budget_ms = 1e3 / 120.0;
   std::vector<double> step_ms, sim_ms_of_late, mesh_ms;
   std::vector<int> substeps_of_late, substeps_of_all;
-  int on_time = 0, substeps = 0, late_meshed = 0;
+  int on_time = 0, late_meshed = 0;
   for (int k = 0; k < steps; ++k) {
     const Clock::time_point t0 = Clock::now();
     if (!sim.step()) throw std::runtime_error("the stage scene went non-finite");
     const double sim_ms = ms_since(t0);
     const bool meshed = k % 4 == 0;
-    if (meshed) {
-      gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), m);
-      mesh_ms.push_back(ms_since(t0) - sim_ms);
-    }
+    if (meshed) gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), m);
     const double ms = ms_since(t0);
+    if (meshed) mesh_ms.push_back(ms - sim_ms);
     step_ms.push_back(ms);
     on_time += ms <= budget_ms;
-    substeps += sim.last_step().substeps;
     substeps_of_all.push_back(sim.last_step().substeps);
     if (ms > budget_ms) {
       late_meshed += meshed;
@@ -166,7 +164,8 @@ void bench_stage(size_t count, int steps, const arfluid::cuda::sim::CudaOptions&
   std::sort(step_ms.begin(), step_ms.end());
   std::printf("stage: %zu particles, %d scene steps (%.1f substeps each), mesh every 4th: median %.3f ms, p99 %.3f ms, "
               "worst %.3f ms a step; %d of %d (%.2f %%) within 1/120 s; last mesh %zu triangles\n",
-              sim.particle_count(), steps, static_cast<double>(substeps) / steps, median(step_ms),
+              sim.particle_count(), steps,
+              static_cast<double>(std::accumulate(substeps_of_all.begin(), substeps_of_all.end(), 0)) / steps, median(step_ms),
               step_ms[static_cast<size_t>(0.99 * (steps - 1))], step_ms.back(), on_time, steps, 100.0 * on_time / steps,
               m.triangle_count());
 }

@@ -135,10 +135,11 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
   }
   // Where a substep's time goes: events between its launch groups, in the
   // order Simulation::substep enqueues them (sort, viscosity + prediction,
-  // `relaxation_passes` × (densities, relaxation), velocities + contacts),
-  // waited for once at the end; medians over 50 substeps.
+  // `relaxation_passes` × (densities, relaxation at its strength √κ_m Δt),
+  // velocities + contacts), waited for once at the end; medians over 50 substeps.
   auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
   const int passes = sim.parameters().relaxation_passes;
+  const std::vector<float> kappa = arfluid::sim::relaxation_weights(passes);
   const int marks = 4 + 2 * passes;
   std::vector<cudaEvent_t> events(static_cast<size_t>(marks));
   for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventCreate(&e));
@@ -154,7 +155,7 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     for (int pass = 0; pass < passes; ++pass) {
       backend.densities();
       mark();
-      backend.relaxation_displacements(dt / std::sqrt(static_cast<float>(passes)));
+      backend.relaxation_displacements(std::sqrt(kappa[static_cast<size_t>(pass)]) * dt);
       mark();
     }
     backend.velocities_and_contacts(dt);

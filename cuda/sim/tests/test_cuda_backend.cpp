@@ -154,6 +154,7 @@ TEST(CudaSim, DamBreakBulkAgreesWithCpuAfter1000Steps) {
   expect_dam_break_bulk_agrees(1000, 0.01, 0.01, 0.01);
 }
 
+// The CPU's validation checks (sim/tests/validation.hpp) on the GPU.
 TEST(CudaSim, DamBreakFrontMatchesMartinMoyce1952) {
   REQUIRE_GPU();
   dam_break_front_matches_martin_moyce_1952(arfluid::cuda::sim::make_cuda_backend);
