@@ -35,11 +35,12 @@ add_library(arfluid_cuda_mesh
   mesh/lattice_layout.cpp
   mesh/marching_cubes.cu
   mesh/surface_mesher.cpp
+  mesh/cuda_surface_backend.cpp
 )
-target_link_libraries(arfluid_cuda_mesh PUBLIC arfluid_cuda arfluid_mesh)
+target_link_libraries(arfluid_cuda_mesh PUBLIC arfluid_cuda arfluid_mesh arfluid_cuda_sim)
 set_target_properties(arfluid_cuda_mesh PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
 
-arfluid_add_test(NAME cuda_mesh_test SOURCES mesh/tests/test_cuda_mesh.cpp LIBS arfluid_cuda_mesh arfluid_cuda_sim
+arfluid_add_test(NAME cuda_mesh_test SOURCES mesh/tests/test_cuda_mesh.cpp LIBS arfluid_cuda_mesh arfluid_cuda_sim arfluid_mesh_backend
   LABELS gpu TIMEOUT 300)
 
 # The layouts and the row gather against the CPU mesher, on the host: runs without a GPU (CI).

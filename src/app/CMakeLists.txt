@@ -42,7 +42,7 @@ target_compile_definitions(arfluid PRIVATE
   ARFLUID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(arfluid PRIVATE CLI11::CLI11 arfluid_runtime arfluid_runtime_bench)
 # Each stage library, where this build has it.
-foreach(lib arfluid_sim arfluid_sim_backend arfluid_scene arfluid_mesh arfluid_cuda arfluid_capture arfluid_tracking arfluid_tracking_bench arfluid_render arfluid_live)
+foreach(lib arfluid_sim arfluid_sim_backend arfluid_scene arfluid_mesh arfluid_mesh_backend arfluid_cuda arfluid_capture arfluid_tracking arfluid_tracking_bench arfluid_render arfluid_live)
   if(TARGET ${lib})
     target_link_libraries(arfluid PRIVATE ${lib})
   endif()

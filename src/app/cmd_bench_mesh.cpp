@@ -1,4 +1,4 @@
-// `arfluid bench mesh`: milliseconds per surface mesh (SurfaceMesher::build,
+// `arfluid bench mesh`: milliseconds per surface mesh (the CPU SurfaceMesher, or the GPU one with --backend cuda;
 // default resolution) for the benchmark liquids of mesh/bench_scenes.hpp —
 // 10k and 100k particles, and a thin sheet against a full block to show the
 // cost follows the surface and the particles, not the bounding box.
@@ -21,7 +21,7 @@
 #include "app/number_options.hpp"
 #include "app/stop_signal.hpp"
 #include "mesh/bench_scenes.hpp"
-#include "mesh/surface_mesher.hpp"
+#include "mesh/surface_backend.hpp"
 #include "runtime/machine.hpp"
 
 namespace arfluid::app {
@@ -31,6 +31,7 @@ namespace {
 struct BenchMeshOptions {
   int repeats = 30;
   int threads = 0;
+  std::string backend = "cpu";
 };
 
 int run_bench_mesh(const BenchMeshOptions& o) {
@@ -40,6 +41,13 @@ int run_bench_mesh(const BenchMeshOptions& o) {
 #else
   const int threads = 1;
 #endif
+  const mesh::SurfaceBackendPick backend = mesh::pick_surface_backend(o.backend);
+  if (!backend.note.empty()) std::fprintf(stderr, "arfluid: bench mesh: %s\n", backend.note.c_str());
+  if (backend.name != "cpu") {
+    mesh::SurfaceParams probe;
+    probe.particle_spacing = 0.01f;
+    std::printf("arfluid bench mesh: backend %s\n", backend.factory(probe)->describe().c_str());
+  }
   std::printf("arfluid bench mesh: %s, nproc %u, load average %.2f, %d mesher thread%s, %d timed builds per liquid "
               "after 3 warm-ups\n",
               cpu_model().c_str(), std::thread::hardware_concurrency(), load_average(), threads, threads == 1 ? "" : "s",
@@ -52,13 +60,13 @@ int run_bench_mesh(const BenchMeshOptions& o) {
     const mesh::BenchScene scene = mesh::make_bench_scene(static_cast<mesh::BenchSceneKind>(k));
     mesh::SurfaceParams params;
     params.particle_spacing = scene.spacing;
-    mesh::SurfaceMesher mesher(params);
+    const std::unique_ptr<mesh::SurfaceBackend> mesher = backend.factory(params);
     mesh::Mesh m;
     std::vector<double> ms, cpu;
     for (int r = 0; r < o.repeats + 3 && !stop_requested(); ++r) {
       const double c0 = process_cpu_ns() * 1e-6;
       const auto t0 = std::chrono::steady_clock::now();
-      mesher.build(scene.positions, m);
+      mesher->build(scene.positions, m);
       const auto t1 = std::chrono::steady_clock::now();
       const double c1 = process_cpu_ns() * 1e-6;
       if (r < 3) continue;
@@ -71,7 +79,7 @@ int run_bench_mesh(const BenchMeshOptions& o) {
     }
     std::sort(ms.begin(), ms.end());
     std::sort(cpu.begin(), cpu.end());
-    const auto& st = mesher.last_stats();
+    const auto& st = mesher->last_stats();
     constexpr int64_t kNodes = mesh::BrickField::kBrickNodes;
     std::printf("%-11s %9zu %10lld %11lld %13lld %9zu %8.2f ms %6.2f ms %6.2f ms %8.2f ms%s\n", scene.name.c_str(),
                 scene.positions.size(), static_cast<long long>(st.box_nodes),
@@ -96,6 +104,9 @@ void register_bench_mesh(CLI::App& bench, CommandFn& run) {
   CLI::App* cmd = bench.add_subcommand("mesh", "ms per surface mesh for 10k and 100k particles, thin sheet vs full block");
   cmd->add_option("--repeats", o->repeats, "Timed builds per liquid")->capture_default_str()->check(integer_in(1, 100000));
   cmd->add_option("--threads", o->threads, "Mesher threads (0: all cores)")->capture_default_str()->check(integer_in(0, 1024));
+  cmd->add_option("--backend", o->backend,
+                  "cpu, cuda or auto; on cuda the time includes the upload of the particles and the mesh's copy back")
+      ->capture_default_str();
   cmd->callback([o, &run] { run = [o] { return run_bench_mesh(*o); }; });
 }
 

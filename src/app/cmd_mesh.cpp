@@ -5,7 +5,9 @@
 // prints one summary line. The particle spacing, which sets every default,
 // comes from --scene, else --spacing, else the particles themselves (median
 // nearest-neighbour distance, which is the spacing of a lattice or a liquid at
-// rest; said on stdout). Bad input: one line naming the file, exit 2, no file.
+// rest; said on stdout). --backend picks the CPU or the GPU mesher
+// (mesh/surface_backend.hpp; the same mesh). Bad input: one line naming the
+// file, exit 2, no file.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -20,7 +22,7 @@
 #include "mesh/particles_csv.hpp"
 #include "mesh/ply.hpp"
 #include "mesh/spacing_estimate.hpp"
-#include "mesh/surface_mesher.hpp"
+#include "mesh/surface_backend.hpp"
 #include "runtime/atomic_file.hpp"
 #include "runtime/errors.hpp"
 #include "sim/scene_file.hpp"
@@ -39,10 +41,13 @@ struct MeshOptions {
   float iso = 0.5f;
   int taubin_steps = 0;
   size_t min_component_triangles = 0;
+  std::string backend = "auto";
 };
 
 int run_mesh(const MeshOptions& o) {
   check_output_path(o.out, "the mesh");
+  const mesh::SurfaceBackendPick backend = mesh::pick_surface_backend(o.backend);
+  if (!backend.note.empty()) std::fprintf(stderr, "arfluid: mesh: %s\n", backend.note.c_str());
   const std::vector<Eigen::Vector3f> positions = mesh::read_particles_csv(o.particles);
 
   mesh::SurfaceParams params;
@@ -67,9 +72,9 @@ int run_mesh(const MeshOptions& o) {
   params.taubin_steps = o.taubin_steps;
   params.min_component_triangles = o.min_component_triangles;
 
-  std::optional<mesh::SurfaceMesher> mesher;
+  std::unique_ptr<mesh::SurfaceBackend> mesher;
   try {
-    mesher.emplace(params);
+    mesher = backend.factory(params);
   } catch (const std::invalid_argument& e) {
     throw InputError("arfluid mesh", e.what());
   }
@@ -88,9 +93,9 @@ int run_mesh(const MeshOptions& o) {
   std::printf("%s: %zu particles, spacing %.6g m %s; cell %.6g m, kernel radius %.6g m, iso %.3g\n",
               o.particles.c_str(), positions.size(), p.particle_spacing, spacing_from.c_str(), p.cell_size,
               p.kernel_radius, p.iso_threshold);
-  std::printf("%s: %zu vertices, %zu triangles, %zu components, area %.6g m^2, volume %.6g m^3, meshed in %.2f ms\n",
+  std::printf("%s: %zu vertices, %zu triangles, %zu components, area %.6g m^2, volume %.6g m^3, meshed in %.2f ms (%s)\n",
               o.out.c_str(), m.positions.size(), m.triangle_count(), components.label(m), mesh::surface_area(m),
-              mesh::enclosed_volume(m), ms);
+              mesh::enclosed_volume(m), ms, mesher->name());
   return 0;
 }
 
@@ -119,6 +124,8 @@ void register_mesh(CLI::App& app, CommandFn& run) {
   cmd->add_option("--min-component-triangles", o->min_component_triangles,
                   "Drop isolated specks smaller than this many triangles (0: off)")->capture_default_str()
       ->check(integer_in(0, 1'000'000'000));
+  cmd->add_option("--backend", o->backend, "cpu, cuda or auto (auto: cuda when built and a device is present)")
+      ->capture_default_str();
   scene->excludes(spacing);
   cmd->callback([o, &run] { run = [o] { return run_mesh(*o); }; });
 }

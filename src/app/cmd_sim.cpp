@@ -25,7 +25,7 @@
 #include "app/progress.hpp"
 #include "app/stop_signal.hpp"
 #include "mesh/ply.hpp"
-#include "mesh/surface_mesher.hpp"
+#include "mesh/surface_backend.hpp"
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
 #include "sim/particles_csv.hpp"
@@ -60,18 +60,20 @@ int run_sim(const SimOptions& o) {
 
   const std::filesystem::path out(o.out);
   long long dumps = 0;
-  std::optional<mesh::SurfaceMesher> mesher;
+  // The surface on the simulation's own hardware: a CUDA simulation is meshed on the device.
+  std::unique_ptr<mesh::SurfaceBackend> mesher;
   mesh::Mesh surface;
   if (o.mesh) {
     mesh::SurfaceParams surface_params;
     surface_params.particle_spacing = scene.particle_spacing;
-    mesher.emplace(surface_params);
+    mesher = mesh::pick_surface_backend(backend.name).factory(surface_params);
   }
   auto dump = [&](uint64_t step) {
     sim::write_particles_csv((out / sim::dump_name(step)).string(), simulation);
     if (mesher) {
-      mesher->build(simulation.positions(), static_cast<FrameId>(step), s_to_ns(static_cast<double>(step) / scene.rate),
-                    surface);
+      mesher->build(simulation, surface);
+      surface.frame_id = static_cast<FrameId>(step);
+      surface.t_ns = s_to_ns(static_cast<double>(step) / scene.rate);
       char name[32];
       std::snprintf(name, sizeof name, "mesh_%06llu.ply", static_cast<unsigned long long>(step));
       mesh::write_ply((out / name).string(), surface);

@@ -8,7 +8,7 @@ add_library(arfluid_live
   stress.cpp
 )
 target_include_directories(arfluid_live PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(arfluid_live PUBLIC arfluid_runtime arfluid_capture arfluid_tracking arfluid_sim arfluid_sim_backend arfluid_scene arfluid_mesh
+target_link_libraries(arfluid_live PUBLIC arfluid_runtime arfluid_capture arfluid_tracking arfluid_sim arfluid_sim_backend arfluid_scene arfluid_mesh arfluid_mesh_backend
                                           arfluid_render)
 
 add_subdirectory(tests)

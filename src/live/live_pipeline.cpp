@@ -16,7 +16,7 @@
 #endif
 
 #include "live/messages.hpp"
-#include "mesh/surface_mesher.hpp"
+#include "mesh/surface_backend.hpp"
 #include "render/scene.hpp"
 #include "runtime/bounded_fifo.hpp"
 #include "runtime/buffer_pool.hpp"
@@ -356,7 +356,9 @@ struct LivePipeline::Impl {
     TraceScope scope(ctx.trace(), "mesh", frame);
     const std::int64_t mesh_start_ns = now_ns();
     Surface& out = surfaces.back();
-    mesher->build(simulation->positions(), frame, media_ns, out.liquid);
+    mesher->build(*simulation, out.liquid);
+    out.liquid.frame_id = frame;
+    out.liquid.t_ns = media_ns;
     out.solids.clear();
     out.T_tool_solid.clear();
     for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
@@ -388,9 +390,10 @@ struct LivePipeline::Impl {
   void load_scene(std::size_t index, std::int64_t start_ns) {
     scene_index = index;
     scene = scenes[index].first;
-    simulation = std::make_unique<sim::Simulation>(live_scene(scene), scenes[index].second,
-                                                   sim::pick_backend(options.sim_backend, scene).factory);
-    mesher = std::make_unique<mesh::SurfaceMesher>(mesh::SurfaceParams{scene.particle_spacing});
+    const sim::BackendPick backend = sim::pick_backend(options.sim_backend, scene);
+    simulation = std::make_unique<sim::Simulation>(live_scene(scene), scenes[index].second, backend.factory);
+    // The surface on the simulation's hardware: a CUDA simulation is meshed where its particles are.
+    mesher = mesh::pick_surface_backend(backend.name).factory(mesh::SurfaceParams{scene.particle_spacing});
     tool_solids.clear();
     tool_offsets.assign(simulation->solid_count(), Pose::Identity());
     for (std::size_t i = 0; i < simulation->solid_count(); ++i) {
@@ -581,7 +584,7 @@ struct LivePipeline::Impl {
   std::int64_t scene_start_ns = 0;    // media time of its step 0
   std::int64_t scene_steps = 0;       // steps run in it
   std::unique_ptr<sim::Simulation> simulation;
-  std::unique_ptr<mesh::SurfaceMesher> mesher;
+  std::unique_ptr<mesh::SurfaceBackend> mesher;
   ToolMotion motion;
   FixedRateLoop sim_loop;
   std::vector<std::size_t> tool_solids;

@@ -25,10 +25,24 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(arfluid_mesh PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
+# --backend cpu|cuda|auto for the commands that mesh (surface_backend.hpp): the CPU
+# mesher always, the CUDA one where this build has it (arfluid_cuda_mesh, in cuda/).
+add_library(arfluid_mesh_backend surface_backend_choice.cpp)
+target_link_libraries(arfluid_mesh_backend PUBLIC arfluid_mesh)
+target_compile_definitions(arfluid_mesh_backend PRIVATE ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>)
+if(ARFLUID_HAVE_CUDA)
+  target_link_libraries(arfluid_mesh_backend PRIVATE arfluid_cuda_mesh)
+endif()
+
 arfluid_add_test(NAME mesh_marching_cubes_test SOURCES tests/test_marching_cubes.cpp
   LIBS arfluid_mesh LABELS "mesh;sanitize" TIMEOUT 120)
 arfluid_add_test(NAME mesh_surface_test SOURCES tests/test_surface_mesher.cpp
   LIBS arfluid_mesh LABELS "mesh;sanitize" TIMEOUT 180)
+arfluid_add_test(NAME mesh_surface_backend_test SOURCES tests/test_surface_backend.cpp
+  LIBS arfluid_mesh_backend LABELS "mesh;sanitize" TIMEOUT 60)
+if(TARGET mesh_surface_backend_test)
+  target_compile_definitions(mesh_surface_backend_test PRIVATE ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>)
+endif()
 arfluid_add_test(NAME mesh_io_test SOURCES tests/test_io.cpp
   LIBS arfluid_mesh LABELS "mesh;sanitize" TIMEOUT 60)
 

@@ -17,6 +17,7 @@
 #include "cuda/tests/require_gpu.hpp"
 #include "mesh/lattice_shapes.hpp"
 #include "mesh/mesh_measures.hpp"
+#include "mesh/surface_backend.hpp"
 #include "mesh/surface_mesher.hpp"
 #include "sim/simulation.hpp"
 #include "sim/tests/validation.hpp"
@@ -162,4 +163,27 @@ TEST(CudaMesh, MeshesTheCudaBackendsParticlesOnTheDevice) {
   gpu.build_device(backend.device_positions(), static_cast<int>(sim.particle_count()), b);
   cpu.build(sim.positions(), a);
   expect_same_surface(a, b, "CUDA sim's dam break at 0.25 s, meshed on the device", cpu.params().cell_size);
+}
+
+// The same through the --backend seam (mesh/surface_backend.hpp) that `arfluid
+// sim --mesh` and `run` use: a CUDA simulation meshed on the device, a CPU one
+// from its host positions; both the CPU mesher's surface.
+TEST(CudaMesh, SurfaceBackendMeshesEitherSimulation) {
+  REQUIRE_GPU();
+  const arfluid::mesh::SurfaceBackendPick pick = arfluid::mesh::pick_surface_backend("auto");
+  ASSERT_EQ(pick.name, "cuda");
+  const std::unique_ptr<arfluid::mesh::SurfaceBackend> gpu = pick.factory(params());
+  EXPECT_STREQ(gpu->name(), "cuda");
+  SurfaceMesher cpu(params());
+  for (const bool on_gpu : {true, false}) {
+    arfluid::sim::Simulation sim(arfluid::sim::validation::dam_break(), "dam break",
+                                 on_gpu ? arfluid::sim::BackendFactory(arfluid::cuda::sim::make_cuda_backend)
+                                        : arfluid::sim::BackendFactory());
+    for (int k = 0; k < 30; ++k) ASSERT_TRUE(sim.step());
+    Mesh a, b;
+    gpu->build(sim, b);
+    cpu.build(sim.positions(), a);
+    expect_same_surface(a, b, on_gpu ? "seam, CUDA sim" : "seam, CPU sim", cpu.params().cell_size);
+    EXPECT_EQ(gpu->last_stats().particles, sim.particle_count());
+  }
 }

@@ -1,0 +1,42 @@
+// The CUDA surface backend (see cuda_surface_backend.hpp).
+#include "cuda/mesh/cuda_surface_backend.hpp"
+
+#include <string>
+
+#include "cuda/mesh/surface_mesher.hpp"
+#include "cuda/sim/cuda_backend.hpp"
+
+namespace arfluid::cuda::mesh {
+
+namespace {
+
+namespace host = arfluid::mesh;
+
+class CudaSurfaceBackend final : public host::SurfaceBackend {
+ public:
+  explicit CudaSurfaceBackend(const host::SurfaceParams& params) : mesher_(params) {}
+  const char* name() const override { return "cuda"; }
+  std::string describe() const override { return mesher_.describe(); }
+  const host::SurfaceParams& params() const override { return mesher_.params(); }
+  const host::SurfaceMesher::Stats& last_stats() const override { return mesher_.last_stats(); }
+  void build(std::span<const Eigen::Vector3f> positions, host::Mesh& out) override { mesher_.build(positions, out); }
+  void build(const arfluid::sim::Simulation& simulation, host::Mesh& out) override {
+    const auto* gpu = dynamic_cast<const arfluid::cuda::sim::CudaBackend*>(&simulation.backend());
+    if (gpu == nullptr) {
+      mesher_.build(simulation.positions(), out);
+      return;
+    }
+    mesher_.build_device(gpu->device_positions(), static_cast<int>(simulation.particle_count()), out);
+  }
+
+ private:
+  CudaSurfaceMesher mesher_;
+};
+
+}  // namespace
+
+std::unique_ptr<host::SurfaceBackend> make_cuda_surface_backend(const host::SurfaceParams& params) {
+  return std::make_unique<CudaSurfaceBackend>(params);
+}
+
+}  // namespace arfluid::cuda::mesh
