@@ -3,7 +3,8 @@
 # (sim and mesh), the CUDA benchmarks (CUDA events) and the CPU sim benchmark
 # on the same machine, then compute-sanitizer memcheck and racecheck on small
 # scenes. Logs go to ${OUT:-.}; the last lines are a summary.
-#   cuda/gpu-sim-check.sh [seconds-per-count]    (QUICK=1: no sanitizers)
+#   cuda/gpu-sim-check.sh [seconds-per-count]    (QUICK=1: no sanitizers;
+#   TOOLS="memcheck racecheck": the compute-sanitizer tools, default both, LEAN memcheck)
 # The executables come from BIN (a folder holding them, built on the
 # development machine: `BIN=... cuda/gpu-sim-check.sh` after
 # `cuda/gpu-sim-check.sh --pack BIN`, carried along), or, where BIN is unset or
@@ -62,13 +63,19 @@ OMP_NUM_THREADS=$(nproc) timeout $T_MESH "$BIN/arfluid_cuda_mesh_bench" "$SECOND
   timeout $T_CPU "$BIN/arfluid" bench sim --backend cuda --particles 100000,1000000 --seconds "$SECONDS_PER_COUNT"
   timeout 60 "$BIN/arfluid" sim --scene calib/scenes/dam_break.yaml --steps 240 --dump-every 240 --backend cuda --out "$OUT/sim-cuda" --overwrite
   timeout 60 "$BIN/arfluid" sim --scene calib/scenes/dam_break.yaml --steps 240 --dump-every 240 --backend cpu --out "$OUT/sim-cpu" --overwrite
+  # The surface seam: a CUDA simulation meshed on the device, and one particle set meshed by both backends.
+  timeout 60 "$BIN/arfluid" sim --scene calib/scenes/tank_ball.yaml --steps 48 --dump-every 48 --backend cuda --mesh --out "$OUT/sim-cuda-mesh" --overwrite
+  for b in cpu cuda; do
+    timeout 60 "$BIN/arfluid" mesh --particles "$OUT/sim-cuda-mesh/particles_000048.csv" --scene calib/scenes/tank_ball.yaml --backend $b --out "$OUT/mesh-$b.ply"
+  done
+  timeout 60 "$BIN/arfluid" bench mesh --backend cuda --repeats 30
 } 2>&1 | tee "$OUT/arfluid.log"
+if [[ ${LEAN:-0} == 1 ]]; then TOOLS=${TOOLS:-memcheck}; else TOOLS=${TOOLS:-memcheck racecheck}; fi
 if [[ ${QUICK:-0} != 1 ]]; then
-  for tool in memcheck racecheck; do
+  for tool in $TOOLS; do
     timeout $T_SAN /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
-      "$BIN/cuda_sim_test" --gtest_filter=CudaSim.BallDrivenThroughTankNeverPenetrated 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
+      "$BIN/cuda_sim_test" --gtest_filter='CudaSim.BallDrivenThroughTankNeverPenetrated:CudaSim.CloseListsGiveTheGridSearchesBits' 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_sim_test exit ${PIPESTATUS[0]}"
-    [[ ${LEAN:-0} == 1 ]] && break
     timeout $T_SAN /usr/local/cuda/bin/compute-sanitizer --tool $tool --error-exitcode 3 \
       "$BIN/cuda_mesh_test" --gtest_filter='CudaMesh.BallAgreesWithCpu:CudaMesh.NonFinite*' 2>&1 | grep -E "=========|PASSED|FAILED" | head -30
     echo "== compute-sanitizer $tool cuda_mesh_test exit ${PIPESTATUS[0]}"
@@ -78,8 +85,8 @@ OMP_NUM_THREADS=$(nproc) timeout $T_CPU "$BIN/arfluid_sim_bench" 1 100000 100000
 echo "== summary"
 grep -hE "^\[  (FAILED|PASSED) " "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 tail -n 4 "$OUT/cuda-bench.log"
-tail -n 8 "$OUT/mesh-bench.log"
+tail -n 14 "$OUT/mesh-bench.log"
 tail -n 4 "$OUT/cpu-bench.log"
-tail -n 12 "$OUT/arfluid.log"
+tail -n 24 "$OUT/arfluid.log"
 grep -h "== compute-sanitizer" "$OUT/sanitizer.log" 2>/dev/null
 true

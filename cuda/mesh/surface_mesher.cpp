@@ -2,6 +2,7 @@
 #include "cuda/mesh/surface_mesher.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -16,6 +17,20 @@
 namespace arfluid::cuda::mesh {
 
 namespace host = arfluid::mesh;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Milliseconds from `t` to now; `t` moves to now.
+double lap(Clock::time_point& t) {
+  const Clock::time_point now = Clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - t).count();
+  t = now;
+  return ms;
+}
+
+}  // namespace
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the mesh's vertices are copied as packed float triples");
 static_assert(kBrick == arfluid::mesh::BrickField::kBrick, "the GPU's bricks are the CPU's");
@@ -72,11 +87,14 @@ void CudaSurfaceMesher::build(std::span<const Eigen::Vector3f> positions, host::
 void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   host::clear_geometry(out);
   stats_ = {};
+  phases_ = {};
   if (n == 0) return;
+  Clock::time_point t = Clock::now();
 
   // The particles' box (finite ones): the lattice and the grid are laid over it.
   particle_box(x, n, box_partial_.data(), box_.data(), stream_);
   const Box box = read_back(box_.data());
+  phases_.box = lap(t);
   stats_.particles = box.finite;
   if (box.finite == 0) return;
   const float h = params_.kernel_radius, cell = params_.cell_size, s = params_.particle_spacing;
@@ -114,6 +132,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   number_bricks(f, flags, scan, temp_.data(), brick_scan_bytes, slot_of_brick_.data(),
                 active_brick_.data(), count_.data(), stream_);
   f.active = read_back(count_.data());
+  phases_.bricks = lap(t);
   f.values = values_.fit(static_cast<size_t>(f.active) * kBrickNodes);
   f.range = range_.fit(2 * static_cast<size_t>(f.active));
   gather_colour_field(g, h, s * s * s * host::colour_kernel(0.0f, h), f, values_.data(), range_.data(), stream_);
@@ -128,6 +147,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   find_surface_bricks(f, iso, flags, scan, temp_.data(), padded_scan_bytes, surface_of_padded_.data(),
                       padded_brick_.data(), count_.data() + 1, stream_);
   sb.count = read_back(count_.data() + 1);
+  phases_.field = lap(t);
   const size_t m = static_cast<size_t>(sb.count);
   sb.edge_vertex = edge_vertex_.fit(m * kEdgesPerBrick);
   sb.cube_case = cube_case_.fit(m * kBrickNodes);
@@ -142,6 +162,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
                                      cudaMemcpyDeviceToHost, stream_));
   ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_));
   const size_t vertices = counts_host_.data()[0], triangles = counts_host_.data()[1];
+  phases_.size = lap(t);
   float* positions = positions_.fit(3 * vertices);
   float* normals = normals_.fit(3 * vertices);
   uint32_t* indices = indices_.fit(3 * triangles);
@@ -161,6 +182,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   if (read_back(count_.data() + 2) != 0) {
     throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
   }
+  phases_.mesh = lap(t);
   out.positions.resize(vertices);
   out.normals.resize(vertices);
   out.indices.resize(3 * triangles);
@@ -172,6 +194,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   host::update_bounds(out);
   components_.remove_small(out, params_.min_component_triangles);
   taubin_.run(out, params_.taubin_steps, params_.taubin_lambda, params_.taubin_mu);
+  phases_.host = lap(t);
 
   stats_.field_bricks = f.active;
   stats_.surface_bricks = sb.count;

@@ -50,6 +50,16 @@ class CudaSurfaceMesher {
   const arfluid::mesh::SurfaceParams& params() const noexcept { return params_; }
   const arfluid::mesh::SurfaceMesher::Stats& last_stats() const noexcept { return stats_; }
   cudaStream_t stream() const noexcept { return stream_; }
+
+  // Where the last build's time went, host clock between the build's waits for
+  // the device (ms): the box (and an upload), the grid and the stored bricks,
+  // the colour field and the surface bricks, the mesh's size, the mesh and its
+  // copy to pinned memory, and the host's own part (into the Mesh, bounds,
+  // specks, smoothing).
+  struct Phases {
+    double box = 0, bricks = 0, field = 0, size = 0, mesh = 0, host = 0;
+  };
+  const Phases& last_phases() const noexcept { return phases_; }
   std::string describe() const;
 
  private:
@@ -59,6 +69,7 @@ class CudaSurfaceMesher {
   arfluid::mesh::SurfaceParams params_;
   cudaStream_t stream_ = nullptr;
   arfluid::mesh::SurfaceMesher::Stats stats_;
+  Phases phases_;
   arfluid::mesh::MeshComponents components_;
   arfluid::mesh::TaubinSmoothing taubin_;
 
