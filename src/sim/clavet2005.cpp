@@ -350,9 +350,6 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const float* packed = s.packed_pred.data();
   const float dt2_adhesion = dt2 * p.adhesion_acceleration;
   const float dt2_tension = dt2 * p.csf_force;
-  const bool cohesion = p.cohesion_acceleration > 0.0f;
-  const float dt2_cohesion = dt2 * p.cohesion_acceleration, rho0 = p.rest_density;
-  const uint32_t n_real = static_cast<uint32_t>(s.size());
   const float min_den = csf::kMinCurvatureSupport * p.spacing * p.spacing, max_curvature = 1.0f / h;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
@@ -380,17 +377,6 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
-      if (cohesion) {
-        // EXPERIMENT: Akinci 2013 cohesion spline c(q), K_ij = 2ρ0/(ρ_i+ρ_j), toward j.
-        const f4 qq = splat(1.0f) - w, q3 = qq * qq * qq, w3 = w * w * w;
-        const f4 c = qq > splat(0.5f) ? w3 * q3 : splat(2.0f) * w3 * q3 - splat(1.0f / 64);
-        f4 rj;
-        for (int l = 0; l < kLanes; ++l) rj[l] = j[l] < n_real ? s.density[j[l]] : rho0;
-        const f4 coh = splat(dt2_cohesion) * c * (w > splat(0.0f) ? splat(2.0f * rho0) / (splat(s.density[i]) + rj) : splat(0.0f));
-        ax += coh * e.x;
-        ay += coh * e.y;
-        az += coh * e.z;
-      }
       if (surface) {
         // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
         f4 nxj, nyj, nzj, oj;

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include "sim/surface_tension.hpp"
 #include "sim/wall_weight.hpp"
 
@@ -61,7 +60,6 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.rest_near_density = static_cast<float>(lattice.near_density);
   const float g_ref = std::max(s.gravity.norm(), 9.81f);
   p.reference_speed = std::max(std::sqrt(2.0f * g_ref * fluid_height(s)), fastest_scripted_solid(s));
-  if (const char* e = std::getenv("VREF")) p.reference_speed = std::atof(e);  // EXPERIMENT
   // The liquid's compressibility: c = 4 v_ref, so a column of height H at rest
   // is compressed g H / c² = 1/32 at its foot (README, "Time step").
   p.sound_speed = 4.0f * p.reference_speed;
@@ -93,20 +91,6 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.surface_tension = f.surface_tension.value_or(kWaterSurfaceTension);
   p.mass_density = f.mass_density.value_or(kWaterDensity);
   p.csf_force = static_cast<float>(csf::force_coefficient(p.surface_tension, p.mass_density, p.spacing, p.h));
-  {  // EXPERIMENT: σ split between CSF (CSF_FRAC) and Akinci cohesion (COH_FRAC), Kirkwood–Buff
-    const char* cf = std::getenv("CSF_FRAC");
-    const char* hf = std::getenv("COH_FRAC");
-    const double csf_frac = cf ? std::atof(cf) : 1.0, coh_frac = hf ? std::atof(hf) : 0.0;
-    p.csf_force *= static_cast<float>(csf_frac);
-    double F4 = 0;
-    for (int k = 0; k < 100000; ++k) {
-      const double q = (k + 0.5) / 100000, w = 1 - q;
-      const double c = q > 0.5 ? w * w * w * q * q * q : 2 * w * w * w * q * q * q - 1.0 / 64;
-      F4 += q * q * q * q * c / 100000;
-    }
-    p.cohesion_acceleration = static_cast<float>(coh_frac * 8.0 * p.surface_tension * std::pow(p.spacing, 3) /
-                                                 (3.14159265358979 * p.mass_density * std::pow(p.h, 5) * F4));
-  }
   p.adhesion_acceleration = static_cast<float>(csf::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
   p.capillary_cfl = f.capillary_cfl.value_or(0.25f);
   p.container_adhesion = csf::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));

@@ -48,7 +48,6 @@ struct SimParameters {
   float csf_force = 0;
   float adhesion_acceleration = 0;
   float container_adhesion = 0;
-  float cohesion_acceleration = 0;  // EXPERIMENT: Akinci 2013 cohesion κ_coh (m/s²)
   float capillary_cfl = 0;  // Δt ≤ this · √(ρ_m s³ / (2π σ)) (simulation.cpp, substep_limit)
   float sound_speed = 0;
   float reference_speed = 0;
