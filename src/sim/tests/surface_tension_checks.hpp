@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -135,6 +137,90 @@ inline void cube_relaxes_to_a_sphere_losing_no_particle(const BackendFactory& ba
   EXPECT_EQ(strays, 0u) << "particles left the drop";
   EXPECT_LT(mean_ratio, 1.05) << "the shape it oscillates about is not round";
   EXPECT_LT(validation::corner_ratio(sim), 1.1) << "corners " << corners_before << " -> " << validation::corner_ratio(sim);
+}
+
+// Issue 16's "drop on a solid": a drop of water 1.5 cm across (R = 0.75 cm)
+// falls 3 cm (0.77 m/s at impact) onto a 6 × 6 cm box, 4 cm high, in a
+// 16 cm tank; contact angle the default 70°. After 1.5 s it must be one body
+// (≥ 95 % of the particles in the largest cluster of pairs closer than 1.5 s),
+// at rest on the box (that cluster's rms speed under 1 cm/s and ≥ 95 % of all
+// particles on the box's top), and no wider than twice its diameter (the
+// cluster's largest horizontal extent, plus s). Real water rests there as a
+// puddle 2 l_c sin(θ/2) = 3.1 mm high (l_c = √(σ/ρg) = 2.7 mm), 2.7 cm
+// across: 1.79 × 2R. expect_drop_on_a_box_alike compares two spacings.
+struct DropOnABox {
+  size_t particles = 0;
+  double cluster = 0, on_box = 0, rms_speed = 0, width = 0;  // shares of all particles, m/s, m
+};
+
+inline DropOnABox drop_on_a_box(float s, const BackendFactory& backend = {}) {
+  const float R = 0.0075f, fall = 0.03f, half = 0.03f, top = 0.04f;
+  SceneDesc sc;
+  sc.particle_spacing = s;
+  sc.rate = 240;
+  sc.container = {Vector3f(-0.08f, -0.08f, 0.0f), Vector3f(0.08f, 0.08f, 0.16f)};
+  SolidDesc box;
+  box.type = SolidType::box;
+  box.half_extents = Vector3f(half, half, top / 2);
+  box.position = Vector3f(0, 0, top / 2);
+  sc.solids = {box};
+  sc.drops = {Drop{Vector3f(0, 0, top + fall + R), Vector3f::Constant(R)}};
+  Simulation sim(sc, "drop on a box", backend);
+  for (int k = 0; k < 1.5 * 240; ++k) {
+    if (!sim.step()) {
+      ADD_FAILURE() << "step failed";
+      return {};
+    }
+  }
+  const std::span<const Vector3f> x = sim.positions(), v = sim.velocities();
+  const size_t n = x.size();
+  // Largest cluster: union-find over pairs closer than 1.5 s.
+  std::vector<size_t> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = i;
+  auto root = [&](size_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  const float link2 = 2.25f * s * s;
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) {
+      if ((x[i] - x[j]).squaredNorm() < link2) parent[root(i)] = root(j);
+    }
+  }
+  std::vector<size_t> size(n, 0);
+  for (size_t i = 0; i < n; ++i) ++size[root(i)];
+  const size_t big = static_cast<size_t>(std::max_element(size.begin(), size.end()) - size.begin());
+  DropOnABox r;
+  r.particles = n;
+  double width2 = 0, speed2 = 0;
+  size_t members = 0, on_box = 0;
+  for (size_t i = 0; i < n; ++i) {
+    on_box += std::abs(x[i].x()) < half + s && std::abs(x[i].y()) < half + s && x[i].z() > top - s;
+    if (root(i) != big) continue;
+    ++members;
+    speed2 += v[i].squaredNorm();
+    for (size_t j = 0; j < n; ++j) {
+      if (root(j) == big) width2 = std::max(width2, static_cast<double>((x[i] - x[j]).head<2>().squaredNorm()));
+    }
+  }
+  r.cluster = static_cast<double>(members) / n;
+  r.on_box = static_cast<double>(on_box) / n;
+  r.rms_speed = std::sqrt(speed2 / members);
+  r.width = std::sqrt(width2) + s;
+  std::printf("drop on a box at s %.2f mm (%zu particles): largest cluster %.1f %%, on the box %.1f %%, rms speed %.4f m/s, width %.1f mm = %.2f x 2R\n",
+              1000 * s, n, 100 * r.cluster, 100 * r.on_box, r.rms_speed, 1000 * r.width, r.width / (2 * R));
+  EXPECT_GE(r.cluster, 0.95) << "not one body at s " << s;
+  EXPECT_GE(r.on_box, 0.95) << "not on the box at s " << s;
+  EXPECT_LT(r.rms_speed, 0.01) << "not at rest at s " << s;
+  EXPECT_LE(r.width, 2 * (2 * R)) << "wider than twice its diameter at s " << s;
+  return r;
+}
+
+// The same drop at spacings s and 2 s: each passes, and their widths agree within 20 %.
+inline void expect_drop_on_a_box_alike(float s, const BackendFactory& backend = {}) {
+  const DropOnABox fine = drop_on_a_box(s, backend), coarse = drop_on_a_box(2 * s, backend);
+  ::testing::Test::RecordProperty("width_ratio", std::to_string(coarse.width / fine.width));
+  EXPECT_NEAR(coarse.width / fine.width, 1.0, 0.2) << "widths " << fine.width << " and " << coarse.width;
 }
 
 }  // namespace arfluid::sim::surface_tension_checks
