@@ -26,8 +26,9 @@ target_link_libraries(arfluid_sim PUBLIC arfluid_runtime Eigen3::Eigen)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(arfluid_sim PUBLIC OpenMP::OpenMP_CXX)
 endif()
-# sqrt without the errno branch (IEEE results are the same; NaN checks still work).
-target_compile_options(arfluid_sim PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# sqrt without the errno branch (IEEE results are the same; NaN checks still work);
+# no fused multiply-add: the AVX-512 list build tests distances as the four-lane one does.
+target_compile_options(arfluid_sim PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -ffp-contract=off>)
 
 
 # Throughput table without the app (core-only builds); `arfluid bench sim` prints the same.

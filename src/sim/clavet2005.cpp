@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "sim/neighbour_grid.hpp"
 #include "sim/simd4.hpp"
@@ -122,13 +123,16 @@ inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, float
 
 }  // namespace
 
-void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow) {
+namespace {
+
+// The lists of particles [i, i + 1) ... for every i of the loop: the four-lane
+// build (simd4.hpp, any x86-64 or other target).
+uint64_t build_lists_4(FluidState& s, const NeighbourGrid& grid, float radius) {
   const int n = static_cast<int>(s.size());
   const float r2 = radius * radius;
   const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
   const u4 lane{0, 1, 2, 3};
   uint64_t dropped = 0;
-  split_axes(s);
   // Particles are sorted by cell (grid.sorted_ids is the identity), so a row of
   // cells is one contiguous index range: four candidates are tested at once.
 #pragma omp for schedule(dynamic, kChunk)
@@ -165,6 +169,81 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
     s.neighbour_count[i] = static_cast<uint16_t>(count);
     for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = s.sentinel();
   }
+  return dropped;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define ARFLUID_LISTS_AVX512 1
+// The same lists, sixteen candidates at a time where the CPU has AVX-512F: the
+// near candidates of a row's sixteen are compressed into consecutive lanes and
+// stored at once (masked: never past the list's kMaxNeighbours), so the list
+// holds the same indices in the same order as build_lists_4's, bit for bit
+// (the distance test is the same IEEE arithmetic, lane by lane).
+__attribute__((target("avx512f"))) uint64_t build_lists_16(FluidState& s, const NeighbourGrid& grid, float radius) {
+  const int n = static_cast<int>(s.size());
+  const __m512 r2 = _mm512_set1_ps(radius * radius);
+  const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
+  const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  uint64_t dropped = 0;
+#pragma omp for schedule(dynamic, kChunk)
+  for (int i = 0; i < n; ++i) {
+    const Vector3f xi = s.x[i];
+    const __m512 xv = _mm512_set1_ps(xi.x()), yv = _mm512_set1_ps(xi.y()), zv = _mm512_set1_ps(xi.z());
+    uint32_t* list = &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
+    int count = 0;
+    const Eigen::Vector3i lo = grid.cell_of(xi - reach), hi = grid.cell_of(xi + reach);
+    for (int ck = lo.z(); ck <= hi.z(); ++ck) {
+      for (int cj = lo.y(); cj <= hi.y(); ++cj) {
+        const uint32_t row = grid.linear(0, cj, ck);
+        const uint32_t begin = grid.cell_start[row + lo.x()], end = grid.cell_start[row + hi.x() + 1];
+        for (uint32_t j = begin; j < end; j += 16) {
+          // Lanes past the row's end are neither loaded nor near; the particle itself is not near.
+          const uint32_t left = end - j;
+          __mmask16 in_row = left >= 16 ? __mmask16(0xffff) : __mmask16((1u << left) - 1u);
+          if (static_cast<uint32_t>(i) - j < 16) in_row &= __mmask16(~(1u << (static_cast<uint32_t>(i) - j)));
+          const __m512 dx = _mm512_sub_ps(_mm512_maskz_loadu_ps(in_row, &s.px[j]), xv);
+          const __m512 dy = _mm512_sub_ps(_mm512_maskz_loadu_ps(in_row, &s.py[j]), yv);
+          const __m512 dz = _mm512_sub_ps(_mm512_maskz_loadu_ps(in_row, &s.pz[j]), zv);
+          // (dx dx + dy dy) + dz dz, as the four-lane test adds them; no fused multiply-add.
+          const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+          const __mmask16 near = _mm512_mask_cmp_ps_mask(in_row, d2, r2, _CMP_LT_OQ);
+          const int found = __builtin_popcount(near);
+          const int room = std::max(kMaxNeighbours - count, 0);
+          const __mmask16 fits = room >= 16 ? __mmask16(0xffff) : __mmask16((1u << room) - 1u);
+          const __m512i ids = _mm512_maskz_compress_epi32(near, _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(j)), lane));
+          _mm512_mask_storeu_epi32(list + std::min(count, kMaxNeighbours), fits & __mmask16((1u << found) - 1u), ids);
+          count += found;
+        }
+      }
+    }
+    dropped += static_cast<uint64_t>(std::max(count - kMaxNeighbours, 0));
+    count = std::min(count, kMaxNeighbours);
+    s.neighbour_count[i] = static_cast<uint16_t>(count);
+    for (int k = count; k < vectors(count) * kLanes; ++k) list[k] = s.sentinel();
+  }
+  return dropped;
+}
+#endif
+
+}  // namespace
+
+int widest_list_build() {
+#if ARFLUID_LISTS_AVX512
+  static const int lanes = __builtin_cpu_supports("avx512f") && std::getenv("ARFLUID_LIST_LANES_4") == nullptr ? 16 : 4;
+  return lanes;
+#else
+  return 4;
+#endif
+}
+
+void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow, int lanes) {
+  split_axes(s);
+  if (lanes == 0 || lanes > widest_list_build()) lanes = widest_list_build();
+#if ARFLUID_LISTS_AVX512
+  const uint64_t dropped = lanes == 16 ? build_lists_16(s, grid, radius) : build_lists_4(s, grid, radius);
+#else
+  const uint64_t dropped = build_lists_4(s, grid, radius);
+#endif
   // After the loop's barrier: nobody reads `overflow` before the region ends.
 #pragma omp atomic
   overflow += dropped;

@@ -34,9 +34,15 @@ struct Boundaries {
 
 // Neighbour lists: for every particle, the others within `radius` (grid built on
 // s.x, particles sorted by its cells); records x_build = x, and the lists'
-// overflow, added to `overflow` (a variable shared by the team).
+// overflow, added to `overflow` (a variable shared by the team). The lists are
+// the same, index for index, whichever way they are built: four candidates at a
+// time (any CPU) or sixteen (x86-64 with AVX-512F, chosen at run time; the
+// environment variable ARFLUID_LIST_LANES_4 keeps the four). `lanes` 0: the
+// widest this CPU has; 4 or 16 to choose (16 where absent falls back to 4).
 class NeighbourGrid;
-void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow);
+void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow, int lanes = 0);
+// The widest list build this CPU runs: 16 or 4.
+int widest_list_build();
 
 // Alg. 1 lines 2-8 (one loop): gravity v += Δt g, the pairwise viscosity
 // impulse of Alg. 5

@@ -126,7 +126,7 @@ TEST(SimCore, SpringsConserveMomentum) { expect_momentum_conserved(true, 1e-4); 
 // The solver's neighbour lists (four candidates at a time, branch-free append)
 // hold exactly the other particles within the radius, padded with the
 // sentinel index to whole vectors of four, and count what did not fit.
-TEST(SimCore, NeighbourListsMatchBruteForce) {
+static void expect_lists_match_brute_force(int lanes) {
   const Vector3f lo(0, 0, 0), hi(0.3f, 0.2f, 0.25f);
   std::mt19937 rng(7);
   std::vector<Vector3f> points(3000);
@@ -144,7 +144,7 @@ TEST(SimCore, NeighbourListsMatchBruteForce) {
   for (size_t k = 0; k < points.size(); ++k) s.x[k] = points[grid.sorted_ids[k]];
   grid.build(s.x, 0.5f * radius, lo, hi);
   uint64_t overflow = 0;
-  BuildNeighbourLists(s, grid, radius, overflow);
+  BuildNeighbourLists(s, grid, radius, overflow, lanes);
 
   uint64_t expected_overflow = 0;
   for (uint32_t i = 0; i < s.size(); ++i) {
@@ -168,4 +168,24 @@ TEST(SimCore, NeighbourListsMatchBruteForce) {
   }
   EXPECT_GT(expected_overflow, 0u) << "the clump should overflow some lists";
   EXPECT_EQ(overflow, expected_overflow);
+  // The sixteen-lane build keeps the grid's order: the same list, index for index.
+  if (lanes == 16) {
+    FluidState four = s;
+    uint64_t overflow4 = 0;
+    BuildNeighbourLists(four, grid, radius, overflow4, 4);
+    EXPECT_EQ(overflow4, overflow);
+    for (uint32_t i = 0; i < s.size(); ++i) {
+      ASSERT_EQ(four.neighbour_count[i], s.neighbour_count[i]) << "particle " << i;
+      const size_t at = static_cast<size_t>(i) * kNeighbourSlots;
+      const int padded = (s.neighbour_count[i] + 3) / 4 * 4;
+      for (int k = 0; k < padded; ++k) ASSERT_EQ(four.neighbours[at + k], s.neighbours[at + k]) << "particle " << i << " slot " << k;
+    }
+  }
+}
+
+TEST(SimCore, NeighbourListsMatchBruteForce) { expect_lists_match_brute_force(4); }
+
+TEST(SimCore, SixteenLaneNeighbourListsAreTheFourLaneOnes) {
+  if (widest_list_build() < 16) GTEST_SKIP() << "this CPU has no AVX-512F: only the four-lane build runs here";
+  expect_lists_match_brute_force(16);
 }
