@@ -2,10 +2,12 @@
 #include "sim/clavet2005.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 
 #include "sim/neighbour_grid.hpp"
+#include "sim/simd16.hpp"
 #include "sim/simd4.hpp"
 #include "sim/surface_tension.hpp"
 
@@ -172,14 +174,13 @@ uint64_t build_lists_4(FluidState& s, const NeighbourGrid& grid, float radius) {
   return dropped;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define ARFLUID_LISTS_AVX512 1
+#if ARFLUID_SIMD16
 // The same lists, sixteen candidates at a time where the CPU has AVX-512F: the
 // near candidates of a row's sixteen are compressed into consecutive lanes and
 // stored at once (masked: never past the list's kMaxNeighbours), so the list
 // holds the same indices in the same order as build_lists_4's, bit for bit
 // (the distance test is the same IEEE arithmetic, lane by lane).
-__attribute__((target("avx512f"))) uint64_t build_lists_16(FluidState& s, const NeighbourGrid& grid, float radius) {
+ARFLUID_AVX512 uint64_t build_lists_16(FluidState& s, const NeighbourGrid& grid, float radius) {
   const int n = static_cast<int>(s.size());
   const __m512 r2 = _mm512_set1_ps(radius * radius);
   const Eigen::Vector3f reach = Eigen::Vector3f::Constant(radius);
@@ -227,19 +228,31 @@ __attribute__((target("avx512f"))) uint64_t build_lists_16(FluidState& s, const 
 
 }  // namespace
 
-int widest_list_build() {
-#if ARFLUID_LISTS_AVX512
-  static const int lanes = __builtin_cpu_supports("avx512f") && std::getenv("ARFLUID_LIST_LANES_4") == nullptr ? 16 : 4;
-  return lanes;
+namespace {
+
+int cpu_lanes() {
+#if ARFLUID_SIMD16
+  return __builtin_cpu_supports("avx512f") && std::getenv("ARFLUID_FOUR_LANES") == nullptr ? 16 : 4;
 #else
   return 4;
 #endif
 }
 
+std::atomic<int> lane_limit{16};
+
+}  // namespace
+
+int widest_lanes() {
+  static const int lanes = cpu_lanes();
+  return std::min(lanes, lane_limit.load(std::memory_order_relaxed));
+}
+
+void limit_lanes(int lanes) { lane_limit.store(lanes, std::memory_order_relaxed); }
+
 void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow, int lanes) {
   split_axes(s);
-  if (lanes == 0 || lanes > widest_list_build()) lanes = widest_list_build();
-#if ARFLUID_LISTS_AVX512
+  if (lanes == 0 || lanes > widest_lanes()) lanes = widest_lanes();
+#if ARFLUID_SIMD16
   const uint64_t dropped = lanes == 16 ? build_lists_16(s, grid, radius) : build_lists_4(s, grid, radius);
 #else
   const uint64_t dropped = build_lists_4(s, grid, radius);
@@ -351,12 +364,90 @@ float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, 
   return team_max_drift2(totals, drift2);
 }
 
+// The density pass's sums over one particle's list (ComputeDensities): ρ and
+// ρ_near, the colour gradient's lanes, and the close list's length so far.
+struct DensitySums {
+  f4 x, y, z;  // the particle, splat
+  f4 rho = splat(0.0f), rho_near = splat(0.0f), gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
+  int kept = 0;
+};
+
+// Quads [q0, q1) of the list, four neighbours at a time.
+inline void density_quads(const float* packed, const uint32_t* list, int q0, int q1, float inv_h, f4 close_radius,
+                          bool tension, uint32_t* close, float* weight, DensitySums& a) {
+  for (int q = q0; q < q1; ++q) {
+    const uint32_t* j = list + q * kLanes;
+    const Offsets d = offsets(packed, j, a.x, a.y, a.z);
+    const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
+    a.rho += w * w;
+    a.rho_near += w * w * w;
+    if (tension) {
+      // The colour gradient G_i = Σ u² (x_j − x_i) / h, u = 1 − q² = w (2 − w) (surface_tension.hpp).
+      const f4 u = w * (splat(2.0f) - w), uu = u * u;
+      a.gx += uu * d.x;
+      a.gy += uu * d.y;
+      a.gz += uu * d.z;
+    }
+    // Branch-free append to the close list, as in the list build (the sentinel lies far away).
+    const int keep = simd::bits(r < close_radius);
+    const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
+    uint32_t* out = close + a.kept;
+    float* out_w = weight + a.kept;
+    out[0] = j[0], out_w[0] = w[0];
+    out[at1] = j[1], out_w[at1] = w[1];
+    out[at2] = j[2], out_w[at2] = w[2];
+    out[at3] = j[3], out_w[at3] = w[3];
+    a.kept += at3 + ((keep >> 3) & 1);
+  }
+}
+
+#if ARFLUID_SIMD16
+// The same, sixteen neighbours (four quads) at a time while four quads are
+// left (simd16.hpp: the same bits); returns the first quad not done.
+ARFLUID_AVX512 int density_quads_16(const float* packed, const uint32_t* list, int quads, float inv_h, float close_radius,
+                                    bool tension, uint32_t* close, float* weight, DensitySums& a) {
+  namespace v = simd16;
+  const __m512 xv = v::splat(a.x[0]), yv = v::splat(a.y[0]), zv = v::splat(a.z[0]);
+  int q = 0;
+  for (; q + 4 <= quads; q += 4) {
+    const uint32_t* j = list + q * kLanes;
+    const __m512i ids = _mm512_loadu_si512(j);  // before the compaction below may overwrite these slots
+    __m512 xj, yj, zj, unused;
+    v::gather_xyzw(packed, j, xj, yj, zj, unused);
+    const __m512 dx = _mm512_sub_ps(xj, xv), dy = _mm512_sub_ps(yj, yv), dz = _mm512_sub_ps(zj, zv);
+    const __m512 r =
+        _mm512_sqrt_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 w = v::max0(_mm512_sub_ps(v::splat(1.0f), _mm512_mul_ps(r, v::splat(inv_h))));
+    const __m512 ww = _mm512_mul_ps(w, w);
+    v::add_quads(a.rho, ww);
+    v::add_quads(a.rho_near, _mm512_mul_ps(ww, w));
+    if (tension) {
+      const __m512 u = _mm512_mul_ps(w, _mm512_sub_ps(v::splat(2.0f), w)), uu = _mm512_mul_ps(u, u);
+      v::add_quads(a.gx, _mm512_mul_ps(uu, dx));
+      v::add_quads(a.gy, _mm512_mul_ps(uu, dy));
+      v::add_quads(a.gz, _mm512_mul_ps(uu, dz));
+    }
+    // The kept neighbours, in order, to the close list's end (≤ 4q: slots already read).
+    const __mmask16 keep = _mm512_cmp_ps_mask(r, v::splat(close_radius), _CMP_LT_OQ);
+    // (Compressed in registers, then one masked store each: a compressing store is slow on some CPUs.)
+    const int found = __builtin_popcount(keep);
+    const __mmask16 first = static_cast<__mmask16>((1u << found) - 1u);
+    _mm512_mask_storeu_epi32(close + a.kept, first, _mm512_maskz_compress_epi32(keep, ids));
+    _mm512_mask_storeu_ps(weight + a.kept, first, _mm512_maskz_compress_ps(keep, w));
+    a.kept += found;
+  }
+  return q;
+}
+#endif
+
 void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin, ListKind lists) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
   const bool tension = p.csf_force > 0.0f;
+  const bool sixteen = widest_lanes() == 16;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -367,35 +458,12 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     // are read before any write reaches them (kept ≤ 4q).
     const uint32_t* list = lists == ListKind::close ? close : &s.neighbours[static_cast<size_t>(i) * kNeighbourSlots];
     const int count = lists == ListKind::close ? s.close_count[i] : s.neighbour_count[i];
-    const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
-    f4 lane_rho = splat(0.0f), lane_rho_near = splat(0.0f);
-    f4 gx = splat(0.0f), gy = splat(0.0f), gz = splat(0.0f);
-    int kept = 0;
-    for (int q = 0; q < vectors(count); ++q) {
-      const uint32_t* j = list + q * kLanes;
-      const Offsets d = offsets(packed, j, xv, yv, zv);
-      const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-      const f4 w = simd::max0(splat(1.0f) - r * splat(inv_h));
-      lane_rho += w * w;
-      lane_rho_near += w * w * w;
-      if (tension) {
-        // The colour gradient G_i = Σ u² (x_j − x_i) / h, u = 1 − q² = w (2 − w) (surface_tension.hpp).
-        const f4 u = w * (splat(2.0f) - w), uu = u * u;
-        gx += uu * d.x;
-        gy += uu * d.y;
-        gz += uu * d.z;
-      }
-      // Branch-free append to the close list, as in the list build (the sentinel lies far away).
-      const int keep = simd::bits(r < close_radius);
-      const int at1 = keep & 1, at2 = at1 + ((keep >> 1) & 1), at3 = at2 + ((keep >> 2) & 1);
-      uint32_t* out = close + kept;
-      float* out_w = weight + kept;
-      out[0] = j[0], out_w[0] = w[0];
-      out[at1] = j[1], out_w[at1] = w[1];
-      out[at2] = j[2], out_w[at2] = w[2];
-      out[at3] = j[3], out_w[at3] = w[3];
-      kept += at3 + ((keep >> 3) & 1);
-    }
+    DensitySums sums;
+    sums.x = splat(xi.x()), sums.y = splat(xi.y()), sums.z = splat(xi.z());
+    const int q = sixteen ? density_quads_16(packed, list, vectors(count), inv_h, h + close_margin, tension, close, weight, sums) : 0;
+    density_quads(packed, list, q, vectors(count), inv_h, close_radius, tension, close, weight, sums);
+    const int kept = sums.kept;
+    const f4 lane_rho = sums.rho, lane_rho_near = sums.rho_near, gx = sums.gx, gy = sums.gy, gz = sums.gz;
     s.close_count[i] = static_cast<uint16_t>(kept);
     // Padding: the sentinel with weight 0, which the displacement pass relies on.
     for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;

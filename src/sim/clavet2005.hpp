@@ -37,12 +37,16 @@ struct Boundaries {
 // overflow, added to `overflow` (a variable shared by the team). The lists are
 // the same, index for index, whichever way they are built: four candidates at a
 // time (any CPU) or sixteen (x86-64 with AVX-512F, chosen at run time; the
-// environment variable ARFLUID_LIST_LANES_4 keeps the four). `lanes` 0: the
-// widest this CPU has; 4 or 16 to choose (16 where absent falls back to 4).
+// environment variable ARFLUID_FOUR_LANES keeps the four, here and in the pair
+// loops). `lanes` 0: the widest this CPU has; 4 or 16 to choose (16 where
+// absent falls back to 4).
 class NeighbourGrid;
 void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius, uint64_t& overflow, int lanes = 0);
-// The widest list build this CPU runs: 16 or 4.
-int widest_list_build();
+// The widest list build and pair loops this CPU runs: 16 (AVX-512F) or 4.
+// Either gives the same bits (simd16.hpp); limit_lanes(4) keeps the four-lane
+// code from then on (tests compare the two), limit_lanes(16) lifts it.
+int widest_lanes();
+void limit_lanes(int lanes);
 
 // Alg. 1 lines 2-8 (one loop): gravity v += Δt g, the pairwise viscosity
 // impulse of Alg. 5

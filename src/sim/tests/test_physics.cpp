@@ -15,6 +15,7 @@
 #include <omp.h>
 #endif
 
+#include "sim/clavet2005.hpp"
 #include "sim/simulation.hpp"
 #include "sim/tests/validation.hpp"
 
@@ -151,4 +152,16 @@ TEST(SimPhysics, SameSceneTwiceIsBitIdentical) {
     EXPECT_TRUE(a == c) << other << " threads changed the result of " << threads;
   }
 #endif
+}
+
+// The sixteen-lane list build and pair loops (AVX-512F, simd16.hpp) add the
+// same terms in the same order as the four-lane ones: the same bits.
+TEST(SimPhysics, SixteenLanesGiveTheFourLanesBits) {
+  if (arfluid::sim::widest_lanes() < 16) GTEST_SKIP() << "this CPU has no AVX-512F: only the four-lane code runs here";
+  const Snapshot sixteen = run_mixed_scene(30);
+  arfluid::sim::limit_lanes(4);
+  ASSERT_EQ(arfluid::sim::widest_lanes(), 4);
+  const Snapshot four = run_mixed_scene(30);
+  arfluid::sim::limit_lanes(16);
+  EXPECT_TRUE(sixteen == four);
 }
