@@ -262,12 +262,71 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   overflow += dropped;
 }
 
+#if ARFLUID_SIMD16
+// unit_of, sixteen lanes: (0, 0, ±1) where r ≤ min_r, +1 when j > i.
+struct Unit16 {
+  __m512 x, y, z;
+};
+
+ARFLUID_AVX512 inline Unit16 unit_of_16(__m512 dx, __m512 dy, __m512 dz, __m512 r, float min_r, __m512i ids, uint32_t i) {
+  const __mmask16 apart = _mm512_cmp_ps_mask(r, _mm512_set1_ps(min_r), _CMP_GT_OQ);
+  const __m512 inv_r = _mm512_maskz_div_ps(apart, _mm512_set1_ps(1.0f), r);
+  Unit16 e{_mm512_mul_ps(dx, inv_r), _mm512_mul_ps(dy, inv_r), _mm512_mul_ps(dz, inv_r)};
+  if (apart != 0xFFFF) {
+    const __mmask16 above = _mm512_cmpgt_epu32_mask(ids, _mm512_set1_epi32(static_cast<int>(i)));
+    const __m512 side = _mm512_mask_blend_ps(above, _mm512_set1_ps(-1.0f), _mm512_set1_ps(1.0f));
+    e.z = _mm512_mask_blend_ps(apart, side, e.z);
+  }
+  return e;
+}
+
+// sum −= the four quads of v, lanes 0-3 first (the four-lane loop's order).
+ARFLUID_AVX512 inline void subtract_quads(f4& sum, __m512 v) {
+  sum -= _mm512_extractf32x4_ps(v, 0);
+  sum -= _mm512_extractf32x4_ps(v, 1);
+  sum -= _mm512_extractf32x4_ps(v, 2);
+  sum -= _mm512_extractf32x4_ps(v, 3);
+}
+
+// The viscosity impulses of ApplyViscosityAndPredict, sixteen neighbours at a
+// time while four quads are left; returns the first quad not done.
+ARFLUID_AVX512 int viscosity_quads_16(const float* packed_x, const float* packed_v, const uint32_t* list, int quads,
+                                      uint32_t i, const Vector3f& xi, const Vector3f& vi, float inv_h, float min_r,
+                                      float half_dt, float sigma, float beta, f4& ax, f4& ay, f4& az) {
+  namespace v = simd16;
+  int q = 0;
+  for (; q + 4 <= quads; q += 4) {
+    const uint32_t* j = list + q * kLanes;
+    __m512 xj, yj, zj, vxj, vyj, vzj, unused;
+    v::gather_xyzw(packed_x, j, xj, yj, zj, unused);
+    const __m512 dx = _mm512_sub_ps(xj, v::splat(xi.x())), dy = _mm512_sub_ps(yj, v::splat(xi.y()));
+    const __m512 dz = _mm512_sub_ps(zj, v::splat(xi.z()));
+    const __m512 r =
+        _mm512_sqrt_ps(_mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 w = v::max0(_mm512_sub_ps(v::splat(1.0f), _mm512_mul_ps(r, v::splat(inv_h))));
+    const Unit16 e = unit_of_16(dx, dy, dz, r, min_r, _mm512_loadu_si512(j), i);
+    v::gather_xyzw(packed_v, j, vxj, vyj, vzj, unused);
+    const __m512 u = v::max0(_mm512_add_ps(
+        _mm512_add_ps(_mm512_mul_ps(_mm512_sub_ps(v::splat(vi.x()), vxj), e.x), _mm512_mul_ps(_mm512_sub_ps(v::splat(vi.y()), vyj), e.y)),
+        _mm512_mul_ps(_mm512_sub_ps(v::splat(vi.z()), vzj), e.z)));
+    // half_dt w (σ u + β u u), multiplied as the four-lane loop does.
+    const __m512 impulse = _mm512_mul_ps(_mm512_mul_ps(v::splat(half_dt), w),
+                                         _mm512_add_ps(_mm512_mul_ps(v::splat(sigma), u), _mm512_mul_ps(_mm512_mul_ps(v::splat(beta), u), u)));
+    subtract_quads(ax, _mm512_mul_ps(impulse, e.x));
+    subtract_quads(ay, _mm512_mul_ps(impulse, e.y));
+    subtract_quads(az, _mm512_mul_ps(impulse, e.z));
+  }
+  return q;
+}
+#endif
+
 float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, ListKind lists, ThreadTotals& totals) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const Vector3f dv_gravity = dt * p.gravity;
   const bool viscous = p.viscosity_linear > 0.0f || p.viscosity_quadratic > 0.0f;
   const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
   float drift2 = 0;
+  [[maybe_unused]] const bool sixteen = widest_lanes() == 16;
   // Particle i writes only its own x, v and x_prev; neighbours are read from the packed copies.
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
@@ -278,7 +337,15 @@ float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, 
       const uint32_t* list = s.list(lists, static_cast<size_t>(i));
       const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
       const f4 vx = splat(vi.x()), vy = splat(vi.y()), vz = splat(vi.z());
-      for (int q = 0; q < vectors(s.list_count(lists, static_cast<size_t>(i))); ++q) {
+      const int quads = vectors(s.list_count(lists, static_cast<size_t>(i)));
+      int q = 0;
+#if ARFLUID_SIMD16
+      if (sixteen) {
+        q = viscosity_quads_16(s.packed_x.data(), s.packed_v.data(), list, quads, static_cast<uint32_t>(i), xi, vi, inv_h,
+                               kMinSeparation * h, 0.5f * dt, p.viscosity_linear, p.viscosity_quadratic, ax, ay, az);
+      }
+#endif
+      for (; q < quads; ++q) {
         const uint32_t* j = list + q * kLanes;
         const Offsets d = offsets(s.packed_x.data(), j, xv, yv, zv);
         const f4 r = simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
