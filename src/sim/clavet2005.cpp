@@ -280,14 +280,6 @@ ARFLUID_AVX512 inline Unit16 unit_of_16(__m512 dx, __m512 dy, __m512 dz, __m512 
   return e;
 }
 
-// sum −= the four quads of v, lanes 0-3 first (the four-lane loop's order).
-ARFLUID_AVX512 inline void subtract_quads(f4& sum, __m512 v) {
-  sum -= _mm512_extractf32x4_ps(v, 0);
-  sum -= _mm512_extractf32x4_ps(v, 1);
-  sum -= _mm512_extractf32x4_ps(v, 2);
-  sum -= _mm512_extractf32x4_ps(v, 3);
-}
-
 // The viscosity impulses of ApplyViscosityAndPredict, sixteen neighbours at a
 // time while four quads are left; returns the first quad not done.
 ARFLUID_AVX512 int viscosity_quads_16(const float* packed_x, const float* packed_v, const uint32_t* list, int quads,
@@ -312,9 +304,9 @@ ARFLUID_AVX512 int viscosity_quads_16(const float* packed_x, const float* packed
     // half_dt w (σ u + β u u), multiplied as the four-lane loop does.
     const __m512 impulse = _mm512_mul_ps(_mm512_mul_ps(v::splat(half_dt), w),
                                          _mm512_add_ps(_mm512_mul_ps(v::splat(sigma), u), _mm512_mul_ps(_mm512_mul_ps(v::splat(beta), u), u)));
-    subtract_quads(ax, _mm512_mul_ps(impulse, e.x));
-    subtract_quads(ay, _mm512_mul_ps(impulse, e.y));
-    subtract_quads(az, _mm512_mul_ps(impulse, e.z));
+    v::subtract_quads(ax, _mm512_mul_ps(impulse, e.x));
+    v::subtract_quads(ay, _mm512_mul_ps(impulse, e.y));
+    v::subtract_quads(az, _mm512_mul_ps(impulse, e.z));
   }
   return q;
 }
@@ -557,6 +549,59 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
 #pragma omp barrier
 }
 
+#if ARFLUID_SIMD16
+// The displacement pass's sums over one particle's close list: the push's
+// lanes and the curvature's numerator and denominator.
+struct DisplacementSums {
+  f4 ax, ay, az, knum, kden;
+};
+
+// The pushes (and on the surface the curvature sums) of
+// ApplyRelaxationDisplacements, sixteen neighbours at a time while four quads
+// are left; returns the first quad not done.
+ARFLUID_AVX512 int displacement_quads_16(const float* packed, const float* pressures, const float* normals,
+                                         const uint32_t* list, const float* weight, int quads, uint32_t i,
+                                         const Vector3f& xi, const float* ni, bool surface, float h, float min_r,
+                                         float half_dt2, float Pi, float Pni, DisplacementSums& a) {
+  namespace v = simd16;
+  int q = 0;
+  for (; q + 4 <= quads; q += 4) {
+    const uint32_t* j = list + q * kLanes;
+    const __m512i ids = _mm512_loadu_si512(j);
+    __m512 xj, yj, zj, unused;
+    v::gather_xyzw(packed, j, xj, yj, zj, unused);
+    const __m512 dx = _mm512_sub_ps(xj, v::splat(xi.x())), dy = _mm512_sub_ps(yj, v::splat(xi.y()));
+    const __m512 dz = _mm512_sub_ps(zj, v::splat(xi.z()));
+    const __m512 w = _mm512_loadu_ps(weight + q * kLanes);
+    const Unit16 e = unit_of_16(dx, dy, dz, _mm512_mul_ps(v::splat(h), _mm512_sub_ps(v::splat(1.0f), w)), min_r, ids, i);
+    const __m512i at = _mm512_slli_epi32(ids, 1);
+    const __m512 Pj = _mm512_i32gather_ps(at, pressures, 4), Pnj = _mm512_i32gather_ps(at, pressures + 1, 4);
+    // half_dt2 ((Pi + Pj) w + (Pni + Pnj) w w), in the four-lane loop's order.
+    const __m512 push = _mm512_mul_ps(
+        v::splat(half_dt2), _mm512_add_ps(_mm512_mul_ps(_mm512_add_ps(v::splat(Pi), Pj), w),
+                                          _mm512_mul_ps(_mm512_mul_ps(_mm512_add_ps(v::splat(Pni), Pnj), w), w)));
+    v::subtract_quads(a.ax, _mm512_mul_ps(push, e.x));
+    v::subtract_quads(a.ay, _mm512_mul_ps(push, e.y));
+    v::subtract_quads(a.az, _mm512_mul_ps(push, e.z));
+    if (surface) {
+      __m512 nxj, nyj, nzj, oj;
+      v::gather_xyzw(normals, j, nxj, nyj, nzj, oj);
+      const __m512 nxi = v::splat(ni[0]), nyi = v::splat(ni[1]), nzi = v::splat(ni[2]);
+      const __m512 f = _mm512_mul_ps(_mm512_mul_ps(oj, w), w);
+      const __m512 dn =
+          _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, nxi), _mm512_mul_ps(dy, nyi)), _mm512_mul_ps(dz, nzi));
+      const __m512 along = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(_mm512_sub_ps(nxj, nxi), dx),
+                                                       _mm512_mul_ps(_mm512_sub_ps(nyj, nyi), dy)),
+                                         _mm512_mul_ps(_mm512_sub_ps(nzj, nzi), dz));
+      const __m512 r2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+      v::add_quads(a.knum, _mm512_mul_ps(f, along));
+      v::add_quads(a.kden, _mm512_mul_ps(f, _mm512_sub_ps(r2, _mm512_mul_ps(dn, dn))));
+    }
+  }
+  return q;
+}
+#endif
+
 void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const float h = p.h;
   const f4 half_dt2_4 = splat(0.5f * dt * dt);
@@ -565,6 +610,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const float dt2_adhesion = dt2 * p.adhesion_acceleration;
   const float dt2_tension = dt2 * p.csf_force;
   const float min_den = csf::kMinCurvatureSupport * p.spacing * p.spacing, max_curvature = 1.0f / h;
+  [[maybe_unused]] const bool sixteen = widest_lanes() == 16;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -578,7 +624,18 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     const f4 nxi = splat(ni[0]), nyi = splat(ni[1]), nzi = splat(ni[2]);
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
     f4 knum = splat(0.0f), kden = splat(0.0f);
-    for (int q = 0; q < vectors(s.close_count[i]); ++q) {
+    const int quads = vectors(s.close_count[i]);
+    int q = 0;
+#if ARFLUID_SIMD16
+    if (sixteen) {
+      DisplacementSums sums{ax, ay, az, knum, kden};
+      q = displacement_quads_16(packed, s.pressures.data(), s.packed_normal.data(), list, weight, quads,
+                                static_cast<uint32_t>(i), xi, ni, surface, h, kMinSeparation * h, 0.5f * dt * dt, Pi,
+                                Pni, sums);
+      ax = sums.ax, ay = sums.ay, az = sums.az, knum = sums.knum, kden = sums.kden;
+    }
+#endif
+    for (; q < quads; ++q) {
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
       // r = h (1 − w) from the density pass: the direction needs no second square

@@ -24,12 +24,13 @@
 // wherever they are inlined; the file that includes this one is the solver's.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 namespace arfluid::sim::simd16 {
 
 // Four records at packed + 4 j[first + 4k] in 128-bit lane k (k = 0..3).
-ARFLUID_AVX512 inline __m512 records_in_lanes(const float* packed, const uint32_t* j, int first) {
+ARFLUID_AVX512 __attribute__((always_inline)) inline __m512 records_in_lanes(const float* packed, const uint32_t* j, int first) {
   __m512 v = _mm512_castps128_ps512(_mm_loadu_ps(packed + 4 * size_t{j[first]}));
   v = _mm512_insertf32x4(v, _mm_loadu_ps(packed + 4 * size_t{j[first + 4]}), 1);
   v = _mm512_insertf32x4(v, _mm_loadu_ps(packed + 4 * size_t{j[first + 8]}), 2);
@@ -39,7 +40,7 @@ ARFLUID_AVX512 inline __m512 records_in_lanes(const float* packed, const uint32_
 // The x, y, z, w of the sixteen records (four floats each) at packed + 4 j[l],
 // lane l for j[l]: lane k of a, b, c, d holds the records of neighbours 4k,
 // 4k + 1, 4k + 2, 4k + 3, then a 4×4 transpose in each 128-bit lane.
-ARFLUID_AVX512 inline void gather_xyzw(const float* packed, const uint32_t* j, __m512& x, __m512& y, __m512& z,
+ARFLUID_AVX512 __attribute__((always_inline)) inline void gather_xyzw(const float* packed, const uint32_t* j, __m512& x, __m512& y, __m512& z,
                                        __m512& w) {
   const __m512 a = records_in_lanes(packed, j, 0), b = records_in_lanes(packed, j, 1);
   const __m512 c = records_in_lanes(packed, j, 2), d = records_in_lanes(packed, j, 3);
@@ -64,6 +65,14 @@ ARFLUID_AVX512 inline void add_quads(simd::f4& sum, __m512 v) {
   sum += _mm512_extractf32x4_ps(v, 1);
   sum += _mm512_extractf32x4_ps(v, 2);
   sum += _mm512_extractf32x4_ps(v, 3);
+}
+
+// sum −= the same.
+ARFLUID_AVX512 inline void subtract_quads(simd::f4& sum, __m512 v) {
+  sum -= _mm512_extractf32x4_ps(v, 0);
+  sum -= _mm512_extractf32x4_ps(v, 1);
+  sum -= _mm512_extractf32x4_ps(v, 2);
+  sum -= _mm512_extractf32x4_ps(v, 3);
 }
 
 }  // namespace arfluid::sim::simd16
