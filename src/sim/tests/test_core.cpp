@@ -186,6 +186,6 @@ static void expect_lists_match_brute_force(int lanes) {
 TEST(SimCore, NeighbourListsMatchBruteForce) { expect_lists_match_brute_force(4); }
 
 TEST(SimCore, SixteenLaneNeighbourListsAreTheFourLaneOnes) {
-  if (widest_list_build() < 16) GTEST_SKIP() << "this CPU has no AVX-512F: only the four-lane build runs here";
+  if (widest_lanes() < 16) GTEST_SKIP() << "this CPU has no AVX-512F: only the four-lane build runs here";
   expect_lists_match_brute_force(16);
 }
