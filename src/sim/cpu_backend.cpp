@@ -110,8 +110,11 @@ void CpuBackend::rebuild_lists(std::vector<float>& packed_positions) {
   const float radius = params_.h + skin_;
 #pragma omp single
   {
-    // Cells of half the radius: the 5³ cells scanned cover less volume than 3³ cells of the radius.
-    grid_.build(state_.x, 0.5f * radius, grid_lo_, grid_hi_);
+    // Cells of the radius: 3³ cells, nine rows of three cells, each row one index
+    // range that the list build tests sixteen (or four) candidates at a time;
+    // fewer, longer rows cost less than the 5³ cells of half the radius
+    // (profiling/sim.md, session 12).
+    grid_.build(state_.x, radius, grid_lo_, grid_hi_);
     ++list_builds_;
   }
   sort_by_cell(packed_positions);
