@@ -493,7 +493,7 @@ ARFLUID_AVX512 int density_quads_16(const float* packed, const uint32_t* list, i
     const int found = __builtin_popcount(keep);
     const __mmask16 first = static_cast<__mmask16>((1u << found) - 1u);
     _mm512_mask_storeu_epi32(close + a.kept, first, _mm512_maskz_compress_epi32(keep, ids));
-    _mm512_mask_storeu_ps(weight + a.kept, first, _mm512_maskz_compress_ps(keep, w));
+    (void)weight;  // no weights: the sixteen-lane displacement pass computes w again (less memory to move)
     a.kept += found;
   }
   return q;
@@ -560,7 +560,7 @@ struct DisplacementSums {
 // ApplyRelaxationDisplacements, sixteen neighbours at a time while four quads
 // are left; returns the first quad not done.
 ARFLUID_AVX512 int displacement_quads_16(const float* packed, const float* pressures, const float* normals,
-                                         const uint32_t* list, const float* weight, int quads, uint32_t i,
+                                         const uint32_t* list, int quads, uint32_t i,
                                          const Vector3f& xi, const float* ni, bool surface, float h, float min_r,
                                          float half_dt2, float Pi, float Pni, DisplacementSums& a) {
   namespace v = simd16;
@@ -572,7 +572,10 @@ ARFLUID_AVX512 int displacement_quads_16(const float* packed, const float* press
     v::gather_xyzw(packed, j, xj, yj, zj, unused);
     const __m512 dx = _mm512_sub_ps(xj, v::splat(xi.x())), dy = _mm512_sub_ps(yj, v::splat(xi.y()));
     const __m512 dz = _mm512_sub_ps(zj, v::splat(xi.z()));
-    const __m512 w = _mm512_loadu_ps(weight + q * kLanes);
+    // w as the density pass computed it (the same positions, the same
+    // operations), and r = h (1 − w) from it as the four-lane pass takes it.
+    const __m512 r2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+    const __m512 w = v::max0(_mm512_sub_ps(v::splat(1.0f), _mm512_mul_ps(_mm512_sqrt_ps(r2), v::splat(1.0f / h))));
     const Unit16 e = unit_of_16(dx, dy, dz, _mm512_mul_ps(v::splat(h), _mm512_sub_ps(v::splat(1.0f), w)), min_r, ids, i);
     const __m512i at = _mm512_slli_epi32(ids, 1);
     const __m512 Pj = _mm512_i32gather_ps(at, pressures, 4), Pnj = _mm512_i32gather_ps(at, pressures + 1, 4);
@@ -593,7 +596,6 @@ ARFLUID_AVX512 int displacement_quads_16(const float* packed, const float* press
       const __m512 along = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(_mm512_sub_ps(nxj, nxi), dx),
                                                        _mm512_mul_ps(_mm512_sub_ps(nyj, nyi), dy)),
                                          _mm512_mul_ps(_mm512_sub_ps(nzj, nzi), dz));
-      const __m512 r2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
       v::add_quads(a.knum, _mm512_mul_ps(f, along));
       v::add_quads(a.kden, _mm512_mul_ps(f, _mm512_sub_ps(r2, _mm512_mul_ps(dn, dn))));
     }
@@ -629,7 +631,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
 #if ARFLUID_SIMD16
     if (sixteen) {
       DisplacementSums sums{ax, ay, az, knum, kden};
-      q = displacement_quads_16(packed, s.pressures.data(), s.packed_normal.data(), list, weight, quads,
+      q = displacement_quads_16(packed, s.pressures.data(), s.packed_normal.data(), list, quads,
                                 static_cast<uint32_t>(i), xi, ni, surface, h, kMinSeparation * h, 0.5f * dt * dt, Pi,
                                 Pni, sums);
       ax = sums.ax, ay = sums.ay, az = sums.az, knum = sums.knum, kden = sums.kden;
@@ -639,8 +641,10 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       const uint32_t* j = list + q * kLanes;
       const Offsets d = offsets(packed, j, xv, yv, zv);
       // r = h (1 − w) from the density pass: the direction needs no second square
-      // root (for r ≥ h it is wrong, but then w = 0 and the push is zero).
-      const f4 w = simd::load(weight + q * kLanes);
+      // root (for r ≥ h it is wrong, but then w = 0 and the push is zero). The
+      // sixteen-lane density pass keeps no weights: w again, the same bits.
+      const f4 w = sixteen ? simd::max0(splat(1.0f) - simd::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) * splat(1.0f / h))
+                           : simd::load(weight + q * kLanes);
       const Unit e = unit_of(d, splat(h) * (splat(1.0f) - w), kMinSeparation * h, j, static_cast<uint32_t>(i));
       f4 Pj, Pnj;
       simd::gather_pair(s.pressures.data(), j, Pj, Pnj);

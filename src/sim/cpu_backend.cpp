@@ -14,10 +14,12 @@ namespace arfluid::sim {
 namespace {
 
 // Verlet skin of the neighbour lists and margin of the close lists, relative to
-// h (see Simulation::substep); chosen by instruction counts of the bench scene
-// (profiling/sim.md): a wider skin rebuilds less often but lengthens the
-// density pass, a wider margin lengthens the other pair passes.
-constexpr float kSkinOverH = 0.35f;
+// h (see Simulation::substep), chosen by timing issue 18's dam break
+// (profiling/sim.md, session 12): a wider skin rebuilds less often but
+// lengthens the lists' first passes, a wider margin the other pair passes. A
+// list of radius 1.45 h holds ~100 neighbours at rest density (a cubic lattice
+// 92), clear of kMaxNeighbours (124); 1.5 h overflowed in the dam break.
+constexpr float kSkinOverH = 0.45f;
 constexpr float kCloseMarginOverH = 0.08f;
 
 template <class T, int Stride>
