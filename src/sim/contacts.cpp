@@ -32,6 +32,37 @@ inline bool penetrates(const Vector3f& x, const Boundaries& b) {
   return false;
 }
 
+// A particle still inside a solid after the alternating projections, which a
+// solid crossing the container's wall (a hand-held tool pushed through it)
+// pins against that wall: moved along the wall (the solid's normal without its
+// components into the walls it touches) until it is out of the solid, when
+// the container leaves room there; the velocity follows the solid's.
+void slide_out_along_walls(Vector3f& x, Vector3f& v, const Boundaries& b, const Vector3f& lo, const Vector3f& hi,
+                           float skin, const SimParameters& p) {
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    const Solid* inside = nullptr;
+    SdfSample sdf{0.0f, Vector3f::Zero()};
+    for (const Solid& solid : b.solids) {
+      if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= skin) continue;
+      sdf = solid.sample(x);
+      if (sdf.distance < skin) {
+        inside = &solid;
+        break;
+      }
+    }
+    if (inside == nullptr) return;
+    Vector3f along = sdf.normal;
+    for (int a = 0; a < 3; ++a) {
+      if ((x[a] <= lo[a] && along[a] < 0.0f) || (x[a] >= hi[a] && along[a] > 0.0f)) along[a] = 0.0f;
+    }
+    const float n_along = along.squaredNorm();  // = n · û |along|: how fast the distance grows along û
+    if (n_along < 1e-4f) return;               // a corner with no way out along the walls
+    x += ((skin - sdf.distance) / n_along) * along;
+    x = x.cwiseMax(lo).cwiseMin(hi);
+    v = respond(v, inside->velocity_at(x), sdf.normal, p);
+  }
+}
+
 }  // namespace
 
 void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt,
@@ -72,6 +103,7 @@ void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p
         }
       }
     }
+    if (touched && penetrates(x, b)) slide_out_along_walls(x, v, b, lo, hi, skin, p);
     t.contacts += touched;
     t.penetrations += penetrates(x, b);
     t.speed2 = std::max(t.speed2, v.squaredNorm());

@@ -147,6 +147,40 @@ TEST(SimStepRule, BallAt1Point2MetresPerSecondIsNeverEntered) {
   EXPECT_GT(peak, 0.6f) << "the ball should have stirred the liquid";
 }
 
+// A hand-held ball pushed fast through the tank's side wall and floor (as a
+// tool can be: nothing stops a hand) pins particles against the walls; they
+// slide along the walls out of it, so none is left inside it or outside the
+// tank. (Both pushes left 2-4 particles inside with the projections alone.)
+TEST(SimStepRule, BallPushedThroughWallAndFloorLeavesNoParticleInside) {
+  struct Push {
+    float radius;
+    Vector3f to;      // past the side wall y = 0.1 and below the floor z = 0
+    double seconds;  // from the middle of the tank
+  };
+  for (const Push& push : {Push{0.03f, Vector3f(0.1f, 0.09f, 0.025f), 0.05}, Push{0.025f, Vector3f(0.1f, 0.09f, 0.02f), 0.03}}) {
+    SceneDesc s = tank();
+    SolidDesc ball;
+    ball.type = SolidType::sphere;
+    ball.radius = push.radius;
+    const Vector3f middle(0.1f, 0.05f, 0.05f);
+    ball.path = {{0.0, middle, Eigen::Quaternionf::Identity()},
+                 {push.seconds, push.to, Eigen::Quaternionf::Identity()},
+                 {push.seconds + 0.1, push.to, Eigen::Quaternionf::Identity()},
+                 {push.seconds + 0.3, middle, Eigen::Quaternionf::Identity()}};
+    ball.position = middle;
+    s.solids = {ball};
+    Simulation sim(s, "ball through the wall");
+    uint64_t contacts = 0;
+    for (int step = 1; step <= 60; ++step) {
+      sim.drive_solids_by_path();
+      ASSERT_TRUE(sim.step()) << "NaN at step " << step;
+      contacts += sim.last_step().contacts;
+      ASSERT_EQ(sim.last_step().penetrations, 0u) << "ball of radius " << push.radius << ", step " << step;
+    }
+    EXPECT_GT(contacts, 1000u) << "the ball should have pressed particles against the walls";
+  }
+}
+
 // The relaxation passes' strengths (Chebyshev's): they sum to one pass of full
 // strength, and their product Π (1 − κ_m μ) stays in [−1/3, 1] up to
 // μ = (4/3) n², n² times one pass's limit, and leaves it just beyond.
