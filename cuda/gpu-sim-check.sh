@@ -69,6 +69,7 @@ OMP_NUM_THREADS=$(nproc) timeout $T_MESH "$BIN/arfluid_cuda_mesh_bench" "$SECOND
     timeout 60 "$BIN/arfluid" mesh --particles "$OUT/sim-cuda-mesh/particles_000048.csv" --scene calib/scenes/tank_ball.yaml --backend $b --out "$OUT/mesh-$b.ply"
   done
   timeout 60 "$BIN/arfluid" bench mesh --backend cuda --repeats 30
+  timeout 60 "$BIN/arfluid" bench stage --backend cuda --particles 100000 --steps 600
 } 2>&1 | tee "$OUT/arfluid.log"
 if [[ ${LEAN:-0} == 1 ]]; then TOOLS=${TOOLS:-memcheck}; else TOOLS=${TOOLS:-memcheck racecheck}; fi
 if [[ ${QUICK:-0} != 1 ]]; then

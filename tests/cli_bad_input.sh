@@ -269,6 +269,8 @@ num stress_width_tiny "$ARFLUID" stress --width 10
 num bench_sim_particles_few "$ARFLUID" bench sim --particles 1000,5
 num bench_sim_seconds_inf "$ARFLUID" bench sim --seconds inf
 num bench_mesh_threads_negative "$ARFLUID" bench mesh --threads -1
+num bench_stage_rate_zero "$ARFLUID" bench stage --rate 0
+num bench_stage_mesh_every_zero "$ARFLUID" bench stage --mesh-every 0
 num bench_render_frames_zero "$ARFLUID" bench render --frames 0
 num bench_live_fps_nan "$ARFLUID" bench live --fps nan
 num bench_runtime_items_overflow "$ARFLUID" bench runtime --items 99999999999999999999

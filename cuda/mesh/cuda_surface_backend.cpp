@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "cuda/cuda_check.hpp"
+#include "cuda/device_array.hpp"
 #include "cuda/mesh/surface_mesher.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 
@@ -29,8 +31,34 @@ class CudaSurfaceBackend final : public host::SurfaceBackend {
     mesher_.build_device(gpu->device_positions(), static_cast<int>(simulation.particle_count()), out);
   }
 
+  void keep(const arfluid::sim::Simulation& simulation) override {
+    const auto* gpu = dynamic_cast<const arfluid::cuda::sim::CudaBackend*>(&simulation.backend());
+    kept_on_device_ = gpu != nullptr;
+    if (!kept_on_device_) {
+      host::SurfaceBackend::keep(simulation);
+      return;
+    }
+    // Device to device on the mesher's stream, waited for: the simulation's next
+    // step may overwrite its positions as soon as this returns.
+    kept_count_ = static_cast<int>(simulation.particle_count());
+    float4* copy = kept_.fit(static_cast<size_t>(kept_count_));
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(copy, gpu->device_positions(), static_cast<size_t>(kept_count_) * sizeof(float4),
+                                       cudaMemcpyDeviceToDevice, mesher_.stream()));
+    ARFLUID_CUDA_CHECK(cudaStreamSynchronize(mesher_.stream()));
+  }
+  void build_kept(host::Mesh& out) override {
+    if (!kept_on_device_) {
+      host::SurfaceBackend::build_kept(out);
+      return;
+    }
+    mesher_.build_device(kept_.data(), kept_count_, out);
+  }
+
  private:
   CudaSurfaceMesher mesher_;
+  DeviceArray<float4> kept_;
+  int kept_count_ = 0;
+  bool kept_on_device_ = false;
 };
 
 }  // namespace

@@ -1,7 +1,7 @@
 # app: the `arfluid` executable — command-line parsing and one file per subcommand.
 # Core-only builds (GPU machines without Debian's -dev packages) make the
 # commands that need neither OpenCV nor Vulkan: sim, mesh, bench
-# runtime|pipeline|sim|mesh, so GPU numbers come from the same commands.
+# runtime|pipeline|sim|mesh|stage, so GPU numbers come from the same commands.
 set(_core_commands
   main.cpp
   number_options.cpp
@@ -15,6 +15,7 @@ set(_core_commands
   cmd_bench_pipeline.cpp
   cmd_bench_sim.cpp
   cmd_bench_mesh.cpp
+  cmd_bench_stage.cpp
 )
 if(ARFLUID_CORE_ONLY)
   add_executable(arfluid ${_core_commands})

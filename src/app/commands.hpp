@@ -27,6 +27,7 @@ void register_run(CLI::App& app, CommandFn& run);        // cmd_run.cpp: `run`, 
 void register_bench_runtime(CLI::App& bench, CommandFn& run);  // cmd_bench_runtime.cpp
 void register_bench_sim(CLI::App& bench, CommandFn& run);      // cmd_bench_sim.cpp
 void register_bench_mesh(CLI::App& bench, CommandFn& run);     // cmd_bench_mesh.cpp
+void register_bench_stage(CLI::App& bench, CommandFn& run);    // cmd_bench_stage.cpp
 void register_bench_render(CLI::App& bench, CommandFn& run);   // cmd_bench_render.cpp
 void register_bench_live(CLI::App& bench, CommandFn& run);     // cmd_bench_live.cpp
 void register_bench_track(CLI::App& bench, CommandFn& run);    // cmd_bench_track.cpp

@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   register_bench_runtime(*bench, run);
   register_bench_sim(*bench, run);
   register_bench_mesh(*bench, run);
+  register_bench_stage(*bench, run);
 #if !ARFLUID_CORE_APP
   register_bench_render(*bench, run);
   register_bench_live(*bench, run);

@@ -15,6 +15,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -38,6 +39,19 @@ class SurfaceBackend {
   virtual void build(std::span<const Eigen::Vector3f> positions, Mesh& out) = 0;
   // The surface of the simulation's particles as they are after its last step.
   virtual void build(const sim::Simulation& simulation, Mesh& out) { build(simulation.positions(), out); }
+
+  // A copy of the simulation's particles as they are now (the CUDA backend
+  // copies a CUDA simulation's on the device), for build_kept(), which may then
+  // run on another thread while the simulation steps on: the mesh a step
+  // behind. keep() and build_kept() are not to overlap each other.
+  virtual void keep(const sim::Simulation& simulation) {
+    const std::span<const Eigen::Vector3f> x = simulation.positions();
+    kept_.assign(x.begin(), x.end());
+  }
+  virtual void build_kept(Mesh& out) { build(kept_, out); }
+
+ private:
+  std::vector<Eigen::Vector3f> kept_;
 };
 
 // Makes a backend for resolved-or-not params; throws std::invalid_argument
