@@ -13,22 +13,18 @@
 //
 // Then the stage: 100 000 particles stepped at 120 scene steps a second (all
 // CFL substeps of each) with a mesh every 4th step, both on the GPU, for 600
-// steps; a step is on time when it (and its mesh) took at most 1/120 s. Then
-// the same with the mesh a step behind, on its own thread and stream
-// (bench_stage_pipelined).
+// steps; a step is on time when it (and its mesh) took at most 1/120 s. (The
+// same with the mesh a step behind on a second thread: `arfluid bench stage
+// --backend cuda`.)
 // Defaults: 2 s, 100000 1000000.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <memory>
-#include <mutex>
 #include <numeric>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <cuda_runtime_api.h>
@@ -36,7 +32,6 @@
 
 #include "cuda/bench_args.hpp"
 #include "cuda/cuda_check.hpp"
-#include "cuda/device_array.hpp"
 #include "cuda/device_info.hpp"
 #include "cuda/mesh/surface_mesher.hpp"
 #include "cuda/sim/cuda_backend.hpp"
@@ -191,99 +186,6 @@ void bench_stage(size_t count, int steps, const arfluid::cuda::sim::CudaOptions&
               m.triangle_count());
 }
 
-// The stage with the mesh a step behind, on its own thread and stream: at
-// every 4th step the sim thread copies the particles' positions on the device
-// into the mesher's buffer (and waits for that copy, ~1.6 MB device to
-// device), then a mesh thread builds the surface from the copy while the next
-// steps simulate. A step is on time when its simulation and the hand-off (with
-// any wait for the mesh before it) took at most 1/120 s; a mesh is on time
-// when it was done within 1/120 s of its hand-off, i.e. by the end of the
-// next step when that starts at once: the surface is at most two steps old.
-void bench_stage_pipelined(size_t count, int steps) {
-  const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
-  arfluid::sim::Simulation sim(scene, "bench scene", arfluid::cuda::sim::make_cuda_backend);
-  const auto& backend = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend());
-  const int n = static_cast<int>(sim.particle_count());
-  arfluid::mesh::SurfaceParams p;
-  p.particle_spacing = scene.particle_spacing;
-  CudaSurfaceMesher gpu(p);
-  arfluid::cuda::DeviceArray<float4> copy;
-  copy.fit(static_cast<size_t>(n));
-  Mesh m;
-
-  std::mutex mu;
-  std::condition_variable cv;
-  bool job = false, stop = false;
-  Clock::time_point handed;
-  std::vector<double> mesh_ms;  // hand-off to done
-  std::exception_ptr failed;
-  std::thread mesher([&] {
-    std::unique_lock<std::mutex> lock(mu);
-    for (;;) {
-      cv.wait(lock, [&] { return job || stop; });
-      if (!job) return;
-      const Clock::time_point t0 = handed;
-      lock.unlock();
-      try {
-        gpu.build_device(copy.data(), n, m);
-      } catch (...) {
-        lock.lock();
-        failed = std::current_exception();
-        job = false;
-        cv.notify_all();
-        return;
-      }
-      const double ms = ms_since(t0);
-      lock.lock();
-      mesh_ms.push_back(ms);
-      job = false;
-      cv.notify_all();
-    }
-  });
-  const double budget_ms = 1e3 / 120.0;
-  std::vector<double> step_ms;
-  int on_time = 0;
-  try {
-    for (int k = 0; k < steps; ++k) {
-      const Clock::time_point t0 = Clock::now();
-      if (!sim.step()) throw std::runtime_error("the stage scene went non-finite");
-      if (k % 4 == 0) {
-        std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return !job; });  // the mesh before has taken its copy and finished
-        if (failed) break;
-        ARFLUID_CUDA_CHECK(cudaMemcpyAsync(copy.data(), backend.device_positions(), static_cast<size_t>(n) * sizeof(float4),
-                                           cudaMemcpyDeviceToDevice, gpu.stream()));
-        ARFLUID_CUDA_CHECK(cudaStreamSynchronize(gpu.stream()));
-        handed = Clock::now();
-        job = true;
-        cv.notify_all();
-      }
-      const double ms = ms_since(t0);
-      step_ms.push_back(ms);
-      on_time += ms <= budget_ms;
-    }
-  } catch (...) {
-    failed = std::current_exception();
-  }
-  {
-    std::unique_lock<std::mutex> lock(mu);
-    cv.wait(lock, [&] { return !job; });
-    stop = true;
-    cv.notify_all();
-  }
-  mesher.join();
-  if (failed) std::rethrow_exception(failed);
-  const int meshes_on_time = static_cast<int>(std::count_if(mesh_ms.begin(), mesh_ms.end(), [&](double ms) { return ms <= budget_ms; }));
-  std::sort(step_ms.begin(), step_ms.end());
-  std::printf("stage, mesh a step behind on its own thread and stream: %zu particles, %d scene steps: median %.3f ms, "
-              "p99 %.3f ms, worst %.3f ms a step; %d of %d (%.2f %%) within 1/120 s; meshes: median %.3f ms from "
-              "hand-off to done, worst %.3f ms, %d of %zu within 1/120 s; last mesh %zu triangles\n",
-              sim.particle_count(), steps, median(step_ms), step_ms[static_cast<size_t>(0.99 * (steps - 1))],
-              step_ms.back(), on_time, steps, 100.0 * on_time / steps, median(mesh_ms),
-              *std::max_element(mesh_ms.begin(), mesh_ms.end()), meshes_on_time, mesh_ms.size(), m.triangle_count());
-  std::fflush(stdout);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -303,7 +205,6 @@ int main(int argc, char** argv) {
     bench_liquid("block_1m", arfluid::mesh::lattice_fill(Eigen::Vector3f::Zero(), Eigen::Vector3f::Constant(99 * s), s, all),
                  s, seconds);
     bench_stage(100000, 600);
-    bench_stage_pipelined(100000, 600);
     // The stage with thicker close-list margins (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
       for (float factor : {4.0f, 6.0f}) {
