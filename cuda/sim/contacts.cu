@@ -40,6 +40,48 @@ __device__ inline void set_component(float3& a, int axis, float value) {
 
 __device__ inline bool finite3(float3 a) { return isfinite(a.x) && isfinite(a.y) && isfinite(a.z); }
 
+// The CPU's slide_out_along_walls (src/sim/contacts.cpp): a particle a solid
+// pins against the container's wall moves along the wall (the solid's normal
+// less its components into the walls it touches) by the distance still to go,
+// until it is out of the solid; the velocity then answers the solid and walls.
+__device__ inline void slide_out_along_walls(float3& x, float3& v, const DeviceBoundaries& b, float skin,
+                                             const DeviceParams& c) {
+  int last = -1;
+  float3 last_normal = make_float3(0.0f, 0.0f, 0.0f);
+  for (int iteration = 0; iteration < 16; ++iteration) {
+    int inside = -1;
+    Sdf sdf{};
+    for (int s = 0; s < b.solid_count; ++s) {
+      if (bounding_gap(b.solids[s], x) >= skin) continue;
+      const Sdf q = sample(b.solids[s], x);
+      if (q.distance < skin) {
+        inside = s;
+        sdf = q;
+        break;
+      }
+    }
+    if (inside < 0) break;
+    float3 along = sdf.normal;
+    for (int a = 0; a < 3; ++a) {
+      const float lo = b.lo[a] + skin, hi = b.hi[a] - skin, xa = component(x, a), na = component(along, a);
+      if ((xa <= lo && na < 0.0f) || (xa >= hi && na > 0.0f)) set_component(along, a, 0.0f);
+    }
+    const float length = norm(along);
+    if (length < 1e-2f) break;  // a corner with no way out along the walls
+    x += ((skin - sdf.distance) / length) * along;
+    for (int a = 0; a < 3; ++a) set_component(x, a, fminf(fmaxf(component(x, a), b.lo[a] + skin), b.hi[a] - skin));
+    last = inside;
+    last_normal = sdf.normal;
+  }
+  if (last < 0) return;
+  v = respond(v, velocity_at(b.solids[last], x), last_normal, c);
+  for (int a = 0; a < 3; ++a) {
+    const float xa = component(x, a), va = component(v, a);
+    if (xa <= b.lo[a] + skin && va < 0.0f) v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, 1.0f), c);
+    if (xa >= b.hi[a] - skin && va > 0.0f) v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, -1.0f), c);
+  }
+}
+
 __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c, DeviceBoundaries b, float dt,
                                                DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -77,6 +119,7 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
         }
       }
     }
+    if (touched && penetrates(x, b)) slide_out_along_walls(x, v, b, skin, c);
     inside = penetrates(x, b) ? 1 : 0;
     speed2 = dot(v, v);
     if (!finite3(x) || !finite3(v)) bad_id = p.id[i];

@@ -262,6 +262,8 @@ void BuildNeighbourLists(FluidState& s, const NeighbourGrid& grid, float radius,
   overflow += dropped;
 }
 
+namespace {
+
 #if ARFLUID_SIMD16
 // unit_of, sixteen lanes: (0, 0, ±1) where r ≤ min_r, +1 when j > i.
 struct Unit16 {
@@ -312,13 +314,15 @@ ARFLUID_AVX512 int viscosity_quads_16(const float* packed_x, const float* packed
 }
 #endif
 
+}  // namespace
+
 float ApplyViscosityAndPredict(FluidState& s, const SimParameters& p, float dt, ListKind lists, ThreadTotals& totals) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const Vector3f dv_gravity = dt * p.gravity;
   const bool viscous = p.viscosity_linear > 0.0f || p.viscosity_quadratic > 0.0f;
   const f4 half_dt = splat(0.5f * dt), sigma = splat(p.viscosity_linear), beta = splat(p.viscosity_quadratic);
   float drift2 = 0;
-  [[maybe_unused]] const bool sixteen = widest_lanes() == 16;
+  [[maybe_unused]] const bool sixteen = s.lanes == 16;
   // Particle i writes only its own x, v and x_prev; neighbours are read from the packed copies.
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
@@ -423,6 +427,8 @@ float ApplyViscoelasticSprings(FluidState& s, const SimParameters& p, float dt, 
   return team_max_drift2(totals, drift2);
 }
 
+namespace {
+
 // The density pass's sums over one particle's list (ComputeDensities): ρ and
 // ρ_near, the colour gradient's lanes, and the close list's length so far.
 struct DensitySums {
@@ -500,13 +506,15 @@ ARFLUID_AVX512 int density_quads_16(const float* packed, const uint32_t* list, i
 }
 #endif
 
+}  // namespace
+
 void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b, float close_margin, ListKind lists) {
   const float h = p.h, inv_h = 1.0f / p.h;
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
   const bool tension = p.csf_force > 0.0f;
-  const bool sixteen = widest_lanes() == 16;
+  [[maybe_unused]] const bool sixteen = s.lanes == 16;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {
@@ -519,7 +527,10 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     const int count = lists == ListKind::close ? s.close_count[i] : s.neighbour_count[i];
     DensitySums sums;
     sums.x = splat(xi.x()), sums.y = splat(xi.y()), sums.z = splat(xi.z());
-    const int q = sixteen ? density_quads_16(packed, list, vectors(count), inv_h, h + close_margin, tension, close, weight, sums) : 0;
+    int q = 0;
+#if ARFLUID_SIMD16
+    if (sixteen) q = density_quads_16(packed, list, vectors(count), inv_h, h + close_margin, tension, close, weight, sums);
+#endif
     density_quads(packed, list, q, vectors(count), inv_h, close_radius, tension, close, weight, sums);
     const int kept = sums.kept;
     const f4 lane_rho = sums.rho, lane_rho_near = sums.rho_near, gx = sums.gx, gy = sums.gy, gz = sums.gz;
@@ -548,6 +559,8 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   s.shares.add_busy(now_ns() - busy_from);
 #pragma omp barrier
 }
+
+namespace {
 
 #if ARFLUID_SIMD16
 // The displacement pass's sums over one particle's close list: the push's
@@ -604,6 +617,8 @@ ARFLUID_AVX512 int displacement_quads_16(const float* packed, const float* press
 }
 #endif
 
+}  // namespace
+
 void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const Boundaries& b, float dt) {
   const float h = p.h;
   const f4 half_dt2_4 = splat(0.5f * dt * dt);
@@ -612,7 +627,7 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
   const float dt2_adhesion = dt2 * p.adhesion_acceleration;
   const float dt2_tension = dt2 * p.csf_force;
   const float min_den = csf::kMinCurvatureSupport * p.spacing * p.spacing, max_curvature = 1.0f / h;
-  [[maybe_unused]] const bool sixteen = widest_lanes() == 16;
+  [[maybe_unused]] const bool sixteen = s.lanes == 16;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
   for (int i = range.begin; i < range.end; ++i) {

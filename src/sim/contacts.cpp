@@ -35,11 +35,15 @@ inline bool penetrates(const Vector3f& x, const Boundaries& b) {
 // A particle still inside a solid after the alternating projections, which a
 // solid crossing the container's wall (a hand-held tool pushed through it)
 // pins against that wall: moved along the wall (the solid's normal without its
-// components into the walls it touches) until it is out of the solid, when
-// the container leaves room there; the velocity follows the solid's.
+// components into the walls it touches) until it is out of the solid, where
+// the container leaves room. Steps of the distance still to go along the unit
+// direction: a signed distance grows no faster than the way moved, so no step
+// overshoots. The velocity then answers the solid and the walls it touches.
 void slide_out_along_walls(Vector3f& x, Vector3f& v, const Boundaries& b, const Vector3f& lo, const Vector3f& hi,
                            float skin, const SimParameters& p) {
-  for (int iteration = 0; iteration < 8; ++iteration) {
+  const Solid* last = nullptr;
+  Vector3f last_normal = Vector3f::Zero();
+  for (int iteration = 0; iteration < 16; ++iteration) {
     const Solid* inside = nullptr;
     SdfSample sdf{0.0f, Vector3f::Zero()};
     for (const Solid& solid : b.solids) {
@@ -50,16 +54,23 @@ void slide_out_along_walls(Vector3f& x, Vector3f& v, const Boundaries& b, const 
         break;
       }
     }
-    if (inside == nullptr) return;
+    if (inside == nullptr) break;
     Vector3f along = sdf.normal;
     for (int a = 0; a < 3; ++a) {
       if ((x[a] <= lo[a] && along[a] < 0.0f) || (x[a] >= hi[a] && along[a] > 0.0f)) along[a] = 0.0f;
     }
-    const float n_along = along.squaredNorm();  // = n · û |along|: how fast the distance grows along û
-    if (n_along < 1e-4f) return;               // a corner with no way out along the walls
-    x += ((skin - sdf.distance) / n_along) * along;
+    const float length = along.norm();
+    if (length < 1e-2f) break;  // a corner with no way out along the walls
+    x += ((skin - sdf.distance) / length) * along;
     x = x.cwiseMax(lo).cwiseMin(hi);
-    v = respond(v, inside->velocity_at(x), sdf.normal, p);
+    last = inside;
+    last_normal = sdf.normal;
+  }
+  if (last == nullptr) return;
+  v = respond(v, last->velocity_at(x), last_normal, p);
+  for (int a = 0; a < 3; ++a) {
+    if (x[a] <= lo[a] && v[a] < 0.0f) v = respond(v, Vector3f::Zero(), Vector3f::Unit(a), p);
+    if (x[a] >= hi[a] && v[a] > 0.0f) v = respond(v, Vector3f::Zero(), -Vector3f::Unit(a), p);
   }
 }
 

@@ -120,7 +120,7 @@ void CpuBackend::rebuild_lists(std::vector<float>& packed_positions) {
     ++list_builds_;
   }
   sort_by_cell(packed_positions);
-  BuildNeighbourLists(state_, grid_, radius, step_overflow_);
+  BuildNeighbourLists(state_, grid_, radius, step_overflow_, state_.lanes);
   balance_shares();
 }
 
@@ -150,6 +150,7 @@ void CpuBackend::begin_substep(std::span<const Solid> solids) {
   // them, and so does the next viscosity pass while every particle is within
   // margin/2 of x_pred (the contacts pass's max), by the same argument.
   boundaries_.solids = solids;
+  state_.lanes = widest_lanes();
   stale_ = drift2_ > drift_limit2_;
   relaxed_ = false;
   viscosity_lists_ = !stale_ && moved2_ < moved_limit2_ ? ListKind::close : ListKind::verlet;

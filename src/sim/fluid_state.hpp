@@ -83,6 +83,11 @@ struct FluidState {
   std::vector<float> spring_rest;        // rest length L (m)
   std::vector<uint8_t> spring_count;
 
+  // The pair loops' width for this substep (clavet2005.hpp, widest_lanes): 16
+  // or 4, set once before its passes so that every pass and thread agrees
+  // (the sixteen-lane density pass keeps no pair weights for the next pass).
+  int lanes = 4;
+
   size_t size() const { return x.size(); }
   // The index of the sentinel record that pads neighbour and close lists.
   uint32_t sentinel() const { return static_cast<uint32_t>(size()); }

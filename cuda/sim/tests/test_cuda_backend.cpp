@@ -171,6 +171,10 @@ TEST(CudaSim, BallDrivenThroughTankNeverPenetrated) {
   REQUIRE_GPU();
   ball_driven_through_tank_never_penetrated(arfluid::cuda::sim::make_cuda_backend);
 }
+TEST(CudaSim, BallPushedThroughWallAndFloorLeavesNoParticleInside) {
+  REQUIRE_GPU();
+  ball_pushed_through_wall_leaves_no_particle_inside(arfluid::cuda::sim::make_cuda_backend);
+}
 
 // Surface tension and adhesion (issue 16) on the GPU: the CPU's checks, the same bounds.
 TEST(CudaSim, OscillatingDropR1cmAt1mmHasRayleighsPeriod) {

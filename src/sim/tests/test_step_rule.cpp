@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/simulation.hpp"
+#include "sim/tests/validation.hpp"
 
 using namespace arfluid::sim;
 using Eigen::Vector3f;
@@ -148,37 +149,9 @@ TEST(SimStepRule, BallAt1Point2MetresPerSecondIsNeverEntered) {
 }
 
 // A hand-held ball pushed fast through the tank's side wall and floor (as a
-// tool can be: nothing stops a hand) pins particles against the walls; they
-// slide along the walls out of it, so none is left inside it or outside the
-// tank. (Both pushes left 2-4 particles inside with the projections alone.)
+// tool can be: nothing stops a hand) leaves no particle inside it.
 TEST(SimStepRule, BallPushedThroughWallAndFloorLeavesNoParticleInside) {
-  struct Push {
-    float radius;
-    Vector3f to;      // past the side wall y = 0.1 and below the floor z = 0
-    double seconds;  // from the middle of the tank
-  };
-  for (const Push& push : {Push{0.03f, Vector3f(0.1f, 0.09f, 0.025f), 0.05}, Push{0.025f, Vector3f(0.1f, 0.09f, 0.02f), 0.03}}) {
-    SceneDesc s = tank();
-    SolidDesc ball;
-    ball.type = SolidType::sphere;
-    ball.radius = push.radius;
-    const Vector3f middle(0.1f, 0.05f, 0.05f);
-    ball.path = {{0.0, middle, Eigen::Quaternionf::Identity()},
-                 {push.seconds, push.to, Eigen::Quaternionf::Identity()},
-                 {push.seconds + 0.1, push.to, Eigen::Quaternionf::Identity()},
-                 {push.seconds + 0.3, middle, Eigen::Quaternionf::Identity()}};
-    ball.position = middle;
-    s.solids = {ball};
-    Simulation sim(s, "ball through the wall");
-    uint64_t contacts = 0;
-    for (int step = 1; step <= 60; ++step) {
-      sim.drive_solids_by_path();
-      ASSERT_TRUE(sim.step()) << "NaN at step " << step;
-      contacts += sim.last_step().contacts;
-      ASSERT_EQ(sim.last_step().penetrations, 0u) << "ball of radius " << push.radius << ", step " << step;
-    }
-    EXPECT_GT(contacts, 1000u) << "the ball should have pressed particles against the walls";
-  }
+  validation::ball_pushed_through_wall_leaves_no_particle_inside({});
 }
 
 // The relaxation passes' strengths (Chebyshev's): they sum to one pass of full

@@ -88,6 +88,24 @@ inline SceneDesc tank_with_driven_ball() {
   return s;
 }
 
+// The tank with a ball pushed fast from its middle through the side wall
+// y = 0.1 and the floor (to `to`, in `seconds`), held there 0.1 s, and back
+// (as a hand-held tool can be: nothing stops a hand).
+inline SceneDesc tank_with_ball_pushed_through_wall(float radius, const Vector3f& to, double seconds) {
+  SceneDesc s = tank(0.01f);
+  SolidDesc ball;
+  ball.type = SolidType::sphere;
+  ball.radius = radius;
+  const Vector3f middle(0.1f, 0.05f, 0.05f);
+  ball.path = {{0.0, middle, Eigen::Quaternionf::Identity()},
+               {seconds, to, Eigen::Quaternionf::Identity()},
+               {seconds + 0.1, to, Eigen::Quaternionf::Identity()},
+               {seconds + 0.3, middle, Eigen::Quaternionf::Identity()}};
+  ball.position = middle;
+  s.solids = {ball};
+  return s;
+}
+
 // The dam break with a box driven through it, turning: the solids' rotation
 // and rigid velocity in every pass.
 inline SceneDesc dam_break_with_turning_box() {
@@ -281,6 +299,28 @@ inline void drop_cube_relaxes_towards_a_sphere(const BackendFactory& backend) {
   EXPECT_LT(gyration_ratio(sim), 1.15) << sim.backend().name() << ": largest/smallest principal radius of gyration";
   EXPECT_LT(corner_ratio(sim), 1.0 + 0.5 * (corners_before - 1.0))
       << sim.backend().name() << ": corners " << corners_before << " -> " << corner_ratio(sim);
+}
+
+// Two fast pushes of a ball through the tank's side wall and floor: the
+// particles it pins against the walls slide out along them, so none is left
+// inside it or outside the tank (2-4 were, with the projections alone).
+inline void ball_pushed_through_wall_leaves_no_particle_inside(const BackendFactory& backend) {
+  struct Push {
+    float radius;
+    Vector3f to;
+    double seconds;
+  };
+  for (const Push& push : {Push{0.03f, Vector3f(0.1f, 0.09f, 0.025f), 0.05}, Push{0.025f, Vector3f(0.1f, 0.09f, 0.02f), 0.03}}) {
+    Simulation sim(tank_with_ball_pushed_through_wall(push.radius, push.to, push.seconds), "ball through the wall", backend);
+    uint64_t contacts = 0;
+    for (int step = 1; step <= 60; ++step) {
+      sim.drive_solids_by_path();
+      ASSERT_TRUE(sim.step()) << sim.backend().name() << ": NaN at step " << step;
+      contacts += sim.last_step().contacts;
+      ASSERT_EQ(sim.last_step().penetrations, 0u) << sim.backend().name() << ": ball of radius " << push.radius << ", step " << step;
+    }
+    EXPECT_GT(contacts, 1000u) << sim.backend().name() << ": the ball should have pressed particles against the walls";
+  }
 }
 
 // The ball driven through the tank at 1 m/s and back: no particle is ever
