@@ -2,7 +2,7 @@
 #include "cuda/sim/contacts.hpp"
 
 #include "cuda/cuda_check.hpp"
-#include "cuda/sim/solid.cuh"
+#include "cuda/sim/contact_projection.cuh"
 #include "cuda/sim/totals.cuh"
 
 namespace arfluid::cuda::sim {
@@ -11,76 +11,7 @@ namespace {
 
 constexpr int kBlock = 256;
 
-__device__ inline float3 respond(float3 v, float3 v_wall, float3 n, const DeviceParams& c) {
-  const float3 rel = v - v_wall;
-  const float vn = dot(rel, n);
-  const float3 tangential = rel - vn * n;
-  const float normal = vn < 0.0f ? -c.restitution * vn : vn;
-  return v_wall + normal * n + (1.0f - c.friction) * tangential;
-}
-
-__device__ inline bool penetrates(float3 x, const DeviceBoundaries& b) {
-  if (x.x < b.lo[0] || x.y < b.lo[1] || x.z < b.lo[2] || x.x > b.hi[0] || x.y > b.hi[1] || x.z > b.hi[2]) return true;
-  for (int s = 0; s < b.solid_count; ++s) {
-    if (bounding_gap(b.solids[s], x) > 0.0f) continue;
-    if (sample(b.solids[s], x).distance < 0.0f) return true;
-  }
-  return false;
-}
-
-__device__ inline void set_component(float3& a, int axis, float value) {
-  if (axis == 0) {
-    a.x = value;
-  } else if (axis == 1) {
-    a.y = value;
-  } else {
-    a.z = value;
-  }
-}
-
 __device__ inline bool finite3(float3 a) { return isfinite(a.x) && isfinite(a.y) && isfinite(a.z); }
-
-// The CPU's slide_out_along_walls (src/sim/contacts.cpp): a particle a solid
-// pins against the container's wall moves along the wall (the solid's normal
-// less its components into the walls it touches) by the distance still to go,
-// until it is out of the solid; the velocity then answers the solid and walls.
-__device__ inline void slide_out_along_walls(float3& x, float3& v, const DeviceBoundaries& b, float skin,
-                                             const DeviceParams& c) {
-  int last = -1;
-  float3 last_normal = make_float3(0.0f, 0.0f, 0.0f);
-  for (int iteration = 0; iteration < 16; ++iteration) {
-    int inside = -1;
-    Sdf sdf{};
-    for (int s = 0; s < b.solid_count; ++s) {
-      if (bounding_gap(b.solids[s], x) >= skin) continue;
-      const Sdf q = sample(b.solids[s], x);
-      if (q.distance < skin) {
-        inside = s;
-        sdf = q;
-        break;
-      }
-    }
-    if (inside < 0) break;
-    float3 along = sdf.normal;
-    for (int a = 0; a < 3; ++a) {
-      const float lo = b.lo[a] + skin, hi = b.hi[a] - skin, xa = component(x, a), na = component(along, a);
-      if ((xa <= lo && na < 0.0f) || (xa >= hi && na > 0.0f)) set_component(along, a, 0.0f);
-    }
-    const float length = norm(along);
-    if (length < 1e-2f) break;  // a corner with no way out along the walls
-    x += ((skin - sdf.distance) / length) * along;
-    for (int a = 0; a < 3; ++a) set_component(x, a, fminf(fmaxf(component(x, a), b.lo[a] + skin), b.hi[a] - skin));
-    last = inside;
-    last_normal = sdf.normal;
-  }
-  if (last < 0) return;
-  v = respond(v, velocity_at(b.solids[last], x), last_normal, c);
-  for (int a = 0; a < 3; ++a) {
-    const float xa = component(x, a), va = component(v, a);
-    if (xa <= b.lo[a] + skin && va < 0.0f) v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, 1.0f), c);
-    if (xa >= b.hi[a] - skin && va > 0.0f) v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, -1.0f), c);
-  }
-}
 
 __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c, DeviceBoundaries b, float dt,
                                                DeviceTotals* totals) {
@@ -88,38 +19,11 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
   uint32_t touched = 0, inside = 0, bad_id = 0xffffffffu;
   float speed2 = 0.0f;
   if (i < p.n) {
-    // Projected particles sit this far inside the fluid side: clear of round-off.
-    const float skin = 1e-3f * c.spacing;
     float3 x = xyz(p.x_relaxed[i]);
     float3 v = (1.0f / dt) * (x - xyz(p.x[i]));
     const float v2 = dot(v, v);
     if (v2 > c.max_speed * c.max_speed) v = (c.max_speed / sqrtf(v2)) * v;
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int s = 0; s < b.solid_count; ++s) {
-        const DeviceSolid& solid = b.solids[s];
-        if (bounding_gap(solid, x) >= skin) continue;
-        const Sdf sdf = sample(solid, x);
-        if (sdf.distance >= skin) continue;
-        x += (skin - sdf.distance) * sdf.normal;
-        v = respond(v, velocity_at(solid, x), sdf.normal, c);
-        touched = 1;
-      }
-#pragma unroll
-      for (int a = 0; a < 3; ++a) {
-        const float lo = b.lo[a] + skin, hi = b.hi[a] - skin;
-        const float xa = component(x, a);
-        if (xa < lo) {
-          set_component(x, a, lo);
-          v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, 1.0f), c);
-          touched = 1;
-        } else if (xa > hi) {
-          set_component(x, a, hi);
-          v = respond(v, make_float3(0.0f, 0.0f, 0.0f), unit(a, -1.0f), c);
-          touched = 1;
-        }
-      }
-    }
-    if (touched && penetrates(x, b)) slide_out_along_walls(x, v, b, skin, c);
+    touched = resolve_contact(x, v, b, c) ? 1 : 0;
     inside = penetrates(x, b) ? 1 : 0;
     speed2 = dot(v, v);
     if (!finite3(x) || !finite3(v)) bad_id = p.id[i];

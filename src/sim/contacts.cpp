@@ -74,7 +74,49 @@ void slide_out_along_walls(Vector3f& x, Vector3f& v, const Boundaries& b, const 
   }
 }
 
+// One particle's projection: two passes over the solids and the container's
+// faces, then the slide along the walls; true when it touched any.
+bool resolve_contact(Vector3f& x, Vector3f& v, const Boundaries& b, const Vector3f& lo, const Vector3f& hi, float skin,
+                     const SimParameters& p) {
+  bool touched = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    // The second pass takes up what the container's faces pushed back into a
+    // solid, not a particle the first left on its skin (its distance may come
+    // back a rounding below the skin: no second friction for it).
+    const float touch = pass == 0 ? skin : 0.5f * skin;
+    for (const Solid& solid : b.solids) {
+      if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= touch) continue;
+      const SdfSample sdf = solid.sample(x);
+      if (sdf.distance >= touch) continue;
+      x += (skin - sdf.distance) * sdf.normal;
+      v = respond(v, solid.velocity_at(x), sdf.normal, p);
+      touched = true;
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (x[a] < lo[a]) {
+        x[a] = lo[a];
+        v = respond(v, Vector3f::Zero(), Vector3f::Unit(a), p);
+        touched = true;
+      } else if (x[a] > hi[a]) {
+        x[a] = hi[a];
+        v = respond(v, Vector3f::Zero(), -Vector3f::Unit(a), p);
+        touched = true;
+      }
+    }
+  }
+  if (touched && penetrates(x, b)) slide_out_along_walls(x, v, b, lo, hi, skin, p);
+  return touched;
+}
+
 }  // namespace
+
+bool ResolveContact(Vector3f& x, Vector3f& v, const SimParameters& p, const Boundaries& b) {
+  const float skin = 1e-3f * p.spacing;
+  return resolve_contact(x, v, b, b.container.min + Vector3f::Constant(skin), b.container.max - Vector3f::Constant(skin),
+                         skin, p);
+}
+
+bool Penetrates(const Vector3f& x, const Boundaries& b) { return penetrates(x, b); }
 
 void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p, const Boundaries& b, float dt,
                                            ThreadTotals& totals) {
@@ -92,29 +134,7 @@ void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p
     Vector3f v = (x - s.x_prev[i]) * inv_dt;
     const float v2 = v.squaredNorm();
     if (v2 > cap2) v *= p.max_speed / std::sqrt(v2);
-    bool touched = false;
-    for (int pass = 0; pass < 2; ++pass) {
-      for (const Solid& solid : b.solids) {
-        if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= skin) continue;
-        const SdfSample sdf = solid.sample(x);
-        if (sdf.distance >= skin) continue;
-        x += (skin - sdf.distance) * sdf.normal;
-        v = respond(v, solid.velocity_at(x), sdf.normal, p);
-        touched = true;
-      }
-      for (int a = 0; a < 3; ++a) {
-        if (x[a] < lo[a]) {
-          x[a] = lo[a];
-          v = respond(v, Vector3f::Zero(), Vector3f::Unit(a), p);
-          touched = true;
-        } else if (x[a] > hi[a]) {
-          x[a] = hi[a];
-          v = respond(v, Vector3f::Zero(), -Vector3f::Unit(a), p);
-          touched = true;
-        }
-      }
-    }
-    if (touched && penetrates(x, b)) slide_out_along_walls(x, v, b, lo, hi, skin, p);
+    const bool touched = resolve_contact(x, v, b, lo, hi, skin, p);
     t.contacts += touched;
     t.penetrations += penetrates(x, b);
     t.speed2 = std::max(t.speed2, v.squaredNorm());

@@ -7,7 +7,9 @@
 // restitution, the tangential part scaled by (1 − friction). The wall's own
 // velocity (rigid motion of a solid, zero for the container) is added back, so
 // a moving solid pushes the liquid. Two passes settle particles caught between
-// a solid and a container face; whatever is still inside is counted, not hidden.
+// a solid and a container face, and a particle a solid still pins against a
+// wall slides along it out of the solid; whatever is still inside is counted,
+// not hidden.
 #pragma once
 
 #include <cstdint>
@@ -28,5 +30,11 @@ void RecomputeVelocitiesAndResolveContacts(FluidState& s, const SimParameters& p
 
 // Particles now inside a solid (signed distance < 0) or outside the container.
 uint64_t CountPenetrations(const FluidState& s, const Boundaries& b);
+
+// The projection of one particle at x with velocity v, as the loop above does
+// it (the CUDA kernel's twin test holds its own against this); true when it
+// touched a wall. And whether x is inside a solid or outside the container.
+bool ResolveContact(Eigen::Vector3f& x, Eigen::Vector3f& v, const SimParameters& p, const Boundaries& b);
+bool Penetrates(const Eigen::Vector3f& x, const Boundaries& b);
 
 }  // namespace arfluid::sim

@@ -1,6 +1,7 @@
 // Host calls of the device helpers (see device_twins.hpp).
 #include "cuda/sim/tests/device_twins.hpp"
 
+#include "cuda/sim/contact_projection.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/solid.cuh"
 #include "cuda/sim/wall_weight.cuh"
@@ -19,6 +20,12 @@ float4 wall_sums(const DeviceBoundaries& b, float h, float d) { return wall_at(b
 float4 edge_sums(const DeviceBoundaries& b, float h, float d_a, float d_b) { return edge_at(b, h, d_a, d_b); }
 
 uint32_t cell_index(const DeviceGrid& g, float x, float y, float z) { return linear_cell(g, make_float3(x, y, z)); }
+
+ContactResult resolve_contact_at(const DeviceBoundaries& b, const DeviceParams& c, const float x[3], const float v[3]) {
+  float3 p = make_float3(x[0], x[1], x[2]), u = make_float3(v[0], v[1], v[2]);
+  const bool touched = resolve_contact(p, u, b, c);
+  return {{p.x, p.y, p.z}, {u.x, u.y, u.z}, touched, penetrates(p, b)};
+}
 
 namespace {
 

@@ -1,4 +1,4 @@
-// The device helpers of cuda/sim (solid.cuh, wall_weight.cuh, grid_search.cuh)
+// The device helpers of cuda/sim (solid.cuh, wall_weight.cuh, grid_search.cuh, contact_projection.cuh)
 // called on the host, so tests can hold them against their CPU twins without a GPU.
 #pragma once
 
@@ -23,5 +23,12 @@ float4 edge_sums(const DeviceBoundaries& b, float h, float d_a, float d_b);
 uint32_t cell_index(const DeviceGrid& g, float x, float y, float z);
 // The sorted indices for_each_candidate visits around (x, y, z), in its order.
 std::vector<uint32_t> candidates(const DeviceGrid& g, float x, float y, float z, float reach);
+
+// resolve_contact (contact_projection.cuh) of a particle at x moving at v.
+struct ContactResult {
+  float x[3], v[3];
+  bool touched, penetrates;
+};
+ContactResult resolve_contact_at(const DeviceBoundaries& b, const DeviceParams& c, const float x[3], const float v[3]);
 
 }  // namespace arfluid::cuda::sim::twins

@@ -13,6 +13,7 @@
 
 #include "cuda/sim/cuda_backend.hpp"
 #include "cuda/sim/tests/device_twins.hpp"
+#include "sim/contacts.hpp"
 #include "sim/neighbour_grid.hpp"
 #include "sim/solid.hpp"
 #include "sim/wall_weight.hpp"
@@ -164,3 +165,57 @@ TEST(CudaTwins, GridSearchVisitsEveryPointWithinReachInIncreasingOrder) {
   EXPECT_LT(visited, cube) << "no cell was skipped";
 }
 
+
+// The contact projection of one particle, the wall slide included, against the
+// CPU's: balls crossing the tank's wall and floor, particles in and around
+// them, random velocities. Same position and velocity (to rounding), same
+// verdict on penetration, and the slide's cases are among them.
+TEST(CudaTwins, ContactProjectionMatchesTheCpu) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  sim::SimParameters p;
+  p.spacing = 0.01f;
+  p.friction = 0.3f;
+  p.restitution = 0.2f;
+  cuda::sim::DeviceParams c{};
+  c.spacing = p.spacing;
+  c.friction = p.friction;
+  c.restitution = p.restitution;
+  const sim::Aabb container{Vector3f(0, 0, 0), Vector3f(0.2f, 0.1f, 0.2f)};
+  int checked = 0, slid = 0, penetrating = 0;
+  for (int pose = 0; pose < 40; ++pose) {
+    sim::Solid ball;
+    ball.type = sim::SolidType::sphere;
+    ball.radius = 0.025f + 0.01f * (u(rng) + 1.0f);
+    // Through the side wall y = 0.1 and the floor, by up to 1.5 cm.
+    ball.t_world_solid = Vector3f(0.1f + 0.05f * u(rng), 0.1f - ball.radius + 0.0075f * (u(rng) + 1.0f),
+                                  ball.radius - 0.0075f * (u(rng) + 1.0f));
+    ball.linear_velocity = Vector3f(u(rng), u(rng), u(rng));
+    const std::vector<sim::Solid> solids{ball};
+    const sim::Boundaries b{container, solids, nullptr};
+    cuda::sim::DeviceBoundaries d{};
+    for (int a = 0; a < 3; ++a) d.lo[a] = container.min[a], d.hi[a] = container.max[a];
+    d.solid_count = 1;
+    d.solids[0] = cuda::sim::device_solid(ball);
+    for (int k = 0; k < 200; ++k) {
+      Vector3f x = ball.t_world_solid + 1.2f * ball.radius * Vector3f(u(rng), u(rng), u(rng));
+      x = x.cwiseMax(container.min).cwiseMin(container.max);
+      Vector3f v = Vector3f(u(rng), u(rng), u(rng));
+      const float x0[3] = {x.x(), x.y(), x.z()}, v0[3] = {v.x(), v.y(), v.z()};
+      const bool before_inside = sim::Penetrates(x, b);
+      const bool touched = sim::ResolveContact(x, v, p, b);
+      const cuda::sim::twins::ContactResult g = cuda::sim::twins::resolve_contact_at(d, c, x0, v0);
+      ASSERT_EQ(g.touched, touched) << "pose " << pose << ", particle " << k;
+      ASSERT_EQ(g.penetrates, sim::Penetrates(x, b)) << "pose " << pose << ", particle " << k;
+      for (int a = 0; a < 3; ++a) {
+        ASSERT_NEAR(g.x[a], x[a], 2e-6f) << "pose " << pose << ", particle " << k << ", axis " << a;
+        ASSERT_NEAR(g.v[a], v[a], 2e-5f) << "pose " << pose << ", particle " << k << ", axis " << a;
+      }
+      slid += before_inside && !sim::Penetrates(x, b) && (x.y() >= container.max.y() - 2e-5f || x.z() <= 2e-5f);
+      penetrating += sim::Penetrates(x, b);
+      ++checked;
+    }
+  }
+  std::printf("contact twins: %d particles, %d slid out along a wall, %d left inside\n", checked, slid, penetrating);
+  EXPECT_GT(slid, 50) << "too few particles pinned against a wall to test the slide";
+}
