@@ -11,6 +11,7 @@
 #if defined(ARFLUID_TSAN)
 extern "C" const char* __tsan_default_suppressions() {
   return "race:concurrentqueue/concurrentqueue.h\n"
+         "race:moodycamel::ConcurrentQueue\n"
          "called_from_lib:libopencv_core.so.406\n"
          "called_from_lib:libopencv_imgproc.so.406\n"
          "called_from_lib:libopencv_aruco.so.406\n"
