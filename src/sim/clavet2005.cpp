@@ -470,8 +470,10 @@ inline void density_quads(const float* packed, const uint32_t* list, int q0, int
 #if ARFLUID_SIMD16
 // The same, sixteen neighbours (four quads) at a time while four quads are
 // left (simd16.hpp: the same bits); returns the first quad not done.
+// It keeps no pair weights: the sixteen-lane displacement pass computes w again
+// (less memory to move).
 ARFLUID_AVX512 int density_quads_16(const float* packed, const uint32_t* list, int quads, float inv_h, float close_radius,
-                                    bool tension, uint32_t* close, float* weight, DensitySums& a) {
+                                    bool tension, uint32_t* close, DensitySums& a) {
   namespace v = simd16;
   const __m512 xv = v::splat(a.x[0]), yv = v::splat(a.y[0]), zv = v::splat(a.z[0]);
   int q = 0;
@@ -499,7 +501,6 @@ ARFLUID_AVX512 int density_quads_16(const float* packed, const uint32_t* list, i
     const int found = __builtin_popcount(keep);
     const __mmask16 first = static_cast<__mmask16>((1u << found) - 1u);
     _mm512_mask_storeu_epi32(close + a.kept, first, _mm512_maskz_compress_epi32(keep, ids));
-    (void)weight;  // no weights: the sixteen-lane displacement pass computes w again (less memory to move)
     a.kept += found;
   }
   return q;
@@ -529,7 +530,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     sums.x = splat(xi.x()), sums.y = splat(xi.y()), sums.z = splat(xi.z());
     int q = 0;
 #if ARFLUID_SIMD16
-    if (sixteen) q = density_quads_16(packed, list, vectors(count), inv_h, h + close_margin, tension, close, weight, sums);
+    if (sixteen) q = density_quads_16(packed, list, vectors(count), inv_h, h + close_margin, tension, close, sums);
 #endif
     density_quads(packed, list, q, vectors(count), inv_h, close_radius, tension, close, weight, sums);
     const int kept = sums.kept;
