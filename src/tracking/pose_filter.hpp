@@ -13,7 +13,9 @@
 // its Mahalanobis distance against the prediction (chi-square, 6 dof): a flip
 // or an outlier is rejected. The process noise adapts to the motion (Bar-Shalom,
 // Li & Kirubarajan 2001, sec. 11.2, continuous noise level adjustment): its
-// level moves in log space by the log of NIS/dof after every update, so a still
+// level moves in log space by the log of NIS/dof after every update (of a
+// running mean of NIS where `nis_mean_weight` < 1: one NIS of 6 dof is
+// noisy, and a level that follows it alone hunts, lagging a slow body), so a still
 // marker is smoothed hard and a moving one is followed closely; a rejected
 // measurement is tried as the start of a manoeuvre: the level goes to its
 // maximum and the measurement is gated again: a manoeuvre passes (and keeps
@@ -22,6 +24,26 @@
 // moving marker is never smoothed as a still one.
 // After `max_rejections` rejections in a row the filter restarts on the newest
 // measurement (the body really is where the camera says).
+//
+// The measurement covariance as the filter uses it (`effective_R`): the
+// detector's R comes from a few residual degrees of freedom and can overstate
+// the jitter several times (the tool marker's: 3-10x). Then the NIS stays
+// small while the filter lags, and the adaptation above smooths a slowly
+// moving body as a still one. With `noise_scale_weight` > 0 the filter learns
+// R's scale from the measurements themselves: the second difference of three
+// measurements close in time, c0 p0 + c1 p1 + c2 p2 with c = (1/dt1,
+// -(1/dt1 + 1/dt2), 1/dt2), has covariance (c0^2 + c1^2 + c2^2) R_p under
+// white noise, while a body's acceleration adds little over two frames. A
+// running mean of d^T R_p^-1 d / (3 sum c^2) gives the scale (a mean of the
+// ratio itself: one of its logarithm would be biased low, by 0.69x for
+// chi-square 3 and more for an elongated R, and then a still body's NIS
+// stays high), clamped to [noise_scale_min, 1] (never above the detector's
+// R: a fast body's acceleration must not inflate it). With `decouple_measurement` the filter
+// keeps only R's translation and rotation blocks: on a small, nearly
+// fronto-parallel marker the translation-rotation correlation the detector
+// reports is not the one its errors have, and through it a smoothed
+// orientation pulled the position twice as far off along the line of sight
+// as the raw measurements (`arfluid bench track`'s far script).
 //
 // Lost-track policy: past `coast_after_s` without a measurement the velocity
 // decays with time constant `velocity_decay_tau_s`; extrapolation stops at
@@ -59,7 +81,8 @@ struct PoseFilterParams {
   // noise level: m^2/s^3 (linear) and rad^2/s^3 (angular).
   double accel_psd_min = 1e-8, accel_psd_max = 50.0;
   double angular_psd_min = 1e-7, angular_psd_max = 500.0;
-  double adapt_gain = 1.0;       // level step per unit of log(NIS / dof)
+  double adapt_gain = 1.0;       // level step per unit of log(mean NIS / dof)
+  double nis_mean_weight = 1.0;  // of the newest NIS in the running mean the level follows (1: the last alone)
   double max_level_drop = 0.05;  // per update: calm down over ~20 frames, react at once
   double initial_level = 1.0;    // 0 = lowest noise, 1 = highest (a new track knows nothing of the motion)
   double gate_chi2 = 22.46;      // chi-square 6 dof, p = 0.999
@@ -70,6 +93,11 @@ struct PoseFilterParams {
   double velocity_decay_tau_s = 0.1;
   double max_prediction_s = 0.2;
   double lost_timeout_s = 0.5;
+  // The measurement covariance as used (see above): 0 = the detector's R.
+  double noise_scale_weight = 0.0;   // per measurement, in log space
+  double noise_scale_min = 0.05;
+  double noise_scale_max_gap_s = 0.1;  // three measurements within this of each other
+  bool decouple_measurement = false;
 };
 
 struct PosePrediction {
@@ -80,6 +108,27 @@ struct PosePrediction {
   std::int64_t age_ns = 0;  // since the last accepted measurement
   bool has_pose() const { return state == TrackState::Tracking || state == TrackState::Coasting; }
 };
+
+// The hand-held tool's filter. It predicts at most 0.1 s past its last
+// measurement: a stirred tool turns at up to ~17 m/s^2, and a longer guess
+// strays by centimetres. Its level follows a running mean of the NIS (weight
+// 0.1): on the bench's scripts the worst second against the raw poses went
+// 1.06 / 1.06 / 1.11 -> 1.02 / 1.04 / 1.03 (stir, still, far; the
+// measurements replayed). Its R is decoupled and its scale learned: the tool
+// marker's R overstates its jitter 3-10x, and its translation-rotation
+// correlation is not the errors'. Its still level is 10^6 times quieter than
+// the camera's, so that a still tool is smoothed to a quarter of its jitter
+// against the smaller R (`arfluid bench track`'s still script: 0.217; a slow
+// tool raises the level within frames, the NIS no longer held down by R).
+inline PoseFilterParams tool_filter_params() {
+  PoseFilterParams p;
+  p.max_prediction_s = 0.1;
+  p.nis_mean_weight = 0.1;
+  p.decouple_measurement = true;
+  p.noise_scale_weight = 0.05;
+  p.accel_psd_min = 1e-14;
+  return p;
+}
 
 enum class UpdateResult { Initialized, Accepted, Rejected, Reinitialized };
 
@@ -93,12 +142,15 @@ class PoseFilter {
   // [dp (m, world), dtheta (rad, world)]. Measurements must come in time order.
   UpdateResult update(std::int64_t t_ns, const Pose& measured, const Matrix6d& R) noexcept {
     if (!has_track_ || t_ns - x_.t_ns > s_to_ns(params_.lost_timeout_s)) {
-      initialize(t_ns, measured, R);
+      learn_noise_scale(t_ns, measured.translation(), R);
+      initialize(t_ns, measured, effective_R(R));
       return UpdateResult::Initialized;
     }
+    learn_noise_scale(t_ns, measured.translation(), R);
+    const Matrix6d Re = effective_R(R);
     State pred = propagate(x_, t_ns);
     const Vector6d y = innovation(pred, measured);
-    Eigen::LLT<Matrix6d> llt(H_P_Ht(pred.P) + R);
+    Eigen::LLT<Matrix6d> llt(H_P_Ht(pred.P) + Re);
     double nis = y.dot(llt.solve(y));
     const double level_before = level_;
     if (!(nis <= params_.gate_chi2) && level_ < 1.0) {
@@ -106,14 +158,14 @@ class PoseFilter {
       // level explains it, it is one; otherwise it is an outlier or a flip.
       level_ = 1.0;
       pred = propagate(x_, t_ns);
-      llt.compute(H_P_Ht(pred.P) + R);
+      llt.compute(H_P_Ht(pred.P) + Re);
       nis = y.dot(llt.solve(y));
     }
     last_nis_ = nis;
     if (!(nis <= params_.gate_chi2)) {
       level_ = level_before;
       if (++rejections_ >= params_.max_rejections) {
-        initialize(t_ns, measured, R);
+        initialize(t_ns, measured, Re);
         return UpdateResult::Reinitialized;
       }
       return UpdateResult::Rejected;
@@ -136,7 +188,8 @@ class PoseFilter {
     pred.P.noalias() -= K * HP;
     pred.P = 0.5 * (pred.P + pred.P.transpose()).eval();
     x_ = pred;
-    const double step = params_.adapt_gain * std::log(std::clamp(nis / 6.0, 1e-4, 1e4)) / std::log(level_span());
+    nis_mean_ = (1 - params_.nis_mean_weight) * nis_mean_ + params_.nis_mean_weight * nis;
+    const double step = params_.adapt_gain * std::log(std::clamp(nis_mean_ / 6.0, 1e-4, 1e4)) / std::log(level_span());
     level_ = std::clamp(level_ + std::max(step, -params_.max_level_drop), 0.0, 1.0);
     return UpdateResult::Accepted;
   }
@@ -147,7 +200,7 @@ class PoseFilter {
     if (!has_track_ || t_ns - x_.t_ns > s_to_ns(params_.lost_timeout_s)) return std::numeric_limits<double>::infinity();
     const State pred = propagate(x_, t_ns);
     const Vector6d y = innovation(pred, measured);
-    return y.dot((H_P_Ht(pred.P) + R).llt().solve(y));
+    return y.dot((H_P_Ht(pred.P) + effective_R(R)).llt().solve(y));
   }
 
   // The body's pose at t_ns under the lost-track policy.
@@ -171,6 +224,7 @@ class PoseFilter {
   bool has_track() const noexcept { return has_track_; }
   double noise_level() const noexcept { return level_; }  // 0..1
   double last_nis() const noexcept { return last_nis_; }
+  double noise_scale() const noexcept { return noise_scale_; }  // of the detector's R, learned (1 when off)
   std::int64_t last_update_ns() const noexcept { return x_.t_ns; }
   const PoseFilterParams& params() const noexcept { return params_; }
   // The farthest the mean is ever extrapolated past the last measurement, s of motion at the last velocity.
@@ -195,6 +249,43 @@ class PoseFilter {
     const double n = q.vec().norm();
     if (n < 1e-12) return 2.0 * q.vec();
     return (2.0 * std::atan2(n, q.w()) / n) * q.vec();
+  }
+
+  // R as the filter uses it: decoupled and scaled (see the header comment).
+  Matrix6d effective_R(const Matrix6d& R) const noexcept {
+    Matrix6d out = R;
+    if (params_.decouple_measurement) out.topRightCorner<3, 3>().setZero(), out.bottomLeftCorner<3, 3>().setZero();
+    return noise_scale_ * out;
+  }
+
+  // Folds this measurement's position into the learned scale of R (see above).
+  // Every measurement counts, the rejected ones too: the scale is the
+  // detector's, not the track's.
+  void learn_noise_scale(std::int64_t t_ns, const Eigen::Vector3d& p, const Matrix6d& R) noexcept {
+    if (params_.noise_scale_weight <= 0) return;
+    if (recent_count_ > 0 && !(t_ns > recent_t_[recent_count_ - 1] &&
+                               t_ns - recent_t_[recent_count_ - 1] <= s_to_ns(params_.noise_scale_max_gap_s)))
+      recent_count_ = 0;
+    if (recent_count_ == 3) {
+      recent_t_[0] = recent_t_[1], recent_t_[1] = recent_t_[2];
+      recent_p_[0] = recent_p_[1], recent_p_[1] = recent_p_[2];
+      recent_count_ = 2;
+    }
+    recent_t_[recent_count_] = t_ns;
+    recent_p_[recent_count_] = p;
+    if (++recent_count_ < 3) return;
+    const double i1 = 1.0 / ns_to_s(recent_t_[1] - recent_t_[0]), i2 = 1.0 / ns_to_s(recent_t_[2] - recent_t_[1]);
+    const Eigen::Vector3d d = i1 * recent_p_[0] - (i1 + i2) * recent_p_[1] + i2 * recent_p_[2];
+    const double c2 = i1 * i1 + (i1 + i2) * (i1 + i2) + i2 * i2;
+    const double ratio = d.squaredNorm() / (c2 * R.topLeftCorner<3, 3>().trace());  // 1 on average when R is right
+    if (!std::isfinite(ratio)) return;
+    // The plain mean of the first samples, then the running one: the scale is
+    // learned within a second of the first measurements, not over several.
+    const double w = std::max(params_.noise_scale_weight, 1.0 / ++noise_scale_samples_);
+    // Capped at 3 (white noise exceeds it 3 % of the time): a manoeuvre's
+    // acceleration would otherwise hold the mean above 1 for seconds.
+    raw_noise_scale_ = (1 - w) * raw_noise_scale_ + w * std::min(ratio, 3.0);
+    noise_scale_ = std::clamp(raw_noise_scale_, params_.noise_scale_min, 1.0);
   }
 
   double level_span() const noexcept { return params_.accel_psd_max / params_.accel_psd_min; }
@@ -277,6 +368,7 @@ class PoseFilter {
     x_.P.block<3, 3>(9, 9) = std::pow(params_.initial_angular_speed_sigma, 2) * Eigen::Matrix3d::Identity();
     has_track_ = true;
     level_ = params_.initial_level;
+    nis_mean_ = 6.0;
     rejections_ = 0;
   }
 
@@ -286,6 +378,13 @@ class PoseFilter {
   double level_ = 1.0;
   double last_nis_ = 0.0;
   int rejections_ = 0;
+  // The learned scale of R and the last measurements it is learned from.
+  double raw_noise_scale_ = 1.0, noise_scale_ = 1.0;
+  long noise_scale_samples_ = 0;
+  double nis_mean_ = 6.0;
+  std::int64_t recent_t_[3] = {};
+  Eigen::Vector3d recent_p_[3];
+  int recent_count_ = 0;
 };
 
 inline const char* to_string(TrackState s) {

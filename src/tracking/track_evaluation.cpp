@@ -92,6 +92,25 @@ double worst_window_ratio(const std::vector<capture::FrameTruth>& truth, const M
   return worst;
 }
 
+MethodTrack trailing_error_smoother(const std::vector<capture::FrameTruth>& truth, const MethodTrack& raw, int frames) {
+  MethodTrack out;
+  out.name = "raw error averaged";
+  const int n = static_cast<int>(std::min(truth.size(), raw.tool.size()));
+  out.tool.resize(n);
+  for (int i = 0; i < n; ++i) {
+    if (!raw.tool[i]) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (int j = std::max(0, i - frames + 1); j <= i; ++j)
+      if (raw.tool[j] && truth[j].tool_visible)
+        mean += raw.tool[j]->translation() - truth[j].T_world_tool.translation(), ++count;
+    Pose p = *raw.tool[i];
+    if (count > 0) p.translation() = truth[i].T_world_tool.translation() + mean / count;
+    out.tool[i] = p;
+  }
+  return out;
+}
+
 int frames_to_reacquire(const std::vector<capture::FrameTruth>& truth, const MethodTrack& m, int back,
                         double tolerance_m) {
   const int n = static_cast<int>(std::min(truth.size(), m.tool.size()));

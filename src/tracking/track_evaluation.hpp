@@ -47,6 +47,15 @@ double position_jitter_m(const MethodTrack& m, int from, int to);
 double worst_window_ratio(const std::vector<capture::FrameTruth>& truth, const MethodTrack& a, const MethodTrack& b,
                           int window);
 
+// The floor of worst_window_ratio against `raw`: a smoother that knows the
+// motion (the truth) and averages only the raw position error, over the raw
+// poses of the last `frames` frames (this one included). It lags nothing and
+// removes white noise as a causal average does; 16 frames is the least that
+// takes a white jitter to a quarter (the still-tool target). Its worst window
+// is above 1 wherever the raw error is mostly bias, as on these scripts: the
+// averaged noise, not lag, decides a window there.
+MethodTrack trailing_error_smoother(const std::vector<capture::FrameTruth>& truth, const MethodTrack& raw, int frames);
+
 // Frames from `back` (the first frame the tool is visible again) until `m`
 // reports a pose within `tolerance_m` of the truth; -1 if never.
 int frames_to_reacquire(const std::vector<capture::FrameTruth>& truth, const MethodTrack& m, int back,

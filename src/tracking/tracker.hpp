@@ -42,18 +42,8 @@
 namespace arfluid::tracking {
 
 struct TrackerParams {
-  PoseFilterParams camera_filter{};
-  // The tool predicts at most 0.1 s past its last measurement: a stirred tool
-  // turns at up to ~17 m/s^2, and a longer guess strays by centimetres.
-  // Its noise level rises twice as fast with NIS as the camera's: a turning
-  // tool's filter otherwise lags by 2-3 px at the ball, 6 cm off the marker,
-  // for several frames at 640x480 (the live pipeline's registration test).
-  PoseFilterParams tool_filter = [] {
-    PoseFilterParams p;
-    p.max_prediction_s = 0.1;
-    p.adapt_gain = 2.0;
-    return p;
-  }();
+  PoseFilterParams camera_filter{};  // the world board's: R as the detector gives it (tried decoupled and scaled: the live test's tank top moved past 3 px)
+  PoseFilterParams tool_filter = tool_filter_params();
   double ambiguity_ratio = 3.0;
   double odd_rms_ratio = 3.0;  // a tool measurement this many times its usual error is odd (see above)
   double min_sigma_px = 0.1;  // floor of the corners' pixel noise

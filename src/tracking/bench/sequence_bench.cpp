@@ -94,9 +94,13 @@ void print_sequence_report(const SequenceOptions& o, const Sequence& s) {
     std::printf(" stirring only (%.1f-%.1f s):\n", s.script.stir_from_s, s.script.stir_to_s);
     print_scores(s, a, b);
   }
-  if (n >= static_cast<int>(s.fps))
-    std::printf(" filtered / raw mean error, worst 1 s window: %.2f (target <= 1)\n",
-                worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps)));
+  if (n >= static_cast<int>(s.fps)) {
+    const int window = static_cast<int>(s.fps);
+    std::printf(" filtered / raw mean error, worst 1 s window: %.3f (target <= 1; its floor, the raw error averaged "
+                "over 16 frames with the motion known: %.3f)\n",
+                worst_window_ratio(s.truth, s.filtered, s.raw, window),
+                worst_window_ratio(s.truth, trailing_error_smoother(s.truth, s.raw, 16), s.raw, window));
+  }
   else
     std::printf(" filtered / raw mean error, worst 1 s window: n/a (the sequence is shorter than 1 s)\n");
   for (int i = 1; i < n; ++i)

@@ -77,6 +77,12 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
   EXPECT_EQ(filtered.flips, 0);
   EXPECT_LE(filtered.t_p50_mm, 3.0);
   EXPECT_LE(filtered.t_p95_mm, 10.0);
+  // The filter no worse than the raw poses over any second, within 10 %
+  // (the floor, a causal average of the raw error that knows the motion,
+  // scores 1.13 here; the filter with the detector's R as given scored 2.16).
+  const double worst = worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps));
+  std::printf("far worst 1 s window filtered / raw: %.3f\n", worst);
+  EXPECT_LE(worst, 1.10);
 }
 
 // The whole stir script (6.5 s): slow, 2 s of stirring at 1.06 m/s through
@@ -85,7 +91,9 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
 // distortion k1 = -0.25, the calibration the camera films through and the
 // tracker is given). The targets for found share, flips and the
 // filtered median / p95 hold (the blur fit measures the smeared marker); the
-// worst one-second window of filtered against raw is printed, not yet met.
+// worst one-second window of filtered against raw is within 5 % (1.017 and
+// 1.028; its floor 1.015 and 1.064, see track_evaluation.hpp; 1.07 and 1.09
+// before the tool filter learned its R's scale).
 class StirThroughLens : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(StirThroughLens, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
@@ -102,9 +110,10 @@ TEST_P(StirThroughLens, StirredToolIsFoundMoreOftenThanByPlainOpenCV) {
               raw.found_share, plain.found_share, raw_stir.found_share, plain_stir.found_share, raw.camera_t_p50_mm,
               raw.camera_rot_p50_deg);
   const TrackScore filtered = score(s.truth, s.filtered, 0, n), filtered_stir = score(s.truth, s.filtered, a, b);
-  std::printf("stir filtered: found %.3f (stirring %.3f), median %.2f mm, p95 %.2f mm, flips %d; worst 1 s window %.2f\n",
-              filtered.found_share, filtered_stir.found_share, filtered.t_p50_mm, filtered.t_p95_mm, filtered.flips,
-              worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps)));
+  const double worst = worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps));
+  std::printf("stir filtered: found %.3f (stirring %.3f), median %.2f mm, p95 %.2f mm, flips %d; worst 1 s window %.3f\n",
+              filtered.found_share, filtered_stir.found_share, filtered.t_p50_mm, filtered.t_p95_mm, filtered.flips, worst);
+  EXPECT_LE(worst, 1.05);
   EXPECT_GE(raw.found_share, plain.found_share);
   EXPECT_GT(raw_stir.found_share, plain_stir.found_share);
   EXPECT_GE(raw_stir.found_share, 0.98);

@@ -1,8 +1,11 @@
 // PoseFilter on simulated measurements (no images): smoothing of a still body,
-// following a fast one, gating of outliers and flips, the lost-track policy.
+// following a fast one, a slow one under an overstated R, gating of outliers
+// and flips, the lost-track policy.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <vector>
 #include <random>
 
 #include "tracking/pose_filter.hpp"
@@ -74,6 +77,74 @@ TEST(PoseFilter, FastBodyIsFollowed) {
   }
   EXPECT_LT(worst, 0.005);
   EXPECT_LT(worst_rot, 0.05);
+}
+
+// The tool's filter on a still body whose R the detector overstates
+// threefold: the scale is learned (1/9 of the variance), and the body is still
+// smoothed (0.31 of the raw error here; `arfluid bench track`'s still script
+// meets its 0.25, with its R overstated about tenfold). A scale learned too
+// low (the filter then follows each measurement) gives about 0.8.
+TEST(PoseFilter, StillToolIsSmoothedUnderAnOverstatedR) {
+  PoseFilter f(tool_filter_params());
+  std::mt19937 rng(6);
+  const Pose truth = make_pose(Eigen::Vector3d(0.05, -0.02, 0.1), Eigen::Quaterniond(0.9, 0.1, 0.3, 0.2));
+  const double sp = 0.3e-3, sr = 0.002;
+  double raw2 = 0, filt2 = 0;
+  for (int i = 0; i < 300; ++i) {
+    const std::int64_t t = s_to_ns(i * kDt);
+    const Pose m = noisy(truth, sp, sr, rng);
+    f.update(t, m, noise_cov(3 * sp, 3 * sr));
+    if (i < 150) continue;
+    raw2 += (m.translation() - truth.translation()).squaredNorm();
+    filt2 += (f.predict(t).pose.translation() - truth.translation()).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(filt2 / raw2), 0.4);
+  EXPECT_NEAR(f.noise_scale(), 1.0 / 9, 0.05);
+}
+
+// A slow circle (4 cm at 6 cm/s) measured with 0.3 mm noise under an R that
+// claims 0.9 mm: with the detector's R the NIS stays small while the filter
+// lags, it calms to its still level and is 2.6 times worse than the raw
+// measurements over its worst second; with R's scale learned it follows, at
+// 1.17. Not better than raw: the adapted level still hunts (one fixed level,
+// the best for this circle, gives 0.87), recorded in profiling/tracking.md.
+namespace {
+
+double worst_second_slow_circle(const PoseFilterParams& params) {
+  PoseFilter f(params);
+  std::mt19937 rng(7);
+  const double sp = 0.3e-3, sr = 0.002;
+  auto circle = [](double t) {
+    return make_pose(Eigen::Vector3d(0.04 * std::cos(1.5 * t), 0.04 * std::sin(1.5 * t), 0.3),
+                     Eigen::Quaterniond::Identity());
+  };
+  std::vector<double> raw, filtered;
+  for (int i = 0; i < 180; ++i) {
+    const double t = i * kDt;
+    const Pose m = noisy(circle(t), sp, sr, rng);
+    f.update(s_to_ns(t), m, noise_cov(3 * sp, 3 * sr));
+    raw.push_back((m.translation() - circle(t).translation()).norm());
+    filtered.push_back((f.predict(s_to_ns(t)).pose.translation() - circle(t).translation()).norm());
+  }
+  double worst = 0;
+  for (size_t a = 30; a + 30 <= raw.size(); ++a) {  // from the second second: past the start
+    double er = 0, ef = 0;
+    for (size_t i = a; i < a + 30; ++i) er += raw[i], ef += filtered[i];
+    worst = std::max(worst, ef / er);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(PoseFilter, SlowBodyUnderAnOverstatedRIsFollowed) {
+  PoseFilterParams fixed = tool_filter_params();
+  fixed.noise_scale_weight = 0;  // the detector's R as given
+  const double with_r = worst_second_slow_circle(fixed), learned = worst_second_slow_circle(tool_filter_params());
+  std::printf("slow circle, worst second filtered / raw: R as given %.2f, scale learned %.2f\n", with_r, learned);
+  EXPECT_GT(with_r, 1.5);  // the condition is hard enough to fail without the learned scale
+  EXPECT_LT(learned, 0.6 * with_r);
+  EXPECT_LT(learned, 1.3);
 }
 
 TEST(PoseFilter, OutliersAndFlipsAreGated) {
