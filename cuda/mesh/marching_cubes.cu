@@ -1,10 +1,12 @@
 // Marching cubes on the GPU (see marching_cubes.hpp).
 #include "cuda/mesh/marching_cubes.hpp"
 
+#include <cub/block/block_reduce.cuh>
 #include <cub/block/block_scan.cuh>
 #include <cub/device/device_scan.cuh>
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/mesh/float_key.cuh"
 #include "mesh/marching_cubes_tables.hpp"
 
 namespace arfluid::cuda::mesh {
@@ -144,10 +146,24 @@ __device__ inline uint32_t vertex_of(const BrickLattice& f, const SurfaceBricks&
   return sb.vertex_offset[t] + static_cast<uint32_t>(id);
 }
 
-// Pass 2: vertices and triangles at the brick's offsets.
+// A box of vertices in MeshTail's keys; zero is the empty box.
+struct KeyBox {
+  uint32_t lo_inverted[3], hi[3];
+};
+
+struct LargerKeys {
+  __device__ KeyBox operator()(const KeyBox& a, const KeyBox& b) const {
+    KeyBox c;
+    for (int k = 0; k < 3; ++k) c.lo_inverted[k] = max(a.lo_inverted[k], b.lo_inverted[k]), c.hi[k] = max(a.hi[k], b.hi[k]);
+    return c;
+  }
+};
+
+// Pass 2: vertices and triangles at the brick's offsets, the box of the brick's
+// vertices into the tail (one block reduction, then 6 atomics a brick).
 __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f, float iso, SurfaceBricks sb,
                                                                  float* positions, float* normals, uint32_t* indices,
-                                                                 int32_t* fault) {
+                                                                 MeshTail* tail) {
   const int s = blockIdx.x;
   // A candidate the surface missed: the whole block leaves together.
   if (sb.vertex_offset[s + 1] == sb.vertex_offset[s] && sb.triangle_offset[s + 1] == sb.triangle_offset[s]) return;
@@ -165,6 +181,7 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     for (int axis = 0; axis < 3; ++axis) g[axis] = 0.5f * (apron[n + apron_step(axis)] - apron[n - apron_step(axis)]);
   };
   const int16_t* ids = sb.edge_vertex + static_cast<size_t>(s) * kEdgesPerBrick + 3 * l;
+  KeyBox mine{};
   for (int axis = 0; axis < 3; ++axis) {
     const int id = ids[axis];
     if (id < 0) continue;
@@ -179,7 +196,10 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     gradient(a, ga);
     gradient(e, gb);
     for (int c = 0; c < 3; ++c) {
-      positions[3 * v + c] = f.origin[c] + f.cell * node[c];
+      const float x = f.origin[c] + f.cell * node[c];
+      positions[3 * v + c] = x;
+      mine.lo_inverted[c] = max(mine.lo_inverted[c], ~float_key(x));
+      mine.hi[c] = max(mine.hi[c], float_key(x));
       g[c] = (1.0f - t) * ga[c] + t * gb[c];
     }
     const float norm = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -189,13 +209,23 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     }
   }
 
+  using Reduce = cub::BlockReduce<KeyBox, kBrickNodes>;
+  __shared__ typename Reduce::TempStorage reduce_temp;
+  const KeyBox box = Reduce(reduce_temp).Reduce(mine, LargerKeys());
+  if (l == 0 && box.hi[0] != 0) {  // a brick can have triangles and no vertex of its own
+    for (int c = 0; c < 3; ++c) {
+      atomicMax(&tail->lo_inverted[c], box.lo_inverted[c]);
+      atomicMax(&tail->hi[c], box.hi[c]);
+    }
+  }
+
   const int c = sb.cube_case[static_cast<size_t>(s) * kBrickNodes + l];
   int first = 0;
   Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), first);
   uint32_t* tri = indices + (static_cast<size_t>(sb.triangle_offset[s]) + first) * 3;
   for (int e = 0; e < 16 && c_triangles[c][e] >= 0; ++e) {
     const int* o = c_edge_owner[c_triangles[c][e]];
-    *tri++ = vertex_of(f, sb, s, b, i + o[0], j + o[1], k + o[2], o[3], fault);
+    *tri++ = vertex_of(f, sb, s, b, i + o[0], j + o[1], k + o[2], o[3], &tail->fault);
   }
 }
 
@@ -255,11 +285,18 @@ void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& s
 }
 
 void write_mesh(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, float* positions, float* normals,
-                uint32_t* indices, int32_t* fault, cudaStream_t stream) {
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(fault, 0, sizeof(int32_t), stream));
+                uint32_t* indices, MeshTail* tail, cudaStream_t stream) {
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(tail, 0, sizeof(MeshTail), stream));
   if (surface.count == 0) return;
-  write_mesh_kernel<<<surface.count, kBrickNodes, 0, stream>>>(lattice, iso, surface, positions, normals, indices, fault);
+  write_mesh_kernel<<<surface.count, kBrickNodes, 0, stream>>>(lattice, iso, surface, positions, normals, indices, tail);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void tail_bounds(const MeshTail& tail, float lo[3], float hi[3]) {
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = key_float(~tail.lo_inverted[c]);
+    hi[c] = key_float(tail.hi[c]);
+  }
 }
 
 }  // namespace arfluid::cuda::mesh

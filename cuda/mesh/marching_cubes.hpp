@@ -9,7 +9,7 @@
 //                        cases, then CUB scans of the bricks' vertex and triangle counts
 //   write_mesh           pass 2: vertices (interpolated position, gradient normal)
 //                        and triangles at the scanned offsets, shared vertices looked
-//                        up in the owning brick's numbering
+//                        up in the owning brick's numbering; the vertices' box
 // All enqueue on `stream`; the host reads the counts between them to size buffers.
 #pragma once
 
@@ -41,9 +41,21 @@ void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& s
                   uint32_t* triangle_offset, void* temp, size_t temp_bytes, cudaStream_t stream);
 size_t offset_scan_temp_bytes(int n);
 
-// Pass 2. positions and normals: 3 floats a vertex; indices: 3 a triangle.
-// *fault is set non-zero if an edge a triangle uses had no vertex (never, for a consistent lattice).
+// What pass 2 leaves for the host besides the mesh, read back in one copy.
+// The vertices' box as order-preserving integer keys of the floats, combined
+// with integer atomicMax: min and max are exact, so the box is the same bits
+// whatever order the blocks run in (and the box the CPU's update_bounds gives).
+struct MeshTail {
+  uint32_t lo_inverted[3];  // ~key(min): all fields start at 0 and only grow
+  uint32_t hi[3];           // key(max)
+  int32_t fault;            // non-zero: an edge a triangle used had no vertex (never, for a consistent lattice)
+};
+
+// Pass 2. positions and normals: 3 floats a vertex; indices: 3 a triangle; *tail zeroed, then filled.
 void write_mesh(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, float* positions, float* normals,
-                uint32_t* indices, int32_t* fault, cudaStream_t stream);
+                uint32_t* indices, MeshTail* tail, cudaStream_t stream);
+
+// The box in a tail (meaningful when the mesh has vertices).
+void tail_bounds(const MeshTail& tail, float lo[3], float hi[3]);
 
 }  // namespace arfluid::cuda::mesh

@@ -30,6 +30,19 @@ double lap(Clock::time_point& t) {
   return ms;
 }
 
+// The Mesh's arrays, when this mesher sizes them: page-locked, so the mesh's
+// download runs at full speed straight into the memory its users read (see
+// src/mesh/mesh_memory.hpp for why not staging buffers, nor registering the
+// vectors' memory). Allocated only when an array must grow (1.5x), freed by
+// the array's last owner, wherever that is; cudaFreeHost waits for the device.
+void* pinned_allocate(size_t bytes) {
+  void* p = nullptr;
+  ARFLUID_CUDA_CHECK(cudaMallocHost(&p, bytes));
+  return p;
+}
+void pinned_release(void* p) noexcept { cudaFreeHost(p); }  // teardown or regrowth: nothing to report to
+constexpr host::HostMemory kPinnedMemory{&pinned_allocate, &pinned_release};
+
 }  // namespace
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the mesh's vertices are copied as packed float triples");
@@ -41,7 +54,8 @@ CudaSurfaceMesher::CudaSurfaceMesher(const host::SurfaceParams& params) : params
   upload_marching_cubes_tables();
   box_partial_.fit(kBoxBlocks);
   box_.fit(1);
-  count_.fit(3);
+  count_.fit(2);
+  tail_.fit(1);
   counts_host_.fit(16);
 }
 
@@ -166,32 +180,30 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   float* positions = positions_.fit(3 * vertices);
   float* normals = normals_.fit(3 * vertices);
   uint32_t* indices = indices_.fit(3 * triangles);
-  write_mesh(f, iso, sb, positions, normals, indices, count_.data() + 2, stream_);
+  write_mesh(f, iso, sb, positions, normals, indices, tail_.data(), stream_);
 
-  // Into pinned memory, then the Mesh.
-  float* positions_host = positions_host_.fit(3 * vertices);
-  float* normals_host = normals_host_.fit(3 * vertices);
-  uint32_t* indices_host = indices_host_.fit(3 * triangles);
+  // Straight into the Mesh's arrays, pinned by the mesher (kPinnedMemory), and the tail.
+  host::fit_from(out.positions, vertices, kPinnedMemory);
+  host::fit_from(out.normals, vertices, kPinnedMemory);
+  host::fit_from(out.indices, 3 * triangles, kPinnedMemory);
   if (vertices > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(positions_host, positions, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(normals_host, normals, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.positions.data()), positions, 3 * vertices * sizeof(float),
+                                       cudaMemcpyDeviceToHost, stream_));
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.normals.data()), normals, 3 * vertices * sizeof(float),
+                                       cudaMemcpyDeviceToHost, stream_));
   }
   if (triangles > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(indices_host, indices, 3 * triangles * sizeof(uint32_t), cudaMemcpyDeviceToHost, stream_));
+    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(out.indices.data(), indices, 3 * triangles * sizeof(uint32_t),
+                                       cudaMemcpyDeviceToHost, stream_));
   }
-  if (read_back(count_.data() + 2) != 0) {
-    throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
+  const MeshTail tail = read_back(tail_.data());
+  if (tail.fault != 0) throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
+  if (vertices > 0) {
+    float lo[3], hi[3];
+    tail_bounds(tail, lo, hi);
+    out.bounds = Eigen::AlignedBox3f(Eigen::Vector3f(lo[0], lo[1], lo[2]), Eigen::Vector3f(hi[0], hi[1], hi[2]));
   }
   phases_.mesh = lap(t);
-  out.positions.resize(vertices);
-  out.normals.resize(vertices);
-  out.indices.resize(3 * triangles);
-  if (vertices > 0) {
-    std::memcpy(static_cast<void*>(out.positions.data()), positions_host, 3 * vertices * sizeof(float));
-    std::memcpy(static_cast<void*>(out.normals.data()), normals_host, 3 * vertices * sizeof(float));
-  }
-  if (triangles > 0) std::memcpy(out.indices.data(), indices_host, 3 * triangles * sizeof(uint32_t));
-  host::update_bounds(out);
   components_.remove_small(out, params_.min_component_triangles);
   taubin_.run(out, params_.taubin_steps, params_.taubin_lambda, params_.taubin_mu);
   phases_.host = lap(t);

@@ -4,13 +4,17 @@
 // particles (host, or already on the device) -> box -> particle grid (CUB sort)
 //   -> bricks within h (marked, scanned) -> colour field per brick (colour_field.cu)
 //   -> surface bricks (scanned) -> pass 1: edges numbered, cases -> scans
-//   -> pass 2: vertices, normals, triangles (marching_cubes.cu)
-//   -> pinned host memory -> Mesh -> [speck removal] [Taubin smoothing]
+//   -> pass 2: vertices, normals, triangles, their box (marching_cubes.cu)
+//   -> the Mesh's arrays (pinned by this mesher) -> [speck removal] [Taubin smoothing]
 // The mesh is the CPU's, vertex for vertex, up to the rounding of the field's
 // sums. Speck removal and Taubin smoothing (both off by default) run on the
-// host, the CPU's own code, on the downloaded mesh. The host reads four counts
-// a build (the box, the stored bricks, the surface bricks, the mesh's size) to
-// size the buffers, which grow geometrically and are kept between builds.
+// host, the CPU's own code, on the downloaded mesh. The host waits five times
+// a build: for the box, the stored bricks, the surface bricks and the mesh's
+// size (to size the buffers, which grow geometrically and are kept between
+// builds), and for the mesh itself, copied once, from the device straight into
+// the Mesh's arrays, with its bounds (reduced on the device) and fault flag.
+// Those arrays are allocated pinned (src/mesh/mesh_memory.hpp) when they must
+// grow, and kept by whoever holds the Mesh: reuse a Mesh between builds.
 // Every CUDA call is checked (cuda_check.hpp); a lattice past
 // BrickField::kMaxBricks is refused with the CPU's std::length_error.
 #pragma once
@@ -25,6 +29,7 @@
 #include "cuda/device_array.hpp"
 #include "cuda/mesh/colour_field.hpp"
 #include "cuda/mesh/device_lattice.hpp"
+#include "cuda/mesh/marching_cubes.hpp"
 #include "mesh/mesh.hpp"
 #include "mesh/mesh_components.hpp"
 #include "mesh/surface_mesher.hpp"
@@ -53,9 +58,9 @@ class CudaSurfaceMesher {
 
   // Where the last build's time went, host clock between the build's waits for
   // the device (ms): the box (and an upload), the grid and the stored bricks,
-  // the colour field and the surface bricks, the mesh's size, the mesh and its
-  // copy to pinned memory, and the host's own part (into the Mesh, bounds,
-  // specks, smoothing).
+  // the colour field and the surface bricks, the mesh's size, the mesh, its
+  // bounds and its copy into the Mesh (the arrays sized there too), and the
+  // host's own part after the last wait (specks, smoothing: off by default).
   struct Phases {
     double box = 0, bricks = 0, field = 0, size = 0, mesh = 0, host = 0;
   };
@@ -87,9 +92,8 @@ class CudaSurfaceMesher {
   DeviceArray<uint32_t> vertex_count_, triangle_count_, vertex_offset_, triangle_offset_;
   DeviceArray<float> positions_, normals_;
   DeviceArray<uint32_t> indices_;
+  DeviceArray<MeshTail> tail_;
   PinnedArray<uint32_t> counts_host_;
-  PinnedArray<float> positions_host_, normals_host_;
-  PinnedArray<uint32_t> indices_host_;
 };
 
 }  // namespace arfluid::cuda::mesh

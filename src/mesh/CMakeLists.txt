@@ -13,6 +13,7 @@ add_library(arfluid_mesh
   marching_cubes_tables.cpp
   mesh_components.cpp
   mesh_measures.cpp
+  mesh_memory.cpp
   particles_csv.cpp
   ply.cpp
   spacing_estimate.cpp
@@ -43,6 +44,8 @@ arfluid_add_test(NAME mesh_surface_backend_test SOURCES tests/test_surface_backe
 if(TARGET mesh_surface_backend_test)
   target_compile_definitions(mesh_surface_backend_test PRIVATE ARFLUID_HAVE_CUDA=$<BOOL:${ARFLUID_HAVE_CUDA}>)
 endif()
+arfluid_add_test(NAME mesh_memory_test SOURCES tests/test_mesh_memory.cpp
+  LIBS arfluid_mesh LABELS "mesh;sanitize" TIMEOUT 30)
 arfluid_add_test(NAME mesh_io_test SOURCES tests/test_io.cpp
   LIBS arfluid_mesh LABELS "mesh;sanitize" TIMEOUT 60)
 

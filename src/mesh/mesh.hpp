@@ -4,24 +4,25 @@
 // handed to the renderer through a newest-wins mailbox. Vertices are shared
 // between the triangles that meet at them (marching cubes puts one vertex on
 // each grid edge the surface crosses), so `indices` describes a connected,
-// closed surface, not a triangle soup.
+// closed surface, not a triangle soup. The arrays are MeshArrays
+// (mesh_memory.hpp): std::vectors whose memory a backend may pin, so the CUDA
+// mesher downloads straight into them; resize() leaves new elements unset.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mesh/mesh_memory.hpp"
 #include "runtime/time.hpp"
 
 namespace arfluid::mesh {
 
 struct Mesh {
-  std::vector<Eigen::Vector3f> positions;  // world coordinates, metres
-  std::vector<Eigen::Vector3f> normals;    // unit, outward, per vertex
-  std::vector<uint32_t> indices;           // triangles, counter-clockwise seen from outside
+  MeshArray<Eigen::Vector3f> positions;  // world coordinates, metres
+  MeshArray<Eigen::Vector3f> normals;    // unit, outward, per vertex
+  MeshArray<uint32_t> indices;           // triangles, counter-clockwise seen from outside
   Eigen::AlignedBox3f bounds;              // of positions (empty box when no vertices)
   FrameId frame_id = kNoFrame;             // input frame / sim step it was built from
   int64_t t_ns = 0;                        // time the surface describes

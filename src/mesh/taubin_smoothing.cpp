@@ -27,7 +27,7 @@ void TaubinSmoothing::build_adjacency(const Mesh& m) {
   for (size_t v = 0; v < n; ++v) start_[v + 1] += start_[v];
 }
 
-void TaubinSmoothing::laplacian_step(std::vector<Eigen::Vector3f>& p, float factor) {
+void TaubinSmoothing::laplacian_step(MeshArray<Eigen::Vector3f>& p, float factor) {
   const int n = static_cast<int>(p.size());
   next_.resize(p.size());
 #pragma omp parallel for schedule(static)

@@ -20,12 +20,14 @@ class TaubinSmoothing {
 
  private:
   void build_adjacency(const Mesh& m);
-  void laplacian_step(std::vector<Eigen::Vector3f>& p, float factor);
+  void laplacian_step(MeshArray<Eigen::Vector3f>& p, float factor);
 
   std::vector<uint32_t> start_;      // CSR: neighbours of v are neighbour_[start_[v]..start_[v+1])
   std::vector<uint32_t> neighbour_;
   std::vector<uint64_t> edges_;      // scratch: directed edges (a << 32 | b)
-  std::vector<Eigen::Vector3f> next_;
+  // Swapped with the positions each step, so the positions end each lambda/mu
+  // pair in their own block (pinned, when the CUDA mesher made it).
+  MeshArray<Eigen::Vector3f> next_;
 };
 
 // Area-weighted vertex normals from the triangles (outward for CCW winding).

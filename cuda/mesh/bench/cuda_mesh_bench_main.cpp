@@ -6,8 +6,8 @@
 // `count` particles after 0.1 s on the CUDA backend (a moving, splashing
 // surface), and lattice blocks of 100k and 1M particles. Per liquid: the GPU
 // build from the particles on the device, timed with CUDA events on the
-// mesher's stream (it waits four times for counts, so this is its latency,
-// mesh in the host's Mesh included) for about `seconds`, median; the same
+// mesher's stream (it waits four times for counts and once for the mesh, so
+// this is its latency, mesh in the host's Mesh included) for about `seconds`, median; the same
 // with the upload from host memory; the CPU mesher (all OpenMP threads) on the
 // same machine, median of its runs in `seconds`.
 //

@@ -12,6 +12,8 @@
 #include <limits>
 #include <vector>
 
+#include <cuda_runtime_api.h>
+
 #include "cuda/mesh/surface_mesher.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 #include "cuda/tests/require_gpu.hpp"
@@ -38,6 +40,21 @@ SurfaceParams params(float spacing = kS) {
   return p;
 }
 
+// The bounds the GPU reduced on the device are the host's box of the same vertices, exactly.
+void expect_bounds_of_positions(const Mesh& m, const char* what) {
+  Mesh host;
+  host.positions = m.positions;
+  arfluid::mesh::update_bounds(host);
+  EXPECT_EQ(m.bounds.min(), host.bounds.min()) << what << ": bounds";
+  EXPECT_EQ(m.bounds.max(), host.bounds.max()) << what << ": bounds";
+}
+
+// Whether the memory at p is page-locked host memory (the mesh's one-copy download).
+bool pinned(const void* p) {
+  cudaPointerAttributes a{};
+  return cudaPointerGetAttributes(&a, p) == cudaSuccess && a.type == cudaMemoryTypeHost;
+}
+
 // Both meshes of one particle set: counts, area, volume, and (counts equal) the
 // largest vertex distance, printed; the bounds of the issue checked.
 void expect_same_surface(const Mesh& cpu, const Mesh& gpu, const char* what, float cell) {
@@ -61,6 +78,7 @@ void expect_same_surface(const Mesh& cpu, const Mesh& gpu, const char* what, flo
   EXPECT_TRUE(edges.closed_manifold()) << what << ": boundary " << edges.boundary_edges << ", non-manifold "
                                        << edges.non_manifold_edges << ", misoriented " << edges.misoriented_edges;
   EXPECT_TRUE(gpu.bounds.contains(cpu.bounds.center())) << what;
+  expect_bounds_of_positions(gpu, what);
   for (const Vector3f& n : gpu.normals) ASSERT_NEAR(n.norm(), 1.0f, 1e-4f) << what << ": unit normals";
 }
 
@@ -135,7 +153,7 @@ TEST(CudaMesh, NonFiniteParticlesAreSkippedAndNoneGiveAnEmptyMesh) {
   EXPECT_THROW(gpu.build(std::vector<Vector3f>{Vector3f::Zero(), Vector3f::Constant(1000.0f)}, empty), std::length_error);
 }
 
-// No atomics in the sums: a second build gives the same bits.
+// No atomics in the sums (the box's integer atomicMax is order-free): a second build gives the same bits.
 TEST(CudaMesh, SameParticlesTwiceIsBitIdentical) {
   REQUIRE_GPU();
   const std::vector<Vector3f> particles = dam_break_particles(40);
@@ -148,6 +166,7 @@ TEST(CudaMesh, SameParticlesTwiceIsBitIdentical) {
   EXPECT_EQ(std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(Vector3f)), 0);
   EXPECT_EQ(std::memcmp(a.normals.data(), b.normals.data(), a.normals.size() * sizeof(Vector3f)), 0);
   EXPECT_EQ(a.indices, b.indices);
+  EXPECT_EQ(std::memcmp(&a.bounds, &b.bounds, sizeof a.bounds), 0) << "bounds (integer atomics: order-free)";
 }
 
 // The sim on the GPU, its particles meshed where they are: the same surface as
@@ -186,4 +205,39 @@ TEST(CudaMesh, SurfaceBackendMeshesEitherSimulation) {
     expect_same_surface(a, b, on_gpu ? "seam, CUDA sim" : "seam, CPU sim", cpu.params().cell_size);
     EXPECT_EQ(gpu->last_stats().particles, sim.particle_count());
   }
+}
+
+// The mesh lands in the Mesh's own arrays, pinned, in one copy; a reused Mesh
+// keeps them (no allocation a build once sizes settle), and a Mesh the CPU
+// mesher filled (plain memory) is moved to pinned arrays with the same result.
+TEST(CudaMesh, MeshArraysArePinnedAndKeptBetweenBuilds) {
+  REQUIRE_GPU();
+  const std::vector<Vector3f> particles = dam_break_particles(40);
+  CudaSurfaceMesher gpu(params());
+  SurfaceMesher cpu(params());
+  Mesh m, fresh;
+  gpu.build(particles, m);
+  ASSERT_GT(m.triangle_count(), 0u);
+  EXPECT_TRUE(pinned(m.positions.data()) && pinned(m.normals.data()) && pinned(m.indices.data()));
+  const void* before[3] = {m.positions.data(), m.normals.data(), m.indices.data()};
+  gpu.build(particles, m);
+  EXPECT_EQ(m.positions.data(), before[0]);
+  EXPECT_EQ(m.normals.data(), before[1]);
+  EXPECT_EQ(m.indices.data(), before[2]);
+  Mesh from_cpu;
+  cpu.build(particles, from_cpu);
+  EXPECT_FALSE(pinned(from_cpu.positions.data()));
+  gpu.build(particles, from_cpu);
+  gpu.build(particles, fresh);
+  EXPECT_TRUE(pinned(from_cpu.positions.data()) && pinned(from_cpu.normals.data()) && pinned(from_cpu.indices.data()));
+  ASSERT_EQ(from_cpu.positions.size(), fresh.positions.size());
+  EXPECT_EQ(std::memcmp(from_cpu.positions.data(), fresh.positions.data(), fresh.positions.size() * sizeof(Vector3f)), 0);
+  EXPECT_EQ(std::memcmp(from_cpu.normals.data(), fresh.normals.data(), fresh.normals.size() * sizeof(Vector3f)), 0);
+  EXPECT_EQ(from_cpu.indices, fresh.indices);
+  EXPECT_EQ(from_cpu.bounds.min(), fresh.bounds.min());
+  EXPECT_EQ(from_cpu.bounds.max(), fresh.bounds.max());
+  // A copy is the user's own plain memory; the pinned arrays are freed with their Mesh (cudaFreeHost).
+  const Mesh copy = m;
+  EXPECT_FALSE(pinned(copy.positions.data()));
+  EXPECT_EQ(copy.indices, m.indices);
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 
 #include <vector_functions.h>
 
+#include "cuda/mesh/float_key.cuh"
 #include "cuda/mesh/lattice_layout.hpp"
 #include "cuda/mesh/tests/colour_twin.hpp"
 #include "mesh/colour_field.hpp"
@@ -105,4 +107,21 @@ TEST(CudaMeshTwins, RowGatherMatchesTheCpuColourFieldOnEveryStoredNode) {
   EXPECT_GT(largest, 0.9f) << "the liquid's interior should reach c ~ 1";
   EXPECT_GT(nodes, 50000);
   EXPECT_LT(worst, 1e-5f);
+}
+
+// The keys the mesh's box is reduced with on the device (float_key.cuh): the
+// floats' order, and back to the same float.
+TEST(CudaMeshTwins, FloatKeysKeepTheOrderAndRoundTrip) {
+  const std::vector<float> sorted = {-FLT_MAX, -1e30f, -2.5f, -1.0f, -FLT_MIN, -1e-45f, -0.0f, 0.0f,
+                                     1e-45f,   FLT_MIN, 1.0f,  1.5f,  3e20f,    FLT_MAX};
+  for (size_t i = 0; i < sorted.size(); ++i) {
+    const uint32_t key = float_key(sorted[i]);
+    EXPECT_EQ(std::signbit(key_float(key)), std::signbit(sorted[i])) << sorted[i];
+    EXPECT_EQ(key_float(key), sorted[i]);
+    if (i > 0) {
+      EXPECT_LT(float_key(sorted[i - 1]), key) << sorted[i - 1] << " < " << sorted[i];
+    }
+    EXPECT_NE(key, 0u);                // 0 is below every key: the tail's start
+    EXPECT_NE(~key, 0u) << sorted[i];  // and below every inverted key
+  }
 }

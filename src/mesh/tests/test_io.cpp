@@ -139,7 +139,7 @@ TEST_F(PlyTest, ReadsBigEndianDoublesAndSkipsOtherElements) {
   ASSERT_EQ(m.positions.size(), 3u);
   EXPECT_EQ(m.positions[1], Vector3f(2, 0, 0));
   EXPECT_EQ(m.positions[2], Vector3f(0, 3, 0));
-  ASSERT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2}));
+  ASSERT_EQ(m.indices, (MeshArray<uint32_t>{0, 1, 2}));
   EXPECT_NEAR(m.normals[0].z(), 1.0f, 1e-6f);
 }
 
