@@ -52,8 +52,7 @@ struct SurfaceBricks {
   const int32_t* padded_brick = nullptr;       // per surface brick: its padded linear index
   const int16_t* edge_vertex = nullptr;        // per surface brick, node, axis: vertex number in the brick or -1
   const uint8_t* cube_case = nullptr;          // per surface brick and cell
-  const uint32_t* vertex_offset = nullptr;     // count + 1: first vertex of each brick, then the total
-  const uint32_t* triangle_offset = nullptr;   // count + 1: first triangle of each brick, then the total
+  const uint2* offset = nullptr;               // count + 1: first vertex (x) and triangle (y) of each brick, then the totals
 };
 
 }  // namespace arfluid::cuda::mesh

@@ -87,7 +87,7 @@ __global__ void compact_kernel(const int32_t* flags, const int32_t* scan, int pa
 // Pass 1 of mesh::MarchingCubes::run: thread = node l of the brick, in the CPU's order.
 __global__ void __launch_bounds__(kBrickNodes) number_edges_kernel(BrickLattice f, float iso, SurfaceBricks sb,
                                                                    int16_t* edge_vertex, uint8_t* cube_case,
-                                                                   uint32_t* vertex_count, uint32_t* triangle_count) {
+                                                                   uint2* counts) {
   __shared__ float apron[kApronNodes];
   using Scan = cub::BlockScan<int, kBrickNodes>;
   __shared__ typename Scan::TempStorage scan_temp;
@@ -119,10 +119,7 @@ __global__ void __launch_bounds__(kBrickNodes) number_edges_kernel(BrickLattice 
   __syncthreads();  // scan_temp is used again
   int unused = 0, triangles = 0;
   Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), unused, triangles);
-  if (l == 0) {
-    vertex_count[s] = static_cast<uint32_t>(total);
-    triangle_count[s] = static_cast<uint32_t>(triangles);
-  }
+  if (l == 0) counts[s] = make_uint2(static_cast<uint32_t>(total), static_cast<uint32_t>(triangles));
 }
 
 // The global vertex of edge (node, axis), node brick-local in [0, kBrick] per axis.
@@ -143,12 +140,17 @@ __device__ inline uint32_t vertex_of(const BrickLattice& f, const SurfaceBricks&
     *fault = 1;
     return 0;
   }
-  return sb.vertex_offset[t] + static_cast<uint32_t>(id);
+  return sb.offset[t].x + static_cast<uint32_t>(id);
 }
 
 // A box of vertices in MeshTail's keys; zero is the empty box.
 struct KeyBox {
   uint32_t lo_inverted[3], hi[3];
+};
+
+// Both counts of a brick added at once: one scan gives both offsets (integer sums, exact).
+struct AddPairs {
+  __host__ __device__ uint2 operator()(const uint2& a, const uint2& b) const { return make_uint2(a.x + b.x, a.y + b.y); }
 };
 
 struct LargerKeys {
@@ -166,7 +168,8 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
                                                                  MeshTail* tail) {
   const int s = blockIdx.x;
   // A candidate the surface missed: the whole block leaves together.
-  if (sb.vertex_offset[s + 1] == sb.vertex_offset[s] && sb.triangle_offset[s + 1] == sb.triangle_offset[s]) return;
+  const uint2 first = sb.offset[s], next = sb.offset[s + 1];
+  if (next.x == first.x && next.y == first.y) return;
   __shared__ float apron[kApronNodes];
   using Scan = cub::BlockScan<int, kBrickNodes>;
   __shared__ typename Scan::TempStorage scan_temp;
@@ -191,7 +194,7 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     float node[3] = {static_cast<float>(b[0] * kBrick + i), static_cast<float>(b[1] * kBrick + j),
                      static_cast<float>(b[2] * kBrick + k)};
     node[axis] += t;
-    const size_t v = sb.vertex_offset[s] + static_cast<uint32_t>(id);
+    const size_t v = first.x + static_cast<uint32_t>(id);
     float ga[3], gb[3], g[3];
     gradient(a, ga);
     gradient(e, gb);
@@ -220,9 +223,9 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
   }
 
   const int c = sb.cube_case[static_cast<size_t>(s) * kBrickNodes + l];
-  int first = 0;
-  Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), first);
-  uint32_t* tri = indices + (static_cast<size_t>(sb.triangle_offset[s]) + first) * 3;
+  int before = 0;
+  Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), before);
+  uint32_t* tri = indices + (static_cast<size_t>(first.y) + before) * 3;
   for (int e = 0; e < 16 && c_triangles[c][e] >= 0; ++e) {
     const int* o = c_edge_owner[c_triangles[c][e]];
     *tri++ = vertex_of(f, sb, s, b, i + o[0], j + o[1], k + o[2], o[3], &tail->fault);
@@ -262,26 +265,22 @@ void find_surface_bricks(const BrickLattice& lattice, float iso, int32_t* flags,
 
 size_t offset_scan_temp_bytes(int n) {
   size_t bytes = 0;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<const uint32_t*>(nullptr),
-                                                   static_cast<uint32_t*>(nullptr), n));
+  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveScan(nullptr, bytes, static_cast<const uint2*>(nullptr),
+                                                    static_cast<uint2*>(nullptr), AddPairs(), make_uint2(0, 0), n));
   return bytes;
 }
 
 void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, int16_t* edge_vertex,
-                  uint8_t* cube_case, uint32_t* vertex_count, uint32_t* triangle_count, uint32_t* vertex_offset,
-                  uint32_t* triangle_offset, void* temp, size_t temp_bytes, cudaStream_t stream) {
+                  uint8_t* cube_case, uint2* counts, uint2* offset, void* temp, size_t temp_bytes, cudaStream_t stream) {
   const int n = surface.count;
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(vertex_count + n, 0, sizeof(uint32_t), stream));
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(triangle_count + n, 0, sizeof(uint32_t), stream));
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(counts + n, 0, sizeof(uint2), stream));  // the scan's last input: totals at [n]
   if (n > 0) {
-    number_edges_kernel<<<n, kBrickNodes, 0, stream>>>(lattice, iso, surface, edge_vertex, cube_case, vertex_count,
-                                                       triangle_count);
+    number_edges_kernel<<<n, kBrickNodes, 0, stream>>>(lattice, iso, surface, edge_vertex, cube_case, counts);
     ARFLUID_CUDA_CHECK(cudaGetLastError());
   }
   size_t bytes = temp_bytes;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp, bytes, vertex_count, vertex_offset, n + 1, stream));
-  bytes = temp_bytes;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp, bytes, triangle_count, triangle_offset, n + 1, stream));
+  ARFLUID_CUDA_CHECK(
+      cub::DeviceScan::ExclusiveScan(temp, bytes, counts, offset, AddPairs(), make_uint2(0, 0), n + 1, stream));
 }
 
 void write_mesh(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, float* positions, float* normals,

@@ -6,7 +6,7 @@
 //                        +x/+y/+z neighbours straddle iso; CUB scan, compacted list
 //   number_edges         pass 1, one block per surface brick, one thread per node:
 //                        crossed edges numbered by a block scan in node order, cell
-//                        cases, then CUB scans of the bricks' vertex and triangle counts
+//                        cases, then one CUB scan of the bricks' vertex and triangle counts
 //   write_mesh           pass 2: vertices (interpolated position, gradient normal)
 //                        and triangles at the scanned offsets, shared vertices looked
 //                        up in the owning brick's numbering; the vertices' box
@@ -33,12 +33,11 @@ void find_surface_bricks(const BrickLattice& lattice, float iso, int32_t* flags,
                          size_t temp_bytes, int32_t* surface_of_padded, int32_t* padded_brick, int32_t* count,
                          cudaStream_t stream);
 
-// Pass 1 over surface.count bricks. vertex_count and triangle_count: count + 1
-// entries of scratch; vertex_offset and triangle_offset (count + 1) receive the
-// exclusive scans, the totals at [count]. temp: CUB scan scratch for count + 1 uints.
+// Pass 1 over surface.count bricks. counts: count + 1 entries of scratch (each
+// brick's vertices and triangles); offset (count + 1) receives their exclusive
+// scan, one scan of both, the totals at [count]. temp: CUB scratch for it.
 void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, int16_t* edge_vertex,
-                  uint8_t* cube_case, uint32_t* vertex_count, uint32_t* triangle_count, uint32_t* vertex_offset,
-                  uint32_t* triangle_offset, void* temp, size_t temp_bytes, cudaStream_t stream);
+                  uint8_t* cube_case, uint2* counts, uint2* offset, void* temp, size_t temp_bytes, cudaStream_t stream);
 size_t offset_scan_temp_bytes(int n);
 
 // What pass 2 leaves for the host besides the mesh, read back in one copy.

@@ -165,17 +165,12 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   const size_t m = static_cast<size_t>(sb.count);
   sb.edge_vertex = edge_vertex_.fit(m * kEdgesPerBrick);
   sb.cube_case = cube_case_.fit(m * kBrickNodes);
-  sb.vertex_offset = vertex_offset_.fit(m + 1);
-  sb.triangle_offset = triangle_offset_.fit(m + 1);
+  sb.offset = offset_.fit(m + 1);
   const size_t offset_bytes = offset_scan_temp_bytes(sb.count + 1);
-  number_edges(f, iso, sb, edge_vertex_.data(), cube_case_.data(), vertex_count_.fit(m + 1), triangle_count_.fit(m + 1),
-               vertex_offset_.data(), triangle_offset_.data(), temp_.fit(offset_bytes), offset_bytes, stream_);
-  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data(), vertex_offset_.data() + m, sizeof(uint32_t),
-                                     cudaMemcpyDeviceToHost, stream_));
-  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data() + 1, triangle_offset_.data() + m, sizeof(uint32_t),
-                                     cudaMemcpyDeviceToHost, stream_));
-  ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_));
-  const size_t vertices = counts_host_.data()[0], triangles = counts_host_.data()[1];
+  number_edges(f, iso, sb, edge_vertex_.data(), cube_case_.data(), brick_counts_.fit(m + 1), offset_.data(),
+               temp_.fit(offset_bytes), offset_bytes, stream_);
+  const uint2 totals = read_back(offset_.data() + m);
+  const size_t vertices = totals.x, triangles = totals.y;
   phases_.size = lap(t);
   float* positions = positions_.fit(3 * vertices);
   float* normals = normals_.fit(3 * vertices);

@@ -89,7 +89,7 @@ class CudaSurfaceMesher {
   DeviceArray<int32_t> surface_of_padded_, padded_brick_;
   DeviceArray<int16_t> edge_vertex_;
   DeviceArray<uint8_t> cube_case_;
-  DeviceArray<uint32_t> vertex_count_, triangle_count_, vertex_offset_, triangle_offset_;
+  DeviceArray<uint2> brick_counts_, offset_;  // per surface brick: vertices and triangles, their scan
   DeviceArray<float> positions_, normals_;
   DeviceArray<uint32_t> indices_;
   DeviceArray<MeshTail> tail_;
