@@ -181,18 +181,29 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   host::fit_from(out.positions, vertices, kPinnedMemory);
   host::fit_from(out.normals, vertices, kPinnedMemory);
   host::fit_from(out.indices, 3 * triangles, kPinnedMemory);
-  if (vertices > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.positions.data()), positions, 3 * vertices * sizeof(float),
-                                       cudaMemcpyDeviceToHost, stream_));
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.normals.data()), normals, 3 * vertices * sizeof(float),
-                                       cudaMemcpyDeviceToHost, stream_));
+  MeshTail tail;
+  try {
+    if (vertices > 0) {
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.positions.data()), positions,
+                                         3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.normals.data()), normals, 3 * vertices * sizeof(float),
+                                         cudaMemcpyDeviceToHost, stream_));
+    }
+    if (triangles > 0) {
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(out.indices.data(), indices, 3 * triangles * sizeof(uint32_t),
+                                         cudaMemcpyDeviceToHost, stream_));
+    }
+    tail = read_back(tail_.data());
+  } catch (...) {
+    // The copies target the caller's memory: none may still be in flight when it gets control back.
+    cudaStreamSynchronize(stream_);
+    host::clear_geometry(out);
+    throw;
   }
-  if (triangles > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(out.indices.data(), indices, 3 * triangles * sizeof(uint32_t),
-                                       cudaMemcpyDeviceToHost, stream_));
+  if (tail.fault != 0) {
+    host::clear_geometry(out);
+    throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
   }
-  const MeshTail tail = read_back(tail_.data());
-  if (tail.fault != 0) throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
   if (vertices > 0) {
     float lo[3], hi[3];
     tail_bounds(tail, lo, hi);
