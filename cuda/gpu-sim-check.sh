@@ -86,7 +86,7 @@ OMP_NUM_THREADS=$(nproc) timeout $T_CPU "$BIN/arfluid_sim_bench" 1 100000 100000
 echo "== summary"
 grep -hE "^\[  (FAILED|PASSED) " "$OUT/gpu-sim-tests.log" "$OUT/gpu-mesh-tests.log"
 tail -n 4 "$OUT/cuda-bench.log"
-tail -n 14 "$OUT/mesh-bench.log"
+tail -n 16 "$OUT/mesh-bench.log"
 tail -n 4 "$OUT/cpu-bench.log"
 tail -n 24 "$OUT/arfluid.log"
 grep -h "== compute-sanitizer" "$OUT/sanitizer.log" 2>/dev/null

@@ -57,6 +57,7 @@ CudaSurfaceMesher::CudaSurfaceMesher(const host::SurfaceParams& params) : params
   count_.fit(2);
   tail_.fit(1);
   counts_host_.fit(16);
+  for (cudaEvent_t& e : events_) ARFLUID_CUDA_CHECK(cudaEventCreate(&e));
 }
 
 CudaSurfaceMesher::~CudaSurfaceMesher() {
@@ -64,6 +65,19 @@ CudaSurfaceMesher::~CudaSurfaceMesher() {
     cudaStreamSynchronize(stream_);
     cudaStreamDestroy(stream_);
   }
+  for (cudaEvent_t e : events_) {
+    if (e) cudaEventDestroy(e);
+  }
+}
+
+void CudaSurfaceMesher::mark(int event) {
+  if (time_kernels_) ARFLUID_CUDA_CHECK(cudaEventRecord(events_[event], stream_));
+}
+
+double CudaSurfaceMesher::between(int from, int to) const {
+  float ms = 0;
+  ARFLUID_CUDA_CHECK(cudaEventElapsedTime(&ms, events_[from], events_[to]));
+  return ms;
 }
 
 std::string CudaSurfaceMesher::describe() const {
@@ -149,7 +163,9 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   phases_.bricks = lap(t);
   f.values = values_.fit(static_cast<size_t>(f.active) * kBrickNodes);
   f.range = range_.fit(2 * static_cast<size_t>(f.active));
+  mark(0);
   gather_colour_field(g, h, s * s * s * host::colour_kernel(0.0f, h), f, values_.data(), range_.data(), stream_);
+  mark(1);
 
   // Marching cubes: surface bricks, pass 1, the mesh's size, pass 2.
   const float iso = params_.iso_threshold;
@@ -175,7 +191,9 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   float* positions = positions_.fit(3 * vertices);
   float* normals = normals_.fit(3 * vertices);
   uint32_t* indices = indices_.fit(3 * triangles);
+  mark(2);
   write_mesh(f, iso, sb, positions, normals, indices, tail_.data(), stream_);
+  mark(3);
 
   // Straight into the Mesh's arrays, pinned by the mesher (kPinnedMemory), and the tail.
   host::fit_from(out.positions, vertices, kPinnedMemory);
@@ -193,6 +211,7 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
       ARFLUID_CUDA_CHECK(cudaMemcpyAsync(out.indices.data(), indices, 3 * triangles * sizeof(uint32_t),
                                          cudaMemcpyDeviceToHost, stream_));
     }
+    mark(4);
     tail = read_back(tail_.data());
   } catch (...) {
     // The copies target the caller's memory: none may still be in flight when it gets control back.
@@ -213,6 +232,11 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   components_.remove_small(out, params_.min_component_triangles);
   taubin_.run(out, params_.taubin_steps, params_.taubin_lambda, params_.taubin_mu);
   phases_.host = lap(t);
+  if (time_kernels_) {
+    phases_.gather = between(0, 1);
+    phases_.pass2 = between(2, 3);
+    phases_.download = between(3, 4);
+  }
 
   stats_.field_bricks = f.active;
   stats_.surface_bricks = sb.count;

@@ -63,18 +63,29 @@ class CudaSurfaceMesher {
   // host's own part after the last wait (specks, smoothing: off by default).
   struct Phases {
     double box = 0, bricks = 0, field = 0, size = 0, mesh = 0, host = 0;
+    // Only with time_kernels(true), else 0: device time (CUDA events) of the
+    // colour field's gather kernel (part of field), of pass 2 (part of mesh),
+    // and of the mesh's download after it (part of mesh).
+    double gather = 0, pass2 = 0, download = 0;
   };
   const Phases& last_phases() const noexcept { return phases_; }
+  // Records CUDA events around the gather, pass 2 and the download (a few
+  // microseconds a build, so off unless a benchmark asks).
+  void time_kernels(bool on) noexcept { time_kernels_ = on; }
   std::string describe() const;
 
  private:
   template <class T>
   T read_back(const T* device_value);  // waits for the stream
+  void mark(int event);                 // records events_[event] when timing kernels
+  double between(int from, int to) const;
 
   arfluid::mesh::SurfaceParams params_;
   cudaStream_t stream_ = nullptr;
   arfluid::mesh::SurfaceMesher::Stats stats_;
   Phases phases_;
+  bool time_kernels_ = false;
+  cudaEvent_t events_[5] = {};  // gather begin, end; pass 2 begin, end; download end
   arfluid::mesh::MeshComponents components_;
   arfluid::mesh::TaubinSmoothing taubin_;
 

@@ -7,9 +7,12 @@
 // surface), and lattice blocks of 100k and 1M particles. Per liquid: the GPU
 // build from the particles on the device, timed with CUDA events on the
 // mesher's stream (it waits four times for counts and once for the mesh, so
-// this is its latency, mesh in the host's Mesh included) for about `seconds`, median; the same
-// with the upload from host memory; the CPU mesher (all OpenMP threads) on the
-// same machine, median of its runs in `seconds`.
+// this is its latency, mesh in the host's Mesh included) for about `seconds`,
+// median, and its phases between those waits; then, from 30 more builds with
+// CUDA events, the device time of the gather kernel, of pass 2 and of the
+// mesh's download (with its bandwidth); the same with the upload from host
+// memory; the CPU mesher (all OpenMP threads) on the same machine, median of
+// its runs in `seconds`.
 //
 // Then the stage: 100 000 particles stepped at 120 scene steps a second (all
 // CFL substeps of each) with a mesh every 4th step, both on the GPU, for 600
@@ -103,6 +106,15 @@ void bench_liquid(const std::string& name, const std::vector<Eigen::Vector3f>& p
   });
   const size_t vertices = m.positions.size(), triangles = m.triangle_count();
   const int bricks = gpu.last_stats().field_bricks, surface = gpu.last_stats().surface_bricks;
+  // Then a few builds with events around the gather, pass 2 and the download
+  // (apart: the events' own cost stays out of the times above).
+  std::vector<CudaSurfaceMesher::Phases> timed;
+  gpu.time_kernels(true);
+  for (int r = 0; r < 30; ++r) {
+    gpu.build_device(x, n, m);
+    timed.push_back(gpu.last_phases());
+  }
+  gpu.time_kernels(false);
   gpu.build(particles, m);
   const double upload_ms = median_over(seconds, [&] { return event_ms(gpu.stream(), [&] { gpu.build(particles, m); }); });
   ARFLUID_CUDA_CHECK(cudaFree(x));
@@ -114,15 +126,22 @@ void bench_liquid(const std::string& name, const std::vector<Eigen::Vector3f>& p
   });
   std::printf("%-26s %9d %9d %8d %9zu %9zu %11.3f %11.3f %9.2f %8.1f\n", name.c_str(), n, bricks, surface, vertices,
               triangles, device_ms, upload_ms, cpu_ms, cpu_ms / device_ms);
-  const auto phase = [&](double CudaSurfaceMesher::Phases::*field) {
+  const auto phase = [&](double CudaSurfaceMesher::Phases::*field, const std::vector<CudaSurfaceMesher::Phases>& of) {
     std::vector<double> v;
-    for (const CudaSurfaceMesher::Phases& q : phases) v.push_back(q.*field);
+    for (const CudaSurfaceMesher::Phases& q : of) v.push_back(q.*field);
     return median(v);
   };
   using P = CudaSurfaceMesher::Phases;
   std::printf("  gpu build's phases (host clock between its waits, medians, ms): box %.3f, grid + bricks %.3f, "
               "field + surface bricks %.3f, mesh size %.3f, mesh + copy %.3f, host %.3f\n",
-              phase(&P::box), phase(&P::bricks), phase(&P::field), phase(&P::size), phase(&P::mesh), phase(&P::host));
+              phase(&P::box, phases), phase(&P::bricks, phases), phase(&P::field, phases), phase(&P::size, phases),
+              phase(&P::mesh, phases), phase(&P::host, phases));
+  const double download_ms = phase(&P::download, timed);
+  const double mesh_bytes = static_cast<double>(vertices) * 2 * sizeof(Eigen::Vector3f) + triangles * 3.0 * sizeof(uint32_t);
+  std::printf("  of which on the device (CUDA events, %zu builds, medians, ms): gather %.3f, pass 2 %.3f, "
+              "download %.3f (%.1f MB at %.1f GB/s)\n",
+              timed.size(), phase(&P::gather, timed), phase(&P::pass2, timed), download_ms, mesh_bytes / 1e6,
+              download_ms > 0 ? mesh_bytes / (download_ms * 1e6) : 0.0);
   std::fflush(stdout);
 }
 
