@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -23,9 +24,9 @@ struct Mesh {
   MeshArray<Eigen::Vector3f> positions;  // world coordinates, metres
   MeshArray<Eigen::Vector3f> normals;    // unit, outward, per vertex
   MeshArray<uint32_t> indices;           // triangles, counter-clockwise seen from outside
-  Eigen::AlignedBox3f bounds;              // of positions (empty box when no vertices)
-  FrameId frame_id = kNoFrame;             // input frame / sim step it was built from
-  int64_t t_ns = 0;                        // time the surface describes
+  Eigen::AlignedBox3f bounds;            // of positions (empty box when no vertices)
+  FrameId frame_id = kNoFrame;           // input frame / sim step it was built from
+  int64_t t_ns = 0;                      // time the surface describes
   size_t triangle_count() const { return indices.size() / 3; }
 };
 
