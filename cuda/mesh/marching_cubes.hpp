@@ -43,7 +43,8 @@ size_t offset_scan_temp_bytes(int n);
 // What pass 2 leaves for the host besides the mesh, read back in one copy.
 // The vertices' box as order-preserving integer keys of the floats, combined
 // with integer atomicMax: min and max are exact, so the box is the same bits
-// whatever order the blocks run in (and the box the CPU's update_bounds gives).
+// whatever order the blocks run in, and the one update_bounds gives of the same
+// vertices (up to the sign of a zero, which == does not see).
 struct MeshTail {
   uint32_t lo_inverted[3];  // ~key(min): all fields start at 0 and only grow
   uint32_t hi[3];           // key(max)
