@@ -1,10 +1,12 @@
 // Marching cubes on the GPU (see marching_cubes.hpp).
 #include "cuda/mesh/marching_cubes.hpp"
 
+#include <cub/block/block_reduce.cuh>
 #include <cub/block/block_scan.cuh>
 #include <cub/device/device_scan.cuh>
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/mesh/float_key.cuh"
 #include "mesh/marching_cubes_tables.hpp"
 
 namespace arfluid::cuda::mesh {
@@ -85,7 +87,7 @@ __global__ void compact_kernel(const int32_t* flags, const int32_t* scan, int pa
 // Pass 1 of mesh::MarchingCubes::run: thread = node l of the brick, in the CPU's order.
 __global__ void __launch_bounds__(kBrickNodes) number_edges_kernel(BrickLattice f, float iso, SurfaceBricks sb,
                                                                    int16_t* edge_vertex, uint8_t* cube_case,
-                                                                   uint32_t* vertex_count, uint32_t* triangle_count) {
+                                                                   uint2* counts) {
   __shared__ float apron[kApronNodes];
   using Scan = cub::BlockScan<int, kBrickNodes>;
   __shared__ typename Scan::TempStorage scan_temp;
@@ -117,10 +119,7 @@ __global__ void __launch_bounds__(kBrickNodes) number_edges_kernel(BrickLattice 
   __syncthreads();  // scan_temp is used again
   int unused = 0, triangles = 0;
   Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), unused, triangles);
-  if (l == 0) {
-    vertex_count[s] = static_cast<uint32_t>(total);
-    triangle_count[s] = static_cast<uint32_t>(triangles);
-  }
+  if (l == 0) counts[s] = make_uint2(static_cast<uint32_t>(total), static_cast<uint32_t>(triangles));
 }
 
 // The global vertex of edge (node, axis), node brick-local in [0, kBrick] per axis.
@@ -141,16 +140,36 @@ __device__ inline uint32_t vertex_of(const BrickLattice& f, const SurfaceBricks&
     *fault = 1;
     return 0;
   }
-  return sb.vertex_offset[t] + static_cast<uint32_t>(id);
+  return sb.offset[t].x + static_cast<uint32_t>(id);
 }
 
-// Pass 2: vertices and triangles at the brick's offsets.
+// A box of vertices in MeshTail's keys; zero is the empty box.
+struct KeyBox {
+  uint32_t lo_inverted[3], hi[3];
+};
+
+// Both counts of a brick added at once: one scan gives both offsets (integer sums, exact).
+struct AddPairs {
+  __host__ __device__ uint2 operator()(const uint2& a, const uint2& b) const { return make_uint2(a.x + b.x, a.y + b.y); }
+};
+
+struct LargerKeys {
+  __device__ KeyBox operator()(const KeyBox& a, const KeyBox& b) const {
+    KeyBox c;
+    for (int k = 0; k < 3; ++k) c.lo_inverted[k] = max(a.lo_inverted[k], b.lo_inverted[k]), c.hi[k] = max(a.hi[k], b.hi[k]);
+    return c;
+  }
+};
+
+// Pass 2: vertices and triangles at the brick's offsets, the box of the brick's
+// vertices into the tail (one block reduction, then 6 atomics a brick).
 __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f, float iso, SurfaceBricks sb,
                                                                  float* positions, float* normals, uint32_t* indices,
-                                                                 int32_t* fault) {
+                                                                 MeshTail* tail) {
   const int s = blockIdx.x;
   // A candidate the surface missed: the whole block leaves together.
-  if (sb.vertex_offset[s + 1] == sb.vertex_offset[s] && sb.triangle_offset[s + 1] == sb.triangle_offset[s]) return;
+  const uint2 first = sb.offset[s], next = sb.offset[s + 1];
+  if (next.x == first.x && next.y == first.y) return;
   __shared__ float apron[kApronNodes];
   using Scan = cub::BlockScan<int, kBrickNodes>;
   __shared__ typename Scan::TempStorage scan_temp;
@@ -165,6 +184,7 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     for (int axis = 0; axis < 3; ++axis) g[axis] = 0.5f * (apron[n + apron_step(axis)] - apron[n - apron_step(axis)]);
   };
   const int16_t* ids = sb.edge_vertex + static_cast<size_t>(s) * kEdgesPerBrick + 3 * l;
+  KeyBox mine{};
   for (int axis = 0; axis < 3; ++axis) {
     const int id = ids[axis];
     if (id < 0) continue;
@@ -174,12 +194,15 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     float node[3] = {static_cast<float>(b[0] * kBrick + i), static_cast<float>(b[1] * kBrick + j),
                      static_cast<float>(b[2] * kBrick + k)};
     node[axis] += t;
-    const size_t v = sb.vertex_offset[s] + static_cast<uint32_t>(id);
+    const size_t v = first.x + static_cast<uint32_t>(id);
     float ga[3], gb[3], g[3];
     gradient(a, ga);
     gradient(e, gb);
     for (int c = 0; c < 3; ++c) {
-      positions[3 * v + c] = f.origin[c] + f.cell * node[c];
+      const float x = f.origin[c] + f.cell * node[c];
+      positions[3 * v + c] = x;
+      mine.lo_inverted[c] = max(mine.lo_inverted[c], ~float_key(x));
+      mine.hi[c] = max(mine.hi[c], float_key(x));
       g[c] = (1.0f - t) * ga[c] + t * gb[c];
     }
     const float norm = sqrtf(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -189,13 +212,23 @@ __global__ void __launch_bounds__(kBrickNodes) write_mesh_kernel(BrickLattice f,
     }
   }
 
+  using Reduce = cub::BlockReduce<KeyBox, kBrickNodes>;
+  __shared__ typename Reduce::TempStorage reduce_temp;
+  const KeyBox box = Reduce(reduce_temp).Reduce(mine, LargerKeys());
+  if (l == 0 && box.hi[0] != 0) {  // a brick can have triangles and no vertex of its own
+    for (int c = 0; c < 3; ++c) {
+      atomicMax(&tail->lo_inverted[c], box.lo_inverted[c]);
+      atomicMax(&tail->hi[c], box.hi[c]);
+    }
+  }
+
   const int c = sb.cube_case[static_cast<size_t>(s) * kBrickNodes + l];
-  int first = 0;
-  Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), first);
-  uint32_t* tri = indices + (static_cast<size_t>(sb.triangle_offset[s]) + first) * 3;
+  int before = 0;
+  Scan(scan_temp).ExclusiveSum(static_cast<int>(c_triangle_count[c]), before);
+  uint32_t* tri = indices + (static_cast<size_t>(first.y) + before) * 3;
   for (int e = 0; e < 16 && c_triangles[c][e] >= 0; ++e) {
     const int* o = c_edge_owner[c_triangles[c][e]];
-    *tri++ = vertex_of(f, sb, s, b, i + o[0], j + o[1], k + o[2], o[3], fault);
+    *tri++ = vertex_of(f, sb, s, b, i + o[0], j + o[1], k + o[2], o[3], &tail->fault);
   }
 }
 
@@ -232,34 +265,37 @@ void find_surface_bricks(const BrickLattice& lattice, float iso, int32_t* flags,
 
 size_t offset_scan_temp_bytes(int n) {
   size_t bytes = 0;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(nullptr, bytes, static_cast<const uint32_t*>(nullptr),
-                                                   static_cast<uint32_t*>(nullptr), n));
+  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveScan(nullptr, bytes, static_cast<const uint2*>(nullptr),
+                                                    static_cast<uint2*>(nullptr), AddPairs(), make_uint2(0, 0), n));
   return bytes;
 }
 
 void number_edges(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, int16_t* edge_vertex,
-                  uint8_t* cube_case, uint32_t* vertex_count, uint32_t* triangle_count, uint32_t* vertex_offset,
-                  uint32_t* triangle_offset, void* temp, size_t temp_bytes, cudaStream_t stream) {
+                  uint8_t* cube_case, uint2* counts, uint2* offset, void* temp, size_t temp_bytes, cudaStream_t stream) {
   const int n = surface.count;
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(vertex_count + n, 0, sizeof(uint32_t), stream));
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(triangle_count + n, 0, sizeof(uint32_t), stream));
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(counts + n, 0, sizeof(uint2), stream));  // the scan's last input: totals at [n]
   if (n > 0) {
-    number_edges_kernel<<<n, kBrickNodes, 0, stream>>>(lattice, iso, surface, edge_vertex, cube_case, vertex_count,
-                                                       triangle_count);
+    number_edges_kernel<<<n, kBrickNodes, 0, stream>>>(lattice, iso, surface, edge_vertex, cube_case, counts);
     ARFLUID_CUDA_CHECK(cudaGetLastError());
   }
   size_t bytes = temp_bytes;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp, bytes, vertex_count, vertex_offset, n + 1, stream));
-  bytes = temp_bytes;
-  ARFLUID_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp, bytes, triangle_count, triangle_offset, n + 1, stream));
+  ARFLUID_CUDA_CHECK(
+      cub::DeviceScan::ExclusiveScan(temp, bytes, counts, offset, AddPairs(), make_uint2(0, 0), n + 1, stream));
 }
 
 void write_mesh(const BrickLattice& lattice, float iso, const SurfaceBricks& surface, float* positions, float* normals,
-                uint32_t* indices, int32_t* fault, cudaStream_t stream) {
-  ARFLUID_CUDA_CHECK(cudaMemsetAsync(fault, 0, sizeof(int32_t), stream));
+                uint32_t* indices, MeshTail* tail, cudaStream_t stream) {
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(tail, 0, sizeof(MeshTail), stream));
   if (surface.count == 0) return;
-  write_mesh_kernel<<<surface.count, kBrickNodes, 0, stream>>>(lattice, iso, surface, positions, normals, indices, fault);
+  write_mesh_kernel<<<surface.count, kBrickNodes, 0, stream>>>(lattice, iso, surface, positions, normals, indices, tail);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void tail_bounds(const MeshTail& tail, float lo[3], float hi[3]) {
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = key_float(~tail.lo_inverted[c]);
+    hi[c] = key_float(tail.hi[c]);
+  }
 }
 
 }  // namespace arfluid::cuda::mesh

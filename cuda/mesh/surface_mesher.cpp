@@ -30,6 +30,19 @@ double lap(Clock::time_point& t) {
   return ms;
 }
 
+// The Mesh's arrays, when this mesher sizes them: page-locked, so the mesh's
+// download runs at full speed straight into the memory its users read (see
+// src/mesh/mesh_memory.hpp for why not staging buffers, nor registering the
+// vectors' memory). Allocated only when an array must grow (1.5x), freed by
+// the array's last owner, wherever that is; cudaFreeHost waits for the device.
+void* pinned_allocate(size_t bytes) {
+  void* p = nullptr;
+  ARFLUID_CUDA_CHECK(cudaMallocHost(&p, bytes));
+  return p;
+}
+void pinned_release(void* p) noexcept { cudaFreeHost(p); }  // teardown or regrowth: nothing to report to
+constexpr host::HostMemory kPinnedMemory{&pinned_allocate, &pinned_release};
+
 }  // namespace
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "the mesh's vertices are copied as packed float triples");
@@ -41,8 +54,10 @@ CudaSurfaceMesher::CudaSurfaceMesher(const host::SurfaceParams& params) : params
   upload_marching_cubes_tables();
   box_partial_.fit(kBoxBlocks);
   box_.fit(1);
-  count_.fit(3);
+  count_.fit(2);
+  tail_.fit(1);
   counts_host_.fit(16);
+  for (cudaEvent_t& e : events_) ARFLUID_CUDA_CHECK(cudaEventCreate(&e));
 }
 
 CudaSurfaceMesher::~CudaSurfaceMesher() {
@@ -50,6 +65,19 @@ CudaSurfaceMesher::~CudaSurfaceMesher() {
     cudaStreamSynchronize(stream_);
     cudaStreamDestroy(stream_);
   }
+  for (cudaEvent_t e : events_) {
+    if (e) cudaEventDestroy(e);
+  }
+}
+
+void CudaSurfaceMesher::mark(int event) {
+  if (time_kernels_) ARFLUID_CUDA_CHECK(cudaEventRecord(events_[event], stream_));
+}
+
+double CudaSurfaceMesher::between(int from, int to) const {
+  float ms = 0;
+  ARFLUID_CUDA_CHECK(cudaEventElapsedTime(&ms, events_[from], events_[to]));
+  return ms;
 }
 
 std::string CudaSurfaceMesher::describe() const {
@@ -135,7 +163,9 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   phases_.bricks = lap(t);
   f.values = values_.fit(static_cast<size_t>(f.active) * kBrickNodes);
   f.range = range_.fit(2 * static_cast<size_t>(f.active));
+  mark(0);
   gather_colour_field(g, h, s * s * s * host::colour_kernel(0.0f, h), f, values_.data(), range_.data(), stream_);
+  mark(1);
 
   // Marching cubes: surface bricks, pass 1, the mesh's size, pass 2.
   const float iso = params_.iso_threshold;
@@ -151,50 +181,62 @@ void CudaSurfaceMesher::build_device(const float4* x, int n, host::Mesh& out) {
   const size_t m = static_cast<size_t>(sb.count);
   sb.edge_vertex = edge_vertex_.fit(m * kEdgesPerBrick);
   sb.cube_case = cube_case_.fit(m * kBrickNodes);
-  sb.vertex_offset = vertex_offset_.fit(m + 1);
-  sb.triangle_offset = triangle_offset_.fit(m + 1);
+  sb.offset = offset_.fit(m + 1);
   const size_t offset_bytes = offset_scan_temp_bytes(sb.count + 1);
-  number_edges(f, iso, sb, edge_vertex_.data(), cube_case_.data(), vertex_count_.fit(m + 1), triangle_count_.fit(m + 1),
-               vertex_offset_.data(), triangle_offset_.data(), temp_.fit(offset_bytes), offset_bytes, stream_);
-  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data(), vertex_offset_.data() + m, sizeof(uint32_t),
-                                     cudaMemcpyDeviceToHost, stream_));
-  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(counts_host_.data() + 1, triangle_offset_.data() + m, sizeof(uint32_t),
-                                     cudaMemcpyDeviceToHost, stream_));
-  ARFLUID_CUDA_CHECK(cudaStreamSynchronize(stream_));
-  const size_t vertices = counts_host_.data()[0], triangles = counts_host_.data()[1];
+  number_edges(f, iso, sb, edge_vertex_.data(), cube_case_.data(), brick_counts_.fit(m + 1), offset_.data(),
+               temp_.fit(offset_bytes), offset_bytes, stream_);
+  const uint2 totals = read_back(offset_.data() + m);
+  const size_t vertices = totals.x, triangles = totals.y;
   phases_.size = lap(t);
   float* positions = positions_.fit(3 * vertices);
   float* normals = normals_.fit(3 * vertices);
   uint32_t* indices = indices_.fit(3 * triangles);
-  write_mesh(f, iso, sb, positions, normals, indices, count_.data() + 2, stream_);
+  mark(2);
+  write_mesh(f, iso, sb, positions, normals, indices, tail_.data(), stream_);
+  mark(3);
 
-  // Into pinned memory, then the Mesh.
-  float* positions_host = positions_host_.fit(3 * vertices);
-  float* normals_host = normals_host_.fit(3 * vertices);
-  uint32_t* indices_host = indices_host_.fit(3 * triangles);
-  if (vertices > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(positions_host, positions, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(normals_host, normals, 3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+  // Straight into the Mesh's arrays, pinned by the mesher (kPinnedMemory), and the tail.
+  host::fit_from(out.positions, vertices, kPinnedMemory);
+  host::fit_from(out.normals, vertices, kPinnedMemory);
+  host::fit_from(out.indices, 3 * triangles, kPinnedMemory);
+  MeshTail tail;
+  try {
+    if (vertices > 0) {
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.positions.data()), positions,
+                                         3 * vertices * sizeof(float), cudaMemcpyDeviceToHost, stream_));
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(static_cast<void*>(out.normals.data()), normals, 3 * vertices * sizeof(float),
+                                         cudaMemcpyDeviceToHost, stream_));
+    }
+    if (triangles > 0) {
+      ARFLUID_CUDA_CHECK(cudaMemcpyAsync(out.indices.data(), indices, 3 * triangles * sizeof(uint32_t),
+                                         cudaMemcpyDeviceToHost, stream_));
+    }
+    mark(4);
+    tail = read_back(tail_.data());
+  } catch (...) {
+    // The copies target the caller's memory: none may still be in flight when it gets control back.
+    cudaStreamSynchronize(stream_);
+    host::clear_geometry(out);
+    throw;
   }
-  if (triangles > 0) {
-    ARFLUID_CUDA_CHECK(cudaMemcpyAsync(indices_host, indices, 3 * triangles * sizeof(uint32_t), cudaMemcpyDeviceToHost, stream_));
-  }
-  if (read_back(count_.data() + 2) != 0) {
+  if (tail.fault != 0) {
+    host::clear_geometry(out);
     throw std::logic_error("CudaSurfaceMesher: a triangle used a lattice edge that has no vertex");
   }
-  phases_.mesh = lap(t);
-  out.positions.resize(vertices);
-  out.normals.resize(vertices);
-  out.indices.resize(3 * triangles);
   if (vertices > 0) {
-    std::memcpy(static_cast<void*>(out.positions.data()), positions_host, 3 * vertices * sizeof(float));
-    std::memcpy(static_cast<void*>(out.normals.data()), normals_host, 3 * vertices * sizeof(float));
+    float lo[3], hi[3];
+    tail_bounds(tail, lo, hi);
+    out.bounds = Eigen::AlignedBox3f(Eigen::Vector3f(lo[0], lo[1], lo[2]), Eigen::Vector3f(hi[0], hi[1], hi[2]));
   }
-  if (triangles > 0) std::memcpy(out.indices.data(), indices_host, 3 * triangles * sizeof(uint32_t));
-  host::update_bounds(out);
+  phases_.mesh = lap(t);
   components_.remove_small(out, params_.min_component_triangles);
   taubin_.run(out, params_.taubin_steps, params_.taubin_lambda, params_.taubin_mu);
   phases_.host = lap(t);
+  if (time_kernels_) {
+    phases_.gather = between(0, 1);
+    phases_.pass2 = between(2, 3);
+    phases_.download = between(3, 4);
+  }
 
   stats_.field_bricks = f.active;
   stats_.surface_bricks = sb.count;
