@@ -2,7 +2,9 @@
 // falling onto a box. Build: profiling/experiments/build.sh drop_on_box (against build/).
 // usage: drop_on_box R s fall [theta_deg] [t_end]; env: NOBOX (drop onto the tank floor), G, SIGMA,
 // VLIN, VQUAD, KNEAR, STIFF, FRICTION, RATE, EVERY. CSF_FRAC, COH_FRAC, VREF need the experiment
-// commit of the library (git show of "EXPERIMENT" on st/drop), reverted after it.
+// commit of the library (git show of "EXPERIMENT" on st/drop), reverted after it; CSF_FRAC, ADH_FRAC,
+// WALLRHO, COLOUR_WALL, CSS, NOFLIP, FALLREF the one of session 13 (st/drop2, "EXPERIMENT (issue 16,
+// session 13)", reverted after it; CSS and NOFLIP only in the four-lane pass: ARFLUID_FOUR_LANES=1).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
