@@ -68,7 +68,13 @@ int main(int argc, char** argv) {
     std::vector<double> rr; for (size_t a : m) rr.push_back((x[a].head<2>().cast<double>() - cc).norm());
     std::sort(rr.begin(), rr.end()); w95 = 2 * rr[static_cast<size_t>(0.95 * (rr.size() - 1))] + s;
     width = std::sqrt(w) + s; clus = 100.0 * m.size() / n; onb = 100.0 * on / n; vrms = std::sqrt(ke / n);
-    std::printf("%.2f %.1f %.1f %.3f(%.3f) %.4f %.4f %.3f %d\n", sim.time_s(), clus, onb, width / (2 * R), w95 / (2 * R), zmax - top, vrms, vm, sim.last_step().substeps);
+    // Adhesion energy per unit mass against the tank floor (NOBOX runs): −(3 W_a/(ρ_m h)) Σ (1 − d/h)² / n.
+    double pe = 0;
+    const double Wa = p.surface_tension * (1 + std::cos(theta * M_PI / 180)), hh = p.h;
+    for (size_t i = 0; i < n; ++i) if (x[i].z() < hh) pe -= 3 * Wa / (p.mass_density * hh) * (1 - x[i].z() / hh) * (1 - x[i].z() / hh);
+    pe /= n;
+    double pg = 0; for (size_t i = 0; i < n; ++i) pg += env("G", 9.81f) * x[i].z(); pg /= n;
+    std::printf("%.2f %.1f %.1f %.3f(%.3f) %.4f %.4f %.3f %d  KE %.5f PEadh %.5f PEg %.5f\n", sim.time_s(), clus, onb, width / (2 * R), w95 / (2 * R), zmax - top, vrms, vm, sim.last_step().substeps, 0.5 * vrms * vrms, pe, pg);
     std::fflush(stdout);
   }
   std::printf("# final: cluster %.1f%% onbox %.1f%% width %.2f mm = %.3f x 2R (95%%: %.3f), vrms %.4f\n", clus, onb, 1000 * width, width / (2 * R), w95 / (2 * R), vrms);

@@ -681,7 +681,8 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
         f4 nxj, nyj, nzj, tj;
         simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, tj);
         const f4 a_i = ti * (nxi * e.x + nyi * e.y + nzi * e.z), a_j = tj * (nxj * e.x + nyj * e.y + nzj * e.z);
-        const f4 tt = ti + tj;
+        static const float iso = std::getenv("CSS_ISO") ? std::atof(std::getenv("CSS_ISO")) : 1.0f;  // EXPERIMENT: 1/3 = Hu & Adams' traceless form
+        const f4 tt = (ti + tj) * splat(iso);
         cx += w * (tt * e.x - a_i * nxi - a_j * nxj);
         cy += w * (tt * e.y - a_i * nyi - a_j * nyj);
         cz += w * (tt * e.z - a_i * nzi - a_j * nzj);
@@ -708,7 +709,11 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     // particle's own P and P_near, not a mirror pressure), and the adhesion.
     for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion, float, float) {
       static const float wall_rho = std::getenv("WALLRHO") ? std::atof(std::getenv("WALLRHO")) : 1.0f;  // EXPERIMENT
-      dx += (wall_rho * half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
+      // EXPERIMENT ADH_MODE=1: the pull only where CSF charges a surface facing the wall (ω_i (n̂_i·n)⁺),
+      // normalised per layer: a = 3.56 W_a (1 − d/h)/(ρ_m s h) = 1.19 × the default's at h = 2 s.
+      static const bool adh_mode = std::getenv("ADH_MODE") != nullptr;
+      const float face = adh_mode ? 1.19f * ni[3] * std::max(ni[0] * normal.x() + ni[1] * normal.y() + ni[2] * normal.z(), 0.0f) : 1.0f;
+      dx += (wall_rho * half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion * face) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;
