@@ -105,21 +105,21 @@ inline void for_each_wall(const Boundaries& b, const Vector3f& x, float h, float
     d[a] = std::min(d_lo, d_hi);
     sign[a] = d_lo <= d_hi ? 1.0f : -1.0f;
     near[a] = d[a] < h;
-    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)), container_adhesion * (1.0f - d_lo * inv_h), container_adhesion, d_lo);
-    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)), container_adhesion * (1.0f - d_hi * inv_h), container_adhesion, d_hi);
+    if (d_lo < h) f(ww.at(d_lo), Vector3f(Vector3f::Unit(a)), container_adhesion * (1.0f - d_lo * inv_h));
+    if (d_hi < h) f(ww.at(d_hi), Vector3f(-Vector3f::Unit(a)), container_adhesion * (1.0f - d_hi * inv_h));
   }
   for (int a = 0; a < 3; ++a) {
     for (int c = a + 1; c < 3; ++c) {
       if (!near[a] || !near[c]) continue;
       const WallSample ea = ww.edge(d[a], d[c]), ec = ww.edge(d[c], d[a]);
-      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)), 0.0f, 0.0f, h);
-      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)), 0.0f, 0.0f, h);
+      f(WallSample{-ea.density, -ea.near_density, -ea.push, -ea.near_push}, Vector3f(sign[a] * Vector3f::Unit(a)), 0.0f);
+      f(WallSample{0.0f, 0.0f, -ec.push, -ec.near_push}, Vector3f(sign[c] * Vector3f::Unit(c)), 0.0f);
     }
   }
   for (const Solid& solid : b.solids) {
     if ((x - solid.t_world_solid).norm() - solid.bounding_radius() >= h) continue;
     const SdfSample sdf = solid.sample(x);
-    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal, solid.adhesion * (1.0f - std::max(sdf.distance, 0.0f) * inv_h), solid.adhesion, sdf.distance);
+    if (sdf.distance < h) f(ww.at(sdf.distance), sdf.normal, solid.adhesion * (1.0f - std::max(sdf.distance, 0.0f) * inv_h));
   }
 }
 
@@ -514,7 +514,7 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
   const f4 close_radius = splat(h + close_margin);
   const float* packed = s.packed_pred.data();
   const uint32_t sentinel = s.sentinel();
-  const bool tension = p.csf_force > 0.0f || p.css_force > 0.0f;
+  const bool tension = p.csf_force > 0.0f;
   [[maybe_unused]] const bool sixteen = s.lanes == 16;
   const int64_t busy_from = now_ns();
   const ParticleRange range = s.shares.mine();
@@ -539,25 +539,19 @@ void ComputeDensities(FluidState& s, const SimParameters& p, const Boundaries& b
     // Padding: the sentinel with weight 0, which the displacement pass relies on.
     for (int k = kept; k < vectors(kept) * kLanes; ++k) close[k] = sentinel, weight[k] = 0.0f;
     float rho = simd::sum_lanes(lane_rho), rho_near = simd::sum_lanes(lane_rho_near);
-    Vector3f G_fluid = Vector3f::Zero();
-    if (tension) G_fluid = Vector3f(simd::sum_lanes(gx), simd::sum_lanes(gy), simd::sum_lanes(gz)) * inv_h;
-    static const float wall_rho = std::getenv("WALLRHO") ? std::atof(std::getenv("WALLRHO")) : 1.0f;  // EXPERIMENT
-    static const float wall_colour = std::getenv("COLOUR_WALL") ? std::atof(std::getenv("COLOUR_WALL")) : 0.0f;  // EXPERIMENT
-    Vector3f G_wall = Vector3f::Zero();
-    for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float, float wet, float d) {
-      rho += wall_rho * z.density;
-      rho_near += wall_rho * z.near_density;
-      if (wet > 0.0f) G_wall -= (0.5f * wet * b.wall_weight->colour(d)) * normal;
-    });
     if (tension) {
-      const Vector3f G = G_fluid + wall_colour * G_wall;
+      const Vector3f G = Vector3f(simd::sum_lanes(gx), simd::sum_lanes(gy), simd::sum_lanes(gz)) * inv_h;
       const float g = G.norm();
       const float omega = csf::surface_weight(g);
       float* n = &s.packed_normal[4 * static_cast<size_t>(i)];
       const Vector3f unit = omega > 0.0f ? Vector3f(G / g) : Vector3f::Zero();
-      n[0] = unit.x(), n[1] = unit.y(), n[2] = unit.z(), n[3] = p.css_force > 0.0f ? omega * g : omega;
+      n[0] = unit.x(), n[1] = unit.y(), n[2] = unit.z(), n[3] = omega;
       s.surface_gradient[i] = g;
     }
+    for_each_wall(b, xi, h, 0.0f, [&](const WallSample& z, const Vector3f&, float) {
+      rho += z.density;
+      rho_near += z.near_density;
+    });
     s.density[i] = rho;
     s.near_density[i] = rho_near;
     s.pressures[2 * static_cast<size_t>(i)] = p.stiffness * (rho - p.pressure_density);
@@ -645,10 +639,8 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     const f4 xv = splat(xi.x()), yv = splat(xi.y()), zv = splat(xi.z());
     const float* ni = &s.packed_normal[4 * static_cast<size_t>(i)];
     const bool surface = dt2_tension > 0.0f && ni[3] > 0.0f;
-    const bool css = p.css_force > 0.0f;
-    const f4 nxi = splat(ni[0]), nyi = splat(ni[1]), nzi = splat(ni[2]), ti = splat(ni[3]);
+    const f4 nxi = splat(ni[0]), nyi = splat(ni[1]), nzi = splat(ni[2]);
     f4 ax = splat(0.0f), ay = splat(0.0f), az = splat(0.0f);
-    f4 cx = splat(0.0f), cy = splat(0.0f), cz = splat(0.0f);
     f4 knum = splat(0.0f), kden = splat(0.0f);
     const int quads = vectors(s.close_count[i]);
     int q = 0;
@@ -676,37 +668,17 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
       ax -= push * e.x;
       ay -= push * e.y;
       az -= push * e.z;
-      if (css) {
-        // CSS (Lafaurie 1994), pair form: w [(t_i + t_j) e − t_i (n_i·e) n_i − t_j (n_j·e) n_j].
-        f4 nxj, nyj, nzj, tj;
-        simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, tj);
-        const f4 a_i = ti * (nxi * e.x + nyi * e.y + nzi * e.z), a_j = tj * (nxj * e.x + nyj * e.y + nzj * e.z);
-        static const float iso = std::getenv("CSS_ISO") ? std::atof(std::getenv("CSS_ISO")) : 1.0f;  // EXPERIMENT: 1/3 = Hu & Adams' traceless form
-        const f4 tt = (ti + tj) * splat(iso);
-        static const bool akinci = std::getenv("CSS_KERNEL") != nullptr;
-        f4 shape = w;
-        if (akinci) {
-          const f4 qq = splat(1.0f) - w, wq = w * qq, c3 = wq * wq * wq;
-          shape = qq > splat(0.5f) ? c3 : splat(2.0f) * c3 - splat(1.0f / 64.0f);
-          shape = w > splat(0.0f) ? shape : splat(0.0f);
-        }
-        cx += shape * (tt * e.x - a_i * nxi - a_j * nxj);
-        cy += shape * (tt * e.y - a_i * nyi - a_j * nyj);
-        cz += shape * (tt * e.z - a_i * nzi - a_j * nzj);
-      }
       if (surface) {
         // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
         f4 nxj, nyj, nzj, oj;
         simd::gather_xyzw(s.packed_normal.data(), j, nxj, nyj, nzj, oj);
-        static const bool noflip = std::getenv("NOFLIP") != nullptr;  // EXPERIMENT
-        const f4 f = noflip ? ((nxi * nxj + nyi * nyj + nzi * nzj > splat(0.0f)) ? oj * w * w : splat(0.0f)) : oj * w * w;
+        const f4 f = oj * w * w;
         const f4 dn = d.x * nxi + d.y * nyi + d.z * nzi;
         knum += f * ((nxj - nxi) * d.x + (nyj - nyi) * d.y + (nzj - nzi) * d.z);
         kden += f * (d.x * d.x + d.y * d.y + d.z * d.z - dn * dn);
       }
     }
     Vector3f dx(simd::sum_lanes(ax), simd::sum_lanes(ay), simd::sum_lanes(az));
-    if (css) dx += (dt2 * p.css_force) * Vector3f(simd::sum_lanes(cx), simd::sum_lanes(cy), simd::sum_lanes(cz));
     if (surface) {
       // CSF (surface_tension.hpp): a = σ κ n̂ ω |G| / (S ρ_m s), κ = −∇·n̂.
       const float kappa = std::clamp(-2.0f * simd::sum_lanes(knum) / std::max(simd::sum_lanes(kden), min_den), -max_curvature, max_curvature);
@@ -714,13 +686,8 @@ void ApplyRelaxationDisplacements(FluidState& s, const SimParameters& p, const B
     }
     // The walls: the gradient of the same energy as the pairs' push (the
     // particle's own P and P_near, not a mirror pressure), and the adhesion.
-    for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion, float, float) {
-      static const float wall_rho = std::getenv("WALLRHO") ? std::atof(std::getenv("WALLRHO")) : 1.0f;  // EXPERIMENT
-      // EXPERIMENT ADH_MODE=1: the pull only where CSF charges a surface facing the wall (ω_i (n̂_i·n)⁺),
-      // normalised per layer: a = 3.56 W_a (1 − d/h)/(ρ_m s h) = 1.19 × the default's at h = 2 s.
-      static const bool adh_mode = std::getenv("ADH_MODE") != nullptr;
-      const float face = adh_mode ? 1.19f * ni[3] * std::max(ni[0] * normal.x() + ni[1] * normal.y() + ni[2] * normal.z(), 0.0f) : 1.0f;
-      dx += (wall_rho * half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion * face) * normal;
+    for_each_wall(b, xi, h, p.container_adhesion, [&](const WallSample& z, const Vector3f& normal, float adhesion) {
+      dx += (half_dt2 * (Pi * z.push + Pni * z.near_push) - dt2_adhesion * adhesion) * normal;
     });
     // In place: this pass reads the other particles' positions from packed_pred.
     s.x[i] = xi + dx;

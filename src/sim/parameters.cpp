@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include "sim/surface_tension.hpp"
 #include "sim/wall_weight.hpp"
 
@@ -60,24 +59,7 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.rest_density = f.rest_density.value_or(static_cast<float>(lattice.density));
   p.rest_near_density = static_cast<float>(lattice.near_density);
   const float g_ref = std::max(s.gravity.norm(), 9.81f);
-  float H = fluid_height(s);
-  if (std::getenv("FALLREF") && s.gravity.norm() > 0) {  // EXPERIMENT: the fluid's top above the container's lowest point
-    const Eigen::Vector3f down = s.gravity.normalized();
-    float top = -INFINITY, floor = INFINITY;
-    for (const Drop& d : s.drops) top = std::max(top, -down.dot(d.centre) + d.radii.maxCoeff());
-    for (const Aabb& b : s.blocks)
-      for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3f q((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
-        top = std::max(top, -down.dot(q));
-      }
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3f q((c & 1) ? s.container.max.x() : s.container.min.x(), (c & 2) ? s.container.max.y() : s.container.min.y(),
-                              (c & 4) ? s.container.max.z() : s.container.min.z());
-      floor = std::min(floor, -down.dot(q));
-    }
-    H = std::max(H, top - floor);
-  }
-  p.reference_speed = std::max(std::sqrt(2.0f * g_ref * H), fastest_scripted_solid(s));
+  p.reference_speed = std::max(std::sqrt(2.0f * g_ref * fluid_height(s)), fastest_scripted_solid(s));
   // The liquid's compressibility: c = 4 v_ref, so a column of height H at rest
   // is compressed g H / c² = 1/32 at its foot (README, "Time step").
   p.sound_speed = 4.0f * p.reference_speed;
@@ -110,24 +92,6 @@ SimParameters derive_parameters(const SceneDesc& s) {
   p.mass_density = f.mass_density.value_or(kWaterDensity);
   p.csf_force = static_cast<float>(csf::force_coefficient(p.surface_tension, p.mass_density, p.spacing, p.h));
   p.adhesion_acceleration = static_cast<float>(csf::adhesion_acceleration(p.surface_tension, p.mass_density, p.h));
-  if (const char* e = std::getenv("CSS")) p.css_force = std::atof(e) * 3.0f * p.csf_force / static_cast<float>(lattice.first_moment);  // EXPERIMENT
-  if (std::getenv("CSS") && std::getenv("CSS_KERNEL")) {  // EXPERIMENT: membrane calibration with Akinci's spline c(q)
-    // σ = (1/(2 s²)) Σ_j m K 2 t0 c(q_j) x_j²/r_j over the in-plane lattice neighbours of a flat surface layer.
-    const double s_ = p.spacing, h_ = p.h;
-    const int m = static_cast<int>(std::ceil(h_ / s_)) + 1;
-    double sum = 0;
-    for (int a = -m; a <= m; ++a)
-      for (int b = -m; b <= m; ++b) {
-        const double r = s_ * std::sqrt(double(a * a + b * b)), q = r / h_;
-        if (r == 0 || q >= 1) continue;
-        const double c = q > 0.5 ? std::pow((1 - q) * q, 3) : 2 * std::pow((1 - q) * q, 3) - 1.0 / 64;
-        sum += c * (a * s_) * (a * s_) / r;
-      }
-    const double t0 = csf::flat_surface_gradient(s_, h_);
-    p.css_force = std::atof(std::getenv("CSS")) * static_cast<float>(p.surface_tension / (p.mass_density * s_ * t0 * sum));
-  }
-  if (const char* e = std::getenv("CSF_FRAC")) p.csf_force *= std::atof(e);  // EXPERIMENT
-  if (const char* e = std::getenv("ADH_FRAC")) p.adhesion_acceleration *= std::atof(e);  // EXPERIMENT
   p.capillary_cfl = f.capillary_cfl.value_or(0.25f);
   p.container_adhesion = csf::adhesion_of_contact_angle(s.container_contact_angle.value_or(kDefaultContactAngle));
   p.gravity = s.gravity;

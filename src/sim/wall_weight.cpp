@@ -31,26 +31,19 @@ WallWeight::WallWeight(float spacing, float h, int samples) : h_(h), samples_(sa
   if (!(spacing > 0.0f) || !(h > 0.0f) || samples < 2) throw std::invalid_argument("WallWeight: needs spacing, h > 0");
   inv_step_ = static_cast<float>(samples - 1) / h;
   table_.resize(samples);
-  colour_.resize(samples);
   const double s = spacing, hd = h;
   const int m = static_cast<int>(std::ceil(hd / s)) + 1;
   for (int k = 0; k < samples; ++k) {
     const double d = hd * k / (samples - 1);
     WallSums sums;
-    double colour = 0;
     for (int layer = 0;; ++layer) {
       const double dz = d + (layer + 0.5) * s;  // particle height above wall particle
       if (dz >= hd) break;
       for (int a = -m; a <= m; ++a) {
-        for (int b = -m; b <= m; ++b) {
-          const double r2 = a * a * s * s + b * b * s * s + dz * dz;
-          sums.add(std::sqrt(r2), dz, hd);
-          if (r2 < hd * hd) colour += (1.0 - r2 / (hd * hd)) * (1.0 - r2 / (hd * hd)) * dz / hd;
-        }
+        for (int b = -m; b <= m; ++b) sums.add(std::sqrt(a * a * s * s + b * b * s * s + dz * dz), dz, hd);
       }
     }
     table_[k] = sums.sample();
-    colour_[k] = static_cast<float>(colour);
   }
   edge_inv_step_ = static_cast<float>(kEdgeSamples - 1) / h;
   edge_.resize(kEdgeSamples * kEdgeSamples);

@@ -61,17 +61,6 @@ class WallWeight {
     return {mix(&WallSample::density), mix(&WallSample::near_density), mix(&WallSample::push), mix(&WallSample::near_push)};
   }
 
-  // The colour gradient's wall sum C(d) = (1/h) Σ_w (1 − r_w²/h²)² (n·(x − x_w)) over
-  // the same lattice (surface_tension.hpp): |G| of the wall's virtual liquid.
-  float colour(float d) const noexcept {
-    if (d >= h_) return 0.0f;
-    const float f = std::max(d, 0.0f) * inv_step_;
-    const int i = std::min(static_cast<int>(f), samples_ - 2);
-    const float w = f - static_cast<float>(i);
-    return colour_[i] + w * (colour_[i + 1] - colour_[i]);
-  }
-  const std::vector<float>& colour_table() const noexcept { return colour_; }
-
   float radius() const noexcept { return h_; }
   const std::vector<WallSample>& table() const noexcept { return table_; }
   // The edge table: kEdgeSamples² samples over [0, h]², index a * kEdgeSamples + b.
@@ -83,7 +72,6 @@ class WallWeight {
   float inv_step_ = 0;
   int samples_ = 0;
   std::vector<WallSample> table_;
-  std::vector<float> colour_;
   float edge_inv_step_ = 0;
   std::vector<WallSample> edge_;  // kEdgeSamples² over [0, h]², index a * kEdgeSamples + b
 };
