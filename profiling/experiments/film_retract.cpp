@@ -1,7 +1,8 @@
 // Experiment of issue 16 (not in the build; profiling/sim.md, session 13): a weightless square
 // sheet of water, `layers` particles thick, far from any wall: does its rim retract, and how fast,
 // against Taylor–Culick's v = sqrt(2 σ / (ρ H))? Build: profiling/experiments/build.sh film_retract.
-// usage: film_retract s layers [side_m] [t_end]; env SIGMA and the library's EXPERIMENT hooks.
+// usage: film_retract s layers [side_m] [t_end]; env SIGMA, CAPCFL (capillary_cfl) and the library's
+// EXPERIMENT hooks. layers = 10, side 0.02: a 1 cm cube.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   const float H = layers * s;
   sc.blocks = {{Vector3f(-side / 4, -side / 4, -H / 2), Vector3f(side / 4, side / 4, H / 2)}};
   if (const char* e = std::getenv("SIGMA")) sc.fluid.surface_tension = std::atof(e);
+  if (const char* e = std::getenv("CAPCFL")) sc.fluid.capillary_cfl = std::atof(e);
   Simulation sim(sc, "film");
   const SimParameters& p = sim.parameters();
   const double tc = p.surface_tension > 0 ? std::sqrt(2 * p.surface_tension / (p.mass_density * H)) : 0;
