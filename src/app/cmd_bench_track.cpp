@@ -4,7 +4,7 @@
 // (src/tracking/bench/sequence_bench.hpp).
 //
 //   arfluid bench track [--input synthetic:PRESET]... [--frames N] [--noise G]
-//                       [--exposure S] [--calib F] [--save-frames DIR]
+//                       [--exposure S] [--seed N] [--calib F] [--save-frames DIR]
 //
 // SIGINT/SIGTERM stop it after the sequence in hand (its frames saved whole):
 // the reports measured are printed, the exit is 128 + the signal.
@@ -88,6 +88,9 @@ void register_bench_track(CLI::App& bench, CommandFn& run) {
       ->check(integer_in(1, 100000));
   cmd->add_option("--noise", o->sequence.noise, "sensor noise, grey levels")->capture_default_str()->check(real_in(0, 100));
   cmd->add_option("--exposure", o->sequence.exposure_s, "exposure time, s (0: no motion blur)")->capture_default_str()->check(real_in(0, 1));
+  cmd->add_option("--seed", o->sequence.seed, "the sensor noise's seed (another noise realisation of the same script)")
+      ->capture_default_str()
+      ->check(CLI::Range(1ULL, 1ULL << 62));
   cmd->add_option("--calib", o->sequence.calib, "calibration the synthetic camera films through (its distortion too); default its exact one");
   cmd->add_option("--save-frames", o->sequence.save_frames,
                   "write every frame as PRESET_NNNNNN.png into this folder (refused when not empty, unless --overwrite)")

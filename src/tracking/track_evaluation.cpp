@@ -94,18 +94,19 @@ double worst_window_ratio(const std::vector<capture::FrameTruth>& truth, const M
 
 MethodTrack trailing_error_smoother(const std::vector<capture::FrameTruth>& truth, const MethodTrack& raw, int frames) {
   MethodTrack out;
-  out.name = "raw error averaged";
+  out.name = "raw error, running median";
   const int n = static_cast<int>(std::min(truth.size(), raw.tool.size()));
   out.tool.resize(n);
+  std::vector<double> e[3];
   for (int i = 0; i < n; ++i) {
     if (!raw.tool[i]) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    int count = 0;
+    for (auto& c : e) c.clear();
     for (int j = std::max(0, i - frames + 1); j <= i; ++j)
       if (raw.tool[j] && truth[j].tool_visible)
-        mean += raw.tool[j]->translation() - truth[j].T_world_tool.translation(), ++count;
+        for (int k = 0; k < 3; ++k) e[k].push_back(raw.tool[j]->translation()[k] - truth[j].T_world_tool.translation()[k]);
     Pose p = *raw.tool[i];
-    if (count > 0) p.translation() = truth[i].T_world_tool.translation() + mean / count;
+    if (!e[0].empty())
+      for (int k = 0; k < 3; ++k) p.translation()[k] = truth[i].T_world_tool.translation()[k] + quantile_of(e[k], 0.5);
     out.tool[i] = p;
   }
   return out;

@@ -48,12 +48,13 @@ double worst_window_ratio(const std::vector<capture::FrameTruth>& truth, const M
                           int window);
 
 // The floor of worst_window_ratio against `raw`: a smoother that knows the
-// motion (the truth) and averages only the raw position error, over the raw
-// poses of the last `frames` frames (this one included). It lags nothing and
-// removes white noise as a causal average does; 16 frames is the least that
-// takes a white jitter to a quarter (the still-tool target). Its worst window
-// is above 1 wherever the raw error is mostly bias, as on these scripts: the
-// averaged noise, not lag, decides a window there.
+// motion (the truth) and smooths only the raw position error, each
+// coordinate's median over the raw poses of the last `frames` frames (this one
+// included). It lags nothing and removes white noise as a causal running
+// median does, robust to a wild measurement as the filter's gate is; 25 frames
+// takes a white jitter to a quarter (1.2533 / sqrt(25), the still-tool
+// target). Its worst window is above 1 wherever the raw error is mostly bias,
+// as on the bench's scripts: the smoothed noise, not lag, decides a window.
 MethodTrack trailing_error_smoother(const std::vector<capture::FrameTruth>& truth, const MethodTrack& raw, int frames);
 
 // Frames from `back` (the first frame the tool is visible again) until `m`

@@ -47,6 +47,7 @@ Sequence run_sequence(const SequenceOptions& o) {
   capture::SyntheticOptions so;
   so.noise_sigma = o.noise;
   so.exposure_s = o.exposure_s;
+  so.seed = o.seed;
   Sequence seq;
   seq.script = capture::SyntheticScript::preset(preset, o.input);
   so.frames = o.frames > 0 ? o.frames : std::llround(sequence_length_s(preset) * so.fps);
@@ -85,8 +86,9 @@ Sequence run_sequence(const SequenceOptions& o) {
 
 void print_sequence_report(const SequenceOptions& o, const Sequence& s) {
   const int n = static_cast<int>(s.truth.size());
-  std::printf("\n%s: %d frames at %.0f fps, exposure %.1f ms, noise %.1f grey levels, lens %s\n", o.input.c_str(), n,
-              s.fps, o.exposure_s * 1e3, o.noise, o.calib.empty() ? "exact (no distortion)" : o.calib.c_str());
+  std::printf("\n%s: %d frames at %.0f fps, exposure %.1f ms, noise %.1f grey levels (seed %llu), lens %s\n",
+              o.input.c_str(), n, s.fps, o.exposure_s * 1e3, o.noise, o.seed,
+              o.calib.empty() ? "exact (no distortion)" : o.calib.c_str());
   std::printf(" whole sequence:\n");
   print_scores(s, 0, n);
   if (s.script.stir_to_s > s.script.stir_from_s) {
@@ -96,10 +98,10 @@ void print_sequence_report(const SequenceOptions& o, const Sequence& s) {
   }
   if (n >= static_cast<int>(s.fps)) {
     const int window = static_cast<int>(s.fps);
-    std::printf(" filtered / raw mean error, worst 1 s window: %.3f (target <= 1; its floor, the raw error averaged "
-                "over 16 frames with the motion known: %.3f)\n",
+    std::printf(" filtered / raw mean error, worst 1 s window: %.3f (target <= 1; its floor, the raw error's running "
+                "median over 25 frames with the motion known: %.3f)\n",
                 worst_window_ratio(s.truth, s.filtered, s.raw, window),
-                worst_window_ratio(s.truth, trailing_error_smoother(s.truth, s.raw, 16), s.raw, window));
+                worst_window_ratio(s.truth, trailing_error_smoother(s.truth, s.raw, 25), s.raw, window));
   }
   else
     std::printf(" filtered / raw mean error, worst 1 s window: n/a (the sequence is shorter than 1 s)\n");

@@ -17,6 +17,7 @@ struct SequenceOptions {
   std::string save_frames;               // folder for every frame as PNG; empty: none
   long long frames = -1;                 // default: the whole script
   double noise = 2.0, exposure_s = 1.0 / 60.0;
+  unsigned long long seed = 1;           // the sensor noise's
 };
 
 inline MethodTrack named_track(std::string name) {

@@ -78,8 +78,8 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
   EXPECT_LE(filtered.t_p50_mm, 3.0);
   EXPECT_LE(filtered.t_p95_mm, 10.0);
   // The filter no worse than the raw poses over any second, within 10 %
-  // (the floor, a causal average of the raw error that knows the motion,
-  // scores 1.13 here; the filter with the detector's R as given scored 2.16).
+  // (the floor, trailing_error_smoother, scores 1.21 here; the filter with
+  // the detector's R as given scored 2.16).
   const double worst = worst_window_ratio(s.truth, s.filtered, s.raw, static_cast<int>(s.fps));
   std::printf("far worst 1 s window filtered / raw: %.3f\n", worst);
   EXPECT_LE(worst, 1.10);
@@ -92,7 +92,7 @@ TEST(BlurTracking, FarFrontoParallelToolIsFoundWithoutFlips) {
 // tracker is given). The targets for found share, flips and the
 // filtered median / p95 hold (the blur fit measures the smeared marker); the
 // worst one-second window of filtered against raw is within 5 % (1.017 and
-// 1.028; its floor 1.015 and 1.064, see track_evaluation.hpp; 1.07 and 1.09
+// 1.028; its floor 1.098 and 1.050, see track_evaluation.hpp; 1.07 and 1.09
 // before the tool filter learned its R's scale).
 class StirThroughLens : public ::testing::TestWithParam<const char*> {};
 
