@@ -45,6 +45,18 @@
 // orientation pulled the position twice as far off along the line of sight
 // as the raw measurements (`arfluid bench track`'s far script).
 //
+// With `imm` (the tool's filter) the process noise is not one adapted level
+// but an interacting multiple model (Blom & Bar-Shalom 1988; Bar-Shalom, Li &
+// Kirubarajan 2001, sec. 11.6.6): `imm_models` models at fixed levels
+// `imm_levels` (model 0 optionally a still body: constant pose, a random walk
+// of `imm_still_psd`), a Markov transition matrix (`imm_switch` to the faster
+// models, `imm_switch_down` to the slower), each model started from the
+// mixture of all (mixed in the error-state tangent space around its own
+// state: orientations as Log(q_i q_j*), never added), updated, weighted by its
+// likelihood N(y; 0, S); the output is the mixture. A measurement that no
+// model admits is rejected (the fastest model is the manoeuvre test). The
+// learned R scale, the decoupled R and the lost-track policy are shared.
+//
 // Lost-track policy: past `coast_after_s` without a measurement the velocity
 // decays with time constant `velocity_decay_tau_s`; extrapolation stops at
 // `max_prediction_s` past the last measurement; after `lost_timeout_s` the
@@ -98,6 +110,20 @@ struct PoseFilterParams {
   double noise_scale_min = 0.05;
   double noise_scale_max_gap_s = 0.1;  // three measurements within this of each other
   bool decouple_measurement = false;
+  // Interacting multiple models (see the header comment): in place of the one
+  // adapted level, `imm_models` models at fixed levels (constant velocity;
+  // model 0 a still body where imm_still_psd >= 0), mixed every update.
+  bool imm = false;
+  int imm_models = 3;
+  static constexpr int kMaxModels = 5;
+  double imm_levels[kMaxModels] = {0.0, 0.87, 1.0, 1.0, 1.0};  // of the range above, slowest first
+  double imm_switch = 0.02;        // per update, of moving to a faster model (shared among them)
+  double imm_switch_down = -1;     // of moving to a slower one (negative: imm_switch)
+  int imm_warmup_updates = 0;      // of a new track, over which the likelihoods' weight ramps up from 0
+  // Model 0 as a still body (constant pose: velocities zero, the pose a random
+  // walk of these densities, m^2/s and rad^2/s) instead of a constant velocity;
+  // negative: a constant-velocity model at imm_levels[0] like the others.
+  double imm_still_psd = -1, imm_still_angular_psd = -1;
 };
 
 struct PosePrediction {
@@ -111,15 +137,19 @@ struct PosePrediction {
 
 // The hand-held tool's filter. It predicts at most 0.1 s past its last
 // measurement: a stirred tool turns at up to ~17 m/s^2, and a longer guess
-// strays by centimetres. Its level follows a running mean of the NIS (weight
-// 0.1): on the bench's scripts the worst second against the raw poses went
-// 1.06 / 1.06 / 1.11 -> 1.02 / 1.04 / 1.03 (stir, still, far; the
-// measurements replayed). Its R is decoupled and its scale learned: the tool
+// strays by centimetres. Its R is decoupled and its scale learned: the tool
 // marker's R overstates its jitter 3-10x, and its translation-rotation
-// correlation is not the errors'. Its still level is 10^6 times quieter than
-// the camera's, so that a still tool is smoothed to a quarter of its jitter
-// against the smaller R (`arfluid bench track`'s still script: 0.217; a slow
-// tool raises the level within frames, the NIS no longer held down by R).
+// correlation is not the errors'. Its process noise is an IMM of four models
+// (see the header comment): a still tool (constant pose, 1e-10 m^2/s and
+// 1e-6 rad^2/s), and constant velocities at levels 0.75, 0.85 and 1 of
+// 1e-14..50 m^2/s^3 (about 6e-3, 0.2 and 50 m^2/s^3): the one adapted
+// level of before hunted on a slow circle (worst second 1.2 of raw against
+// 0.87 at the best fixed level, 0.7; the IMM: 0.92; its lowest moving level
+// at 0.7 gave 0.87 there, but the far script 1.050 instead of 1.038). A
+// faster model is reached with probability 0.1 per update, a slower one with
+// 0.002 (react at once, calm down slowly), and a new track's likelihoods ramp
+// in over 10 updates (its velocity is a guess from a few measurements).
+// Profiled in profiling/tracking.md (2026-12-24, session 14).
 inline PoseFilterParams tool_filter_params() {
   PoseFilterParams p;
   p.max_prediction_s = 0.1;
@@ -127,6 +157,14 @@ inline PoseFilterParams tool_filter_params() {
   p.decouple_measurement = true;
   p.noise_scale_weight = 0.05;
   p.accel_psd_min = 1e-14;
+  p.imm = true;
+  p.imm_models = 4;
+  p.imm_levels[0] = 0.0, p.imm_levels[1] = 0.75, p.imm_levels[2] = 0.85, p.imm_levels[3] = 1.0;
+  p.imm_still_psd = 1e-10;
+  p.imm_still_angular_psd = 1e-6;
+  p.imm_switch = 0.1;
+  p.imm_switch_down = 0.002;
+  p.imm_warmup_updates = 10;
   return p;
 }
 
@@ -141,6 +179,7 @@ class PoseFilter {
   // Folds in a measured T_world_body at t_ns with covariance R over
   // [dp (m, world), dtheta (rad, world)]. Measurements must come in time order.
   UpdateResult update(std::int64_t t_ns, const Pose& measured, const Matrix6d& R) noexcept {
+    if (params_.imm) return update_imm(t_ns, measured, R);
     if (!has_track_ || t_ns - x_.t_ns > s_to_ns(params_.lost_timeout_s)) {
       learn_noise_scale(t_ns, measured.translation(), R);
       initialize(t_ns, measured, effective_R(R));
@@ -198,7 +237,7 @@ class PoseFilter {
   // +infinity without a track. Leaves the filter unchanged.
   double mahalanobis2(std::int64_t t_ns, const Pose& measured, const Matrix6d& R) const noexcept {
     if (!has_track_ || t_ns - x_.t_ns > s_to_ns(params_.lost_timeout_s)) return std::numeric_limits<double>::infinity();
-    const State pred = propagate(x_, t_ns);
+    const State pred = params_.imm ? imm_prediction(t_ns) : propagate(x_, t_ns);
     const Vector6d y = innovation(pred, measured);
     return y.dot((H_P_Ht(pred.P) + effective_R(R)).llt().solve(y));
   }
@@ -222,7 +261,14 @@ class PoseFilter {
 
   void reset() noexcept { has_track_ = false; }
   bool has_track() const noexcept { return has_track_; }
-  double noise_level() const noexcept { return level_; }  // 0..1
+  double noise_level() const noexcept {  // 0..1; with imm the models' levels weighted by their probabilities
+    if (!params_.imm) return level_;
+    double l = 0;
+    for (int j = 0; j < nm(); ++j) l += mu_[j] * params_.imm_levels[j];
+    return l;
+  }
+  // With imm: model j's probability after the last update (0: the still model).
+  double model_probability(int j) const noexcept { return params_.imm && j >= 0 && j < nm() ? mu_[j] : 0.0; }
   double last_nis() const noexcept { return last_nis_; }
   double noise_scale() const noexcept { return noise_scale_; }  // of the detector's R, learned (1 when off)
   std::int64_t last_update_ns() const noexcept { return x_.t_ns; }
@@ -314,7 +360,8 @@ class PoseFilter {
     return s;
   }
 
-  State propagate(const State& x, std::int64_t t_ns) const noexcept {
+  State propagate(const State& x, std::int64_t t_ns) const noexcept { return propagate(x, t_ns, level_); }
+  State propagate(const State& x, std::int64_t t_ns, double level) const noexcept {
     State s = propagate_mean(x, t_ns);
     const double dt = std::max(ns_to_s(t_ns - x.t_ns), 0.0);
     const double m = motion_time(dt), f = velocity_factor(dt);
@@ -323,9 +370,9 @@ class PoseFilter {
     F.block<3, 3>(3, 3) = f * Eigen::Matrix3d::Identity();
     F.block<3, 3>(6, 9) = m * Eigen::Matrix3d::Identity();
     F.block<3, 3>(9, 9) = f * Eigen::Matrix3d::Identity();
-    const double qa = params_.accel_psd_min * std::pow(level_span(), level_);
+    const double qa = params_.accel_psd_min * std::pow(level_span(), level);
     const double qw = params_.angular_psd_min *
-                      std::pow(params_.angular_psd_max / params_.angular_psd_min, level_);
+                      std::pow(params_.angular_psd_max / params_.angular_psd_min, level);
     Matrix12d Q = Matrix12d::Zero();
     const double dt2 = dt * dt, dt3 = dt2 * dt;
     for (int b : {0, 6}) {
@@ -370,6 +417,155 @@ class PoseFilter {
     level_ = params_.initial_level;
     nis_mean_ = 6.0;
     rejections_ = 0;
+    updates_ = 0;
+    double sum = 0;
+    // A new track knows nothing of the motion: the fastest model.
+    for (int j = 0; j < nm(); ++j) m_[j] = x_, sum += (mu_[j] = j == nm() - 1 ? 1.0 : 1e-6);
+    for (int j = 0; j < nm(); ++j) mu_[j] /= sum;
+  }
+
+  // ---- Interacting multiple models (Bar-Shalom, Li & Kirubarajan 2001, sec. 11.6.6) ----
+  int nm() const noexcept { return std::clamp(params_.imm_models, 1, kMaxModels); }
+  double transition(int i, int j) const noexcept {  // P(model j now | model i before)
+    const int n = nm();
+    const double up = i < n - 1 ? params_.imm_switch : 0.0;
+    const double down = i > 0 ? (params_.imm_switch_down < 0 ? params_.imm_switch : params_.imm_switch_down) : 0.0;
+    if (i == j) return 1.0 - up - down;
+    return j > i ? up / (n - 1 - i) : down / i;
+  }
+  // The weighted mean and covariance of states at one time, in the error-state
+  // tangent space around states[ref] (orientation: Log(q_i q_ref*), never a sum
+  // of quaternions): P = sum w_i (P_i + (dx_i - dx)(dx_i - dx)^T).
+  static State mix(const State* states, const double* w, int n, int ref) noexcept {
+    using Vector12d = Eigen::Matrix<double, 12, 1>;
+    const State& r = states[ref];
+    Vector12d d[kMaxModels], mean = Vector12d::Zero();
+    for (int i = 0; i < n; ++i) {
+      d[i] << states[i].p - r.p, states[i].v - r.v, log_map(states[i].q * r.q.conjugate()), states[i].w - r.w;
+      mean += w[i] * d[i];
+    }
+    State out = r;
+    out.P.setZero();
+    for (int i = 0; i < n; ++i) {
+      const Vector12d e = d[i] - mean;
+      out.P += w[i] * (states[i].P + e * e.transpose());
+    }
+    out.P = 0.5 * (out.P + out.P.transpose()).eval();
+    out.p += mean.segment<3>(0);
+    out.v += mean.segment<3>(3);
+    out.q = (exp_map(mean.segment<3>(6)) * r.q).normalized();
+    out.w += mean.segment<3>(9);
+    return out;
+  }
+  State propagate_model(const State& x, std::int64_t t_ns, int j) const noexcept {
+    if (j > 0 || params_.imm_still_psd < 0) return propagate(x, t_ns, params_.imm_levels[j]);
+    // Constant pose: p, q kept, v = w = 0 (exactly: their covariance too, so
+    // that the update leaves them zero), Q = q dt on the pose.
+    const double dt = std::max(ns_to_s(t_ns - x.t_ns), 0.0);
+    State s = x;
+    s.v.setZero();
+    s.w.setZero();
+    s.t_ns = t_ns;
+    s.P.setZero();
+    s.P.block<3, 3>(0, 0) = x.P.block<3, 3>(0, 0) + params_.imm_still_psd * dt * Eigen::Matrix3d::Identity();
+    s.P.block<3, 3>(6, 6) = x.P.block<3, 3>(6, 6) + params_.imm_still_angular_psd * dt * Eigen::Matrix3d::Identity();
+    s.P.block<3, 3>(0, 6) = x.P.block<3, 3>(0, 6);
+    s.P.block<3, 3>(6, 0) = x.P.block<3, 3>(6, 0);
+    return s;
+  }
+  int most_probable(const double* mu) const noexcept {
+    int best = 0;
+    for (int j = 1; j < nm(); ++j) best = mu[j] > mu[best] ? j : best;
+    return best;
+  }
+  // The combined prediction at t_ns: each model propagated at its level, mixed
+  // with the predicted model probabilities.
+  State imm_prediction(std::int64_t t_ns) const noexcept {
+    State pred[kMaxModels];
+    double c[kMaxModels];
+    for (int j = 0; j < nm(); ++j) {
+      pred[j] = propagate_model(m_[j], t_ns, j);
+      c[j] = 0;
+      for (int i = 0; i < nm(); ++i) c[j] += transition(i, j) * mu_[i];
+    }
+    return mix(pred, c, nm(), most_probable(c));
+  }
+
+  UpdateResult update_imm(std::int64_t t_ns, const Pose& measured, const Matrix6d& R) noexcept {
+    learn_noise_scale(t_ns, measured.translation(), R);
+    if (!has_track_ || t_ns - x_.t_ns > s_to_ns(params_.lost_timeout_s)) {
+      initialize(t_ns, measured, effective_R(R));
+      return UpdateResult::Initialized;
+    }
+    const Matrix6d Re = effective_R(R);
+    const int n = nm();
+    // Mixing: c_j = sum_i pi_ij mu_i, mu_i|j = pi_ij mu_i / c_j.
+    double c[kMaxModels];
+    State pred[kMaxModels];
+    for (int j = 0; j < n; ++j) {
+      c[j] = 0;
+      for (int i = 0; i < n; ++i) c[j] += transition(i, j) * mu_[i];
+      double w[kMaxModels];
+      for (int i = 0; i < n; ++i) w[i] = transition(i, j) * mu_[i] / c[j];
+      pred[j] = propagate_model(mix(m_, w, n, j), t_ns, j);
+    }
+    // Each model's innovation, NIS and log-likelihood.
+    double nis[kMaxModels], loglik[kMaxModels], best_nis = std::numeric_limits<double>::infinity();
+    Vector6d y[kMaxModels];
+    Eigen::LLT<Matrix6d> llt[kMaxModels];
+    for (int j = 0; j < n; ++j) {
+      y[j] = innovation(pred[j], measured);
+      llt[j].compute(H_P_Ht(pred[j].P) + Re);
+      nis[j] = y[j].dot(llt[j].solve(y[j]));
+      const Matrix6d L = llt[j].matrixL();
+      loglik[j] = -0.5 * nis[j] - L.diagonal().array().log().sum();
+      if (!std::isfinite(loglik[j])) loglik[j] = -std::numeric_limits<double>::infinity();
+      best_nis = std::min(best_nis, nis[j]);
+    }
+    // Gating: a measurement that no model explains (the fastest is the
+    // manoeuvre's) is a flip or an outlier; the models stay as they were.
+    if (!(best_nis <= params_.gate_chi2)) {
+      last_nis_ = best_nis;
+      if (++rejections_ >= params_.max_rejections) {
+        initialize(t_ns, measured, Re);
+        return UpdateResult::Reinitialized;
+      }
+      return UpdateResult::Rejected;
+    }
+    rejections_ = 0;
+    // A new track's velocity is a guess from a few measurements: its models'
+    // likelihoods count for little at first (tempered, weight k / warmup).
+    ++updates_;
+    const double temper = params_.imm_warmup_updates > 0 ? std::min(1.0, double(updates_) / params_.imm_warmup_updates) : 1.0;
+    double top = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; ++j) top = std::max(top, loglik[j] *= temper);
+    double sum = 0;
+    for (int j = 0; j < n; ++j) {
+      State& s = pred[j];
+      Eigen::Matrix<double, 12, 6> PHt;
+      PHt.leftCols<3>() = s.P.template middleCols<3>(0);
+      PHt.rightCols<3>() = s.P.template middleCols<3>(6);
+      const Eigen::Matrix<double, 12, 6> K = llt[j].solve(PHt.transpose()).transpose();
+      const Eigen::Matrix<double, 12, 1> dx = K * y[j];
+      s.p += dx.segment<3>(0);
+      s.v += dx.segment<3>(3);
+      s.q = (exp_map(dx.segment<3>(6)) * s.q).normalized();
+      s.w += dx.segment<3>(9);
+      Eigen::Matrix<double, 6, 12> HP;
+      HP.topRows<3>() = s.P.template middleRows<3>(0);
+      HP.bottomRows<3>() = s.P.template middleRows<3>(6);
+      s.P.noalias() -= K * HP;
+      s.P = 0.5 * (s.P + s.P.transpose()).eval();
+      m_[j] = s;
+      mu_[j] = c[j] * std::exp(loglik[j] - top);
+      sum += mu_[j];
+    }
+    for (int j = 0; j < n; ++j) mu_[j] = std::max(mu_[j] / sum, 1e-12);
+    // The NIS as reported: the models' NIS weighted by their predicted probabilities.
+    last_nis_ = 0;
+    for (int j = 0; j < n; ++j) last_nis_ += c[j] * nis[j];
+    x_ = mix(m_, mu_, n, most_probable(mu_));
+    return UpdateResult::Accepted;
   }
 
   PoseFilterParams params_;
@@ -385,6 +581,11 @@ class PoseFilter {
   std::int64_t recent_t_[3] = {};
   Eigen::Vector3d recent_p_[3];
   int recent_count_ = 0;
+  // With imm: each model's state and probability (x_ is their combination).
+  static constexpr int kMaxModels = PoseFilterParams::kMaxModels;
+  State m_[kMaxModels];
+  double mu_[kMaxModels] = {1.0};
+  long updates_ = 0;  // accepted since the track began
 };
 
 inline const char* to_string(TrackState s) {

@@ -103,11 +103,13 @@ TEST(PoseFilter, StillToolIsSmoothedUnderAnOverstatedR) {
 }
 
 // A slow circle (4 cm at 6 cm/s) measured with 0.3 mm noise under an R that
-// claims 0.9 mm: with the detector's R the NIS stays small while the filter
-// lags, it calms to its still level and is 2.6 times worse than the raw
-// measurements over its worst second; with R's scale learned it follows, at
-// 1.17. Not better than raw: the adapted level still hunts (one fixed level,
-// the best for this circle, gives 0.87), recorded in profiling/tracking.md.
+// claims 0.9 mm. The one adapted level (imm off): with the detector's R the
+// NIS stays small while the filter lags, it calms to its still level and is
+// 2.6 times worse than the raw measurements over its worst second; with R's
+// scale learned it follows, at 1.17, but not better than raw: the level hunts
+// (one fixed level, the best for this circle, gives 0.87). The tool's IMM
+// (constant-velocity models at fixed levels, one of them near that best
+// level) follows at 0.92, and at 0.89 even with the detector's R.
 namespace {
 
 double worst_second_slow_circle(const PoseFilterParams& params) {
@@ -138,13 +140,63 @@ double worst_second_slow_circle(const PoseFilterParams& params) {
 }  // namespace
 
 TEST(PoseFilter, SlowBodyUnderAnOverstatedRIsFollowed) {
-  PoseFilterParams fixed = tool_filter_params();
-  fixed.noise_scale_weight = 0;  // the detector's R as given
-  const double with_r = worst_second_slow_circle(fixed), learned = worst_second_slow_circle(tool_filter_params());
-  std::printf("slow circle, worst second filtered / raw: R as given %.2f, scale learned %.2f\n", with_r, learned);
+  PoseFilterParams adapted = tool_filter_params();
+  adapted.imm = false;
+  PoseFilterParams adapted_fixed_r = adapted, imm_fixed_r = tool_filter_params();
+  adapted_fixed_r.noise_scale_weight = imm_fixed_r.noise_scale_weight = 0;  // the detector's R as given
+  const double with_r = worst_second_slow_circle(adapted_fixed_r), learned = worst_second_slow_circle(adapted);
+  const double imm_with_r = worst_second_slow_circle(imm_fixed_r), imm = worst_second_slow_circle(tool_filter_params());
+  std::printf("slow circle, worst second filtered / raw: adapted level: R as given %.2f, scale learned %.2f; "
+              "IMM: R as given %.2f, scale learned %.2f\n", with_r, learned, imm_with_r, imm);
   EXPECT_GT(with_r, 1.5);  // the condition is hard enough to fail without the learned scale
   EXPECT_LT(learned, 0.6 * with_r);
   EXPECT_LT(learned, 1.3);
+  EXPECT_LT(imm, 0.95);  // better than raw: the IMM does not hunt
+  EXPECT_LT(imm_with_r, 1.0);
+}
+
+// The tool's IMM keeps the single-level filter's behaviour: a fast body is
+// followed (a manoeuvre accepted), a flip and an outlier are rejected, a
+// persistent jump restarts the track.
+TEST(PoseFilter, ImmFollowsAFastBodyAndGatesFlips) {
+  PoseFilter f(tool_filter_params());
+  std::mt19937 rng(4);
+  const double sp = 0.5e-3, sr = 0.003;
+  double worst = 0, worst_rot = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double t = i * kDt;
+    const UpdateResult r = f.update(s_to_ns(t), noisy(moving(t), sp, sr, rng), noise_cov(sp, sr));
+    EXPECT_NE(r, UpdateResult::Reinitialized) << "frame " << i;
+    EXPECT_NE(r, UpdateResult::Rejected) << "frame " << i;
+    if (i < 10) continue;
+    const PosePrediction p = f.predict(s_to_ns(t));
+    worst = std::max(worst, (p.pose.translation() - moving(t).translation()).norm());
+    worst_rot = std::max(worst_rot, rotation_angle_between(p.pose, moving(t)));
+  }
+  EXPECT_LT(worst, 0.005);
+  EXPECT_LT(worst_rot, 0.05);
+  EXPECT_GT(f.noise_level(), 0.8);  // the fast models
+  // Still, then a flip, an outlier, the truth again, a persistent jump.
+  PoseFilter g(tool_filter_params());
+  const Pose truth = make_pose(Eigen::Vector3d(0, 0, 0.1), Eigen::Quaterniond::Identity());
+  for (int i = 0; i < 60; ++i) g.update(s_to_ns(i * kDt), noisy(truth, sp, sr, rng), noise_cov(sp, sr));
+  EXPECT_GT(g.model_probability(0), 0.9);  // the still model
+  Pose flip = truth;
+  flip.linear() = Eigen::AngleAxisd(0.87, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_EQ(g.update(s_to_ns(60 * kDt), flip, noise_cov(sp, sr)), UpdateResult::Rejected);
+  Pose jump = truth;
+  jump.translation().x() += 0.5;
+  EXPECT_EQ(g.update(s_to_ns(61 * kDt), jump, noise_cov(sp, sr)), UpdateResult::Rejected);
+  EXPECT_LT(g.predict(s_to_ns(61 * kDt)).pose.translation().x(), 0.01);
+  EXPECT_EQ(g.update(s_to_ns(62 * kDt), truth, noise_cov(sp, sr)), UpdateResult::Accepted);
+  UpdateResult last = UpdateResult::Accepted;
+  for (int i = 0; i < g.params().max_rejections; ++i) {
+    Pose far = truth;
+    far.translation().x() += 2.0;
+    last = g.update(s_to_ns((63 + i) * kDt), far, noise_cov(sp, sr));
+  }
+  EXPECT_EQ(last, UpdateResult::Reinitialized);
+  EXPECT_NEAR(g.predict(s_to_ns(65 * kDt)).pose.translation().x(), 2.0, 1e-6);
 }
 
 TEST(PoseFilter, OutliersAndFlipsAreGated) {
