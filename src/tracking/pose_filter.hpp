@@ -140,7 +140,7 @@ struct PosePrediction {
 // strays by centimetres. Its R is decoupled and its scale learned: the tool
 // marker's R overstates its jitter 3-10x, and its translation-rotation
 // correlation is not the errors'. Its process noise is an IMM of four models
-// (see the header comment): a still tool (constant pose, 1e-10 m^2/s and
+// (see the header comment): a still tool (constant pose, 1e-9 m^2/s and
 // 1e-6 rad^2/s), and constant velocities at levels 0.75, 0.85 and 1 of
 // 1e-14..50 m^2/s^3 (about 6e-3, 0.2 and 50 m^2/s^3): the one adapted
 // level of before hunted on a slow circle (worst second 1.2 of raw against
@@ -160,7 +160,7 @@ inline PoseFilterParams tool_filter_params() {
   p.imm = true;
   p.imm_models = 4;
   p.imm_levels[0] = 0.0, p.imm_levels[1] = 0.75, p.imm_levels[2] = 0.85, p.imm_levels[3] = 1.0;
-  p.imm_still_psd = 1e-10;
+  p.imm_still_psd = 1e-9;
   p.imm_still_angular_psd = 1e-6;
   p.imm_switch = 0.1;
   p.imm_switch_down = 0.002;
