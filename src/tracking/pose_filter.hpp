@@ -149,7 +149,7 @@ struct PosePrediction {
 // faster model is reached with probability 0.1 per update, a slower one with
 // 0.002 (react at once, calm down slowly), and a new track's likelihoods ramp
 // in over 10 updates (its velocity is a guess from a few measurements).
-// Profiled in profiling/tracking.md (2026-12-24, session 14).
+// Profiled in profiling/tracking.md (2026-12-24, session 13).
 inline PoseFilterParams tool_filter_params() {
   PoseFilterParams p;
   p.max_prediction_s = 0.1;
