@@ -203,29 +203,10 @@ class PoseFilter {
     last_nis_ = nis;
     if (!(nis <= params_.gate_chi2)) {
       level_ = level_before;
-      if (++rejections_ >= params_.max_rejections) {
-        initialize(t_ns, measured, Re);
-        return UpdateResult::Reinitialized;
-      }
-      return UpdateResult::Rejected;
+      return reject(t_ns, measured, Re);
     }
     rejections_ = 0;
-    // K = P H^T S^-1 with H selecting [dp, dtheta] (error-state rows 0-2, 6-8).
-    Eigen::Matrix<double, 12, 6> PHt;
-    PHt.leftCols<3>() = pred.P.template middleCols<3>(0);
-    PHt.rightCols<3>() = pred.P.template middleCols<3>(6);
-    const Eigen::Matrix<double, 12, 6> K = llt.solve(PHt.transpose()).transpose();
-    const Eigen::Matrix<double, 12, 1> dx = K * y;
-    pred.p += dx.segment<3>(0);
-    pred.v += dx.segment<3>(3);
-    pred.q = (exp_map(dx.segment<3>(6)) * pred.q).normalized();
-    pred.w += dx.segment<3>(9);
-    // P = (I - K H) P, with H selecting rows [0-2, 6-8]: K times those rows of P.
-    Eigen::Matrix<double, 6, 12> HP;
-    HP.topRows<3>() = pred.P.template middleRows<3>(0);
-    HP.bottomRows<3>() = pred.P.template middleRows<3>(6);
-    pred.P.noalias() -= K * HP;
-    pred.P = 0.5 * (pred.P + pred.P.transpose()).eval();
+    correct(pred, llt, y);
     x_ = pred;
     nis_mean_ = (1 - params_.nis_mean_weight) * nis_mean_ + params_.nis_mean_weight * nis;
     const double step = params_.adapt_gain * std::log(std::clamp(nis_mean_ / 6.0, 1e-4, 1e4)) / std::log(level_span());
@@ -295,6 +276,34 @@ class PoseFilter {
     const double n = q.vec().norm();
     if (n < 1e-12) return 2.0 * q.vec();
     return (2.0 * std::atan2(n, q.w()) / n) * q.vec();
+  }
+
+  // The measurement update of state `s`: K = P H^T S^-1 with H selecting
+  // [dp, dtheta] (error-state rows 0-2, 6-8), S factored in `llt`; the error
+  // injected; P = (I - K H) P, K times those rows of P, symmetrised.
+  static void correct(State& s, const Eigen::LLT<Matrix6d>& llt, const Vector6d& y) noexcept {
+    Eigen::Matrix<double, 12, 6> PHt;
+    PHt.leftCols<3>() = s.P.template middleCols<3>(0);
+    PHt.rightCols<3>() = s.P.template middleCols<3>(6);
+    const Eigen::Matrix<double, 12, 6> K = llt.solve(PHt.transpose()).transpose();
+    const Eigen::Matrix<double, 12, 1> dx = K * y;
+    s.p += dx.segment<3>(0);
+    s.v += dx.segment<3>(3);
+    s.q = (exp_map(dx.segment<3>(6)) * s.q).normalized();
+    s.w += dx.segment<3>(9);
+    Eigen::Matrix<double, 6, 12> HP;
+    HP.topRows<3>() = s.P.template middleRows<3>(0);
+    HP.bottomRows<3>() = s.P.template middleRows<3>(6);
+    s.P.noalias() -= K * HP;
+    s.P = 0.5 * (s.P + s.P.transpose()).eval();
+  }
+
+  // A measurement outside the gate: rejected, or after max_rejections in a
+  // row the start of a new track (the body really is where the camera says).
+  UpdateResult reject(std::int64_t t_ns, const Pose& measured, const Matrix6d& Re) noexcept {
+    if (++rejections_ < params_.max_rejections) return UpdateResult::Rejected;
+    initialize(t_ns, measured, Re);
+    return UpdateResult::Reinitialized;
   }
 
   // R as the filter uses it: decoupled and scaled (see the header comment).
@@ -526,11 +535,7 @@ class PoseFilter {
     // manoeuvre's) is a flip or an outlier; the models stay as they were.
     if (!(best_nis <= params_.gate_chi2)) {
       last_nis_ = best_nis;
-      if (++rejections_ >= params_.max_rejections) {
-        initialize(t_ns, measured, Re);
-        return UpdateResult::Reinitialized;
-      }
-      return UpdateResult::Rejected;
+      return reject(t_ns, measured, Re);
     }
     rejections_ = 0;
     // A new track's velocity is a guess from a few measurements: its models'
@@ -541,22 +546,8 @@ class PoseFilter {
     for (int j = 0; j < n; ++j) top = std::max(top, loglik[j] *= temper);
     double sum = 0;
     for (int j = 0; j < n; ++j) {
-      State& s = pred[j];
-      Eigen::Matrix<double, 12, 6> PHt;
-      PHt.leftCols<3>() = s.P.template middleCols<3>(0);
-      PHt.rightCols<3>() = s.P.template middleCols<3>(6);
-      const Eigen::Matrix<double, 12, 6> K = llt[j].solve(PHt.transpose()).transpose();
-      const Eigen::Matrix<double, 12, 1> dx = K * y[j];
-      s.p += dx.segment<3>(0);
-      s.v += dx.segment<3>(3);
-      s.q = (exp_map(dx.segment<3>(6)) * s.q).normalized();
-      s.w += dx.segment<3>(9);
-      Eigen::Matrix<double, 6, 12> HP;
-      HP.topRows<3>() = s.P.template middleRows<3>(0);
-      HP.bottomRows<3>() = s.P.template middleRows<3>(6);
-      s.P.noalias() -= K * HP;
-      s.P = 0.5 * (s.P + s.P.transpose()).eval();
-      m_[j] = s;
+      correct(pred[j], llt[j], y[j]);
+      m_[j] = pred[j];
       mu_[j] = c[j] * std::exp(loglik[j] - top);
       sum += mu_[j];
     }

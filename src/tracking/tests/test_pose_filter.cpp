@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 #include <random>
+#include <utility>
 
 #include "tracking/pose_filter.hpp"
 
@@ -61,20 +62,35 @@ TEST(PoseFilter, StillBodyIsSmoothed) {
   EXPECT_LT(f.noise_level(), 0.2);
 }
 
-TEST(PoseFilter, FastBodyIsFollowed) {
-  PoseFilter f;
-  std::mt19937 rng(4);
+namespace {
+
+// `moving` measured for 200 frames (0.5 mm, 3 mrad noise) through `f`: never
+// restarted (nor, with `no_rejections`, rejected); its worst translation and
+// rotation error past the first 10 frames.
+std::pair<double, double> follow_moving_body(PoseFilter& f, std::mt19937& rng, bool no_rejections) {
   const double sp = 0.5e-3, sr = 0.003;
   double worst = 0, worst_rot = 0;
   for (int i = 0; i < 200; ++i) {
     const double t = i * kDt;
     const UpdateResult r = f.update(s_to_ns(t), noisy(moving(t), sp, sr, rng), noise_cov(sp, sr));
     EXPECT_NE(r, UpdateResult::Reinitialized) << "frame " << i;
+    if (no_rejections) {
+      EXPECT_NE(r, UpdateResult::Rejected) << "frame " << i;
+    }
     if (i < 10) continue;
     const PosePrediction p = f.predict(s_to_ns(t));
     worst = std::max(worst, (p.pose.translation() - moving(t).translation()).norm());
     worst_rot = std::max(worst_rot, rotation_angle_between(p.pose, moving(t)));
   }
+  return {worst, worst_rot};
+}
+
+}  // namespace
+
+TEST(PoseFilter, FastBodyIsFollowed) {
+  PoseFilter f;
+  std::mt19937 rng(4);
+  const auto [worst, worst_rot] = follow_moving_body(f, rng, false);
   EXPECT_LT(worst, 0.005);
   EXPECT_LT(worst_rot, 0.05);
 }
@@ -162,17 +178,7 @@ TEST(PoseFilter, ImmFollowsAFastBodyAndGatesFlips) {
   PoseFilter f(tool_filter_params());
   std::mt19937 rng(4);
   const double sp = 0.5e-3, sr = 0.003;
-  double worst = 0, worst_rot = 0;
-  for (int i = 0; i < 200; ++i) {
-    const double t = i * kDt;
-    const UpdateResult r = f.update(s_to_ns(t), noisy(moving(t), sp, sr, rng), noise_cov(sp, sr));
-    EXPECT_NE(r, UpdateResult::Reinitialized) << "frame " << i;
-    EXPECT_NE(r, UpdateResult::Rejected) << "frame " << i;
-    if (i < 10) continue;
-    const PosePrediction p = f.predict(s_to_ns(t));
-    worst = std::max(worst, (p.pose.translation() - moving(t).translation()).norm());
-    worst_rot = std::max(worst_rot, rotation_angle_between(p.pose, moving(t)));
-  }
+  const auto [worst, worst_rot] = follow_moving_body(f, rng, true);
   EXPECT_LT(worst, 0.005);
   EXPECT_LT(worst_rot, 0.05);
   EXPECT_GT(f.noise_level(), 0.8);  // the fast models
