@@ -213,6 +213,8 @@ expect bench_track_frames_device 2 "^arfluid: /dev/full: --save-frames exists an
   "$ARFLUID" bench track --input synthetic:still --frames 2 --save-frames /dev/full
 expect bench_track_seed_zero 2 "--seed: Value 0 not in range" -- "$ARFLUID" bench track --input synthetic:still --frames 2 --seed 0
 expect bench_track_seed_prints 0 "noise 2\.0 grey levels \(seed 7\)" -- "$ARFLUID" bench track --input synthetic:still --frames 2 --seed 7
+expect run_mesh_thread_bad 2 "--mesh-thread: bogus not in \{on,off,auto\}" -- "$ARFLUID" run --headless --out "$B/never" --mesh-thread bogus
+expect run_mesh_thread_says_so 0 "built on the mesh thread" -- "$ARFLUID" run --headless --out "$B/mt" --realtime --mesh-thread on --frames 20 --width 320 --height 240
 mkdir "$B/saved" && ln -s ../t/real "$B/saved/still_000000.png"
 expect bench_track_frame_link 2 "still_000000.png: cannot write the frame: is a symbolic link" -- \
   "$ARFLUID" bench track --input synthetic:still --frames 2 --save-frames "$B/saved" --overwrite

@@ -2,7 +2,7 @@
 //
 //   arfluid run [--input SRC] [--calib F] [--markers F] [--scene F]
 //               [--headless --out DIR] [--overlay] [--realtime] [--duration S]
-//               [--trace F.json] [--backend cpu|cuda|auto]
+//               [--trace F.json] [--backend cpu|cuda|auto] [--mesh-thread on|off|auto]
 //               [--width W --height H --fps F] [--sim-threads N]
 //
 // Everything is read and checked before a thread starts (one line naming the
@@ -46,7 +46,7 @@ namespace {
 
 struct RunOptions {
   std::string input = "synthetic", calib, markers, scene = ARFLUID_SOURCE_DIR "/calib/scenes/tank_ball.yaml";
-  std::string out, trace, profile, backend = "auto";
+  std::string out, trace, profile, backend = "auto", mesh_thread = "auto";
   bool headless = false, overlay = false, realtime = false, overwrite = false;
   double duration_s = 0, fps = 0, reconnect_s = 0;
   int width = 0, height = 0, sim_threads = 1;
@@ -122,7 +122,7 @@ void print_summary(const live::LiveReport& r, double wall_s, bool realtime) {
   std::printf(
       "summary: %.2f s (%s); frames captured %llu, tracked %llu (board in %llu, tool in %llu), rendered %llu; "
       "dropped: camera %llu, capture->pose %llu, pose->render %llu, unaccounted %llu\n"
-      "  sim: %llu steps, late %llu, skipped %llu, on time %.2f%%; surfaces %llu (%llu never drawn); "
+      "  sim: %llu steps, late %llu, skipped %llu, on time %.2f%%; surfaces %llu (%llu never drawn%s); "
       "max particles inside a solid or outside the tank %llu%s\n"
       "  capture->render latency: p50 %.2f ms, p99 %.2f ms, max %.2f ms over %llu frames; "
       "pose age at render: p50 %.2f ms, p99 %.2f ms\n",
@@ -132,7 +132,7 @@ void print_summary(const live::LiveReport& r, double wall_s, bool realtime) {
       r.sim_steps > 0 ? 100.0 * (1.0 - static_cast<double>(r.sim_late + r.sim_skipped) /
                                            static_cast<double>(r.sim_steps + r.sim_skipped))
                       : 100.0,
-      u(r.meshes), u(r.meshes_unseen), u(r.max_penetrations), r.nan ? "; STOPPED ON A NaN" : "",
+      u(r.meshes), u(r.meshes_unseen), r.mesh_thread ? ", built on the mesh thread" : "", u(r.max_penetrations), r.nan ? "; STOPPED ON A NaN" : "",
       ms(r.grab_to_render.quantile(0.5)), ms(r.grab_to_render.quantile(0.99)), ms(r.grab_to_render.quantile(1.0)),
       u(r.grab_to_render.total), ms(r.pose_age.quantile(0.5)), ms(r.pose_age.quantile(0.99)));
 }
@@ -167,6 +167,9 @@ int run_live(const RunOptions& o) {
   lo.scene = sim::load_scene(o.scene);
   lo.scene_name = o.scene;
   lo.sim_backend = o.backend;
+  lo.mesh_thread = o.mesh_thread == "on"    ? live::LiveOptions::MeshThread::kOn
+                   : o.mesh_thread == "off" ? live::LiveOptions::MeshThread::kOff
+                                            : live::LiveOptions::MeshThread::kAuto;
   const sim::BackendPick backend = sim::pick_backend(o.backend, lo.scene);
   if (!backend.note.empty()) std::fprintf(stderr, "arfluid: run: %s\n", backend.note.c_str());
   capture::SourceOptions so;
@@ -343,6 +346,11 @@ void add_run_options(CLI::App& cmd, RunOptions& o) {
   cmd.add_option("--backend", o.backend, "Simulation backend: cpu, cuda or auto (auto: cuda when present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+  cmd.add_option("--mesh-thread", o.mesh_thread,
+                 "Real time: build the surface on its own thread, a step behind the simulation (on, off; auto: on "
+                 "when the simulation runs on CUDA)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off", "auto"}));
   cmd.add_option("--width", o.width, "Camera / synthetic width request (synthetic default 1280; refused for files)")
       ->check(integer_in(64, 8192));
   cmd.add_option("--height", o.height, "Camera / synthetic height request (synthetic default 720; refused for files)")

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <cmath>
 #include <cstdio>
@@ -84,7 +85,8 @@ struct LivePipeline::Impl {
         sim({"sim", StopPolicy::kDrain}, [this](StageContext& c) { return sim_body(c); },
             [this] { return to_sim.clear(); }),
         render({"render", StopPolicy::kDrain}, [this](StageContext& c) { return render_body(c); },
-               [this] { return discard_render(); }) {
+               [this] { return discard_render(); }),
+        mesh_stage({"mesh", StopPolicy::kDrain}, [this](StageContext& c) { return mesh_body(c); }) {
     capture::check_image_size(options.calib, source->frame_size().width, source->frame_size().height,
                               "the calibration (for " + source->name() + ")");
     options.renderer.read_back = sink != nullptr && sink->wants_image();
@@ -96,6 +98,10 @@ struct LivePipeline::Impl {
       sim::pick_backend(options.sim_backend, desc);
       sim::Simulation(live_scene(desc), name);
     }
+    using MeshThread = LiveOptions::MeshThread;
+    mesh_threaded = realtime && (options.mesh_thread == MeshThread::kOn ||
+                                 (options.mesh_thread == MeshThread::kAuto &&
+                                  sim::pick_backend(options.sim_backend, options.scene).name == "cuda"));
     load_scene(0, 0);
     frames.connect(&pose.doorbell());
     to_render.connect(&render.doorbell());
@@ -103,10 +109,12 @@ struct LivePipeline::Impl {
     surfaces.connect(&render.doorbell());
     if (options.tracer != nullptr) {
       for (Stage* st : {&capture, &pose, &sim, &render}) st->set_trace(options.tracer->add_thread(st->name()));
+      if (mesh_threaded) mesh_stage.set_trace(options.tracer->add_thread(mesh_stage.name()));
     }
     pipeline.add(capture);
     pipeline.add(pose);
     pipeline.add(sim);
+    if (mesh_threaded) pipeline.add(mesh_stage);  // stopped after the sim, so its last hand-off is built
     pipeline.add(render);
   }
 
@@ -352,11 +360,36 @@ struct LivePipeline::Impl {
     parked[i] = false;
   }
 
+  // The surface of the step just run, for `frame`: built here and published,
+  // or (mesh thread) handed to the mesh thread when it is idle; when it is
+  // busy nothing happens and the caller asks again after its next step.
   void publish_surface(StageContext& ctx, FrameId frame, std::int64_t grab_ns, std::int64_t media_ns) {
+    if (mesh_threaded) {
+      if (mesh_job.load(std::memory_order_acquire) != kMeshIdle) return;
+      // Idle: the back slot and the mesher's kept particles are this thread's until the flag is set.
+      TraceScope scope(ctx.trace(), "mesh_hand_off", frame);
+      mesher->keep(*simulation);
+      describe_surface(surfaces.back(), frame, grab_ns, media_ns);
+      published_frame = frame;
+      mesh_job.store(kMeshHanded, std::memory_order_release);
+      mesh_stage.doorbell().ring();
+      ctx.count_out();
+      return;
+    }
     TraceScope scope(ctx.trace(), "mesh", frame);
     const std::int64_t mesh_start_ns = now_ns();
     Surface& out = surfaces.back();
     mesher->build(*simulation, out.liquid);
+    describe_surface(out, frame, grab_ns, media_ns);
+    published_frame = frame;
+    t_mesh.record(now_ns() - mesh_start_ns);
+    surfaces.publish();
+    ctx.count_out();
+    if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kMeshDone, frame, now_ns());
+  }
+
+  // Everything of a Surface but the liquid's geometry, from the step just run.
+  void describe_surface(Surface& out, FrameId frame, std::int64_t grab_ns, std::int64_t media_ns) {
     out.liquid.frame_id = frame;
     out.liquid.t_ns = media_ns;
     out.solids.clear();
@@ -375,11 +408,36 @@ struct LivePipeline::Impl {
     out.nan = nan;
     max_penetrations.store(std::max(max_penetrations.load(std::memory_order_relaxed), out.penetrations),
                            std::memory_order_relaxed);
-    published_frame = frame;
-    t_mesh.record(now_ns() - mesh_start_ns);
+  }
+
+  // ---- mesh (real time, LiveOptions::mesh_thread) ----
+  // Builds the handed-off particles' surface into the back slot the sim stage
+  // described, publishes it, and gives the slot back.
+  bool mesh_body(StageContext& ctx) {
+    if (mesh_job.load(std::memory_order_acquire) != kMeshHanded) return false;
+    ctx.count_in();
+    Surface& out = surfaces.back();
+    const FrameId frame = out.liquid.frame_id;
+    if (options.hooks.mesh) options.hooks.mesh(frame);
+    {
+      TraceScope scope(ctx.trace(), "mesh", frame);
+      const std::int64_t mesh_start_ns = now_ns();
+      mesher->build_kept(out.liquid);
+      t_mesh.record(now_ns() - mesh_start_ns);
+    }
     surfaces.publish();
     ctx.count_out();
     if (ctx.trace() != nullptr) ctx.trace()->point(TimingPoint::kMeshDone, frame, now_ns());
+    mesh_job.store(kMeshIdle, std::memory_order_release);
+    return true;
+  }
+
+  // Before the sim stage replaces the mesher (a new scene or a reset): the
+  // mesh in hand finished, or the mesh thread gone.
+  void wait_for_mesh_thread() {
+    while (mesh_job.load(std::memory_order_acquire) != kMeshIdle && mesh_stage.running() && !mesh_stage.failed()) {
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
   }
 
   // The step after the last one run, on media time.
@@ -388,6 +446,7 @@ struct LivePipeline::Impl {
   // Starts scene `index` of `scenes` at media time `start_ns` (its step 0);
   // the tool's history goes on, the liquid starts afresh.
   void load_scene(std::size_t index, std::int64_t start_ns) {
+    if (mesh_threaded) wait_for_mesh_thread();
     scene_index = index;
     scene = scenes[index].first;
     const sim::BackendPick backend = sim::pick_backend(options.sim_backend, scene);
@@ -596,6 +655,11 @@ struct LivePipeline::Impl {
   bool nan = false;
   bool sim_started = false;
 
+  // sim and mesh stages: the mesh thread's hand-off (see publish_surface and mesh_body)
+  static constexpr int kMeshIdle = 0, kMeshHanded = 1;
+  bool mesh_threaded = false;  // set before start
+  std::atomic<int> mesh_job{kMeshIdle};
+
 
   // render stage only
   std::unique_ptr<render::Renderer> renderer;
@@ -622,7 +686,7 @@ struct LivePipeline::Impl {
       show_axes{false}, overlay{false};
   std::atomic<std::size_t> simulation_particles{0};
 
-  Stage capture, pose, sim, render;
+  Stage capture, pose, sim, render, mesh_stage;
   Pipeline pipeline;
 };
 
@@ -666,6 +730,8 @@ LiveReport LivePipeline::report() const {
   r.pose = m.pose.counters();
   r.sim = m.sim.counters();
   r.render = m.render.counters();
+  r.mesh_thread = m.mesh_threaded;
+  r.mesh = m.mesh_stage.counters();
   r.particles = m.simulation_particles.load(std::memory_order_relaxed);
   r.depth_frames = m.frames.size();
   r.depth_render = m.to_render.size();

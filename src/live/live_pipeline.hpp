@@ -16,6 +16,16 @@
 //          surface, the solids and the tank (render::Renderer), to a window or
 //          offscreen, and hands each finished frame to a FrameSink.
 //
+// In real time the surface may be built on a fifth thread, "mesh"
+// (LiveOptions::mesh_thread): the sim stage hands it a copy of the particles
+// (on the device for a CUDA simulation) and the step's solids, and steps on
+// while the mesh is built and published; the surface drawn is then at most a
+// few steps older than the simulation, and a slow mesh no longer makes the
+// fixed-rate steps late. The hand-off is one atomic flag each way: the sim
+// stage fills the mailbox's back slot and the kept particles only while the
+// mesh thread is idle, and a camera frame that comes while a mesh is being
+// built is meshed when it is done (newest first), never queued.
+//
 // Two schedules (LiveOptions::realtime):
 //   real time  (live cameras, or --realtime) the simulation steps on the steady
 //              clock at the scene's rate (FixedRateLoop, late steps caught up, at
@@ -88,7 +98,7 @@ class FrameSink {
 // Per-stage hooks, called at the start of each unit of work (tests and the
 // stress run inject stalls with them). Empty: nothing.
 struct LiveHooks {
-  std::function<void(FrameId)> capture, pose, render;
+  std::function<void(FrameId)> capture, pose, render, mesh;  // mesh: the mesh thread's, per surface
   std::function<void(std::int64_t step)> sim;
 };
 
@@ -108,6 +118,12 @@ struct LiveOptions {
   std::size_t frame_queue = 4;        // capture -> pose and pose -> render
   int sim_threads = 1;                // OpenMP team of the simulation
   std::string sim_backend = "cpu";    // cpu, cuda or auto (sim/backend_choice.hpp), for every scene
+  // The mesh thread (above), in real time only: lock-step meshes in the step,
+  // so that frame n is drawn with frame n's state. kAuto: on when the first
+  // scene's simulation runs on CUDA (the GPU builds the mesh; on the CPU the
+  // mesher's threads would take the solver's cores).
+  enum class MeshThread { kOff, kOn, kAuto };
+  MeshThread mesh_thread = MeshThread::kAuto;
   render::RendererConfig renderer;    // read_back is set from the sink
   render::Window* window = nullptr;   // on-screen output; null: offscreen
   bool overlay = false;               // status text in the frame
@@ -160,6 +176,8 @@ struct LiveReport {
   std::size_t depth_frames = 0, depth_render = 0, depth_samples = 0;
   std::size_t bound_frames = 0, bound_render = 0, bound_samples = 0;
   StageCounters capture, pose, sim, render;
+  bool mesh_thread = false;            // the surface is built on its own thread (LiveOptions::mesh_thread)
+  StageCounters mesh;                  // that thread's: in = surfaces handed to it, out = published
 
   // Every captured frame is rendered or counted as dropped at a named queue.
   std::uint64_t unaccounted() const {

@@ -146,6 +146,9 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
     lo.scene = scene;
     lo.scene_name = o.scene;
     lo.realtime = true;
+    // Every other cycle builds the surface on the mesh thread (live_pipeline.hpp).
+    const bool mesh_thread = res.cycles % 2 == 0;
+    lo.mesh_thread = mesh_thread ? LiveOptions::MeshThread::kOn : LiveOptions::MeshThread::kOff;
     // The renderer is slower than the camera for one second of the cycle.
     const std::int64_t slow_from_ns = now_ns() + s_to_ns(std::uniform_real_distribution<double>(0.3, cycle_s - 1.0)(plan));
     auto render_stall = stalls<FrameId>(plan(), stalls_n);
@@ -160,6 +163,7 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
     lo.hooks.capture = stalls<FrameId>(plan(), stalls_n);
     lo.hooks.pose = stalls<FrameId>(plan(), stalls_n);
     lo.hooks.sim = stalls<std::int64_t>(plan(), stalls_n);
+    lo.hooks.mesh = stalls<FrameId>(plan(), stalls_n);
     // The watchdog's own check: one stage stops returning after a second.
     const std::int64_t hang_at_ns = now_ns() + 1'000'000'000;  // before the 3 s watchdog can see it in a 6 s cycle
     auto hang = [hang_at_ns] {
@@ -240,6 +244,10 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
       res.failures.push_back("cycle " + std::to_string(res.cycles) + ": " + std::to_string(missing) +
                              " frames neither rendered nor counted as dropped");
     if (order.violations.load() != 0) res.failures.push_back("cycle " + std::to_string(res.cycles) + ": frame order broken");
+    if (r.mesh_thread != mesh_thread || (mesh_thread && (r.mesh.out == 0 || r.meshes != r.mesh.out)))
+      res.failures.push_back("cycle " + std::to_string(res.cycles) + ": the mesh thread " +
+                             (mesh_thread ? "published " + std::to_string(r.mesh.out) + " of " + std::to_string(r.meshes) + " surfaces"
+                                          : "ran though it was off"));
     // Memory is compared between cycles with no pipeline alive, after glibc has
     // handed back what its per-thread arenas keep free (each cycle's threads
     // get arenas of their own; without the trim RSS shows arena retention, not
@@ -251,9 +259,10 @@ StressResult run_stress(const StressOptions& o, const std::function<void(const s
     if (res.cycles <= 2) res.rss_warm_kib = rss_now;
     char line[320];
     std::snprintf(line, sizeof line,
-                  "cycle %d (%.1f s, %s): source %llu frames, rendered %llu, dropped %llu (camera %llu, capture->pose "
+                  "cycle %d (%.1f s, %s, mesh %s): source %llu frames, rendered %llu, dropped %llu (camera %llu, capture->pose "
                   "%llu, pose->render %llu), unaccounted %llu; sim %llu steps, late %llu, skipped %llu; RSS after %ld KiB",
-                  res.cycles, cycle_s, presets[res.cycles % 3], static_cast<unsigned long long>(given),
+                  res.cycles, cycle_s, presets[res.cycles % 3], mesh_thread ? "on its thread" : "in the step",
+                  static_cast<unsigned long long>(given),
                   static_cast<unsigned long long>(r.rendered), static_cast<unsigned long long>(dropped),
                   static_cast<unsigned long long>(r.camera_dropped),
                   static_cast<unsigned long long>(r.dropped_capture_pose),

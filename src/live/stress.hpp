@@ -3,7 +3,9 @@
 // invariants checked as it goes.
 //
 // Faults, drawn from a seeded generator (the same seed gives the same plan):
-//   - random stalls in each stage (5-80 ms, about one unit of work in 40);
+//   - random stalls in each stage (5-80 ms, about one unit of work in 40),
+//     the mesh thread's too: every other cycle builds the surface there
+//     (LiveOptions::mesh_thread), the others in the sim step;
 //   - a source that stops and restarts (200-600 ms without frames, about one
 //     frame in 90), after which the frames it owes arrive as a burst;
 //   - a mesh consumer slower than its producer (the renderer takes 50 ms a
@@ -15,6 +17,7 @@
 //     dropped at a named queue (camera buffers, capture->pose, pose->render);
 //   - frame order is kept: the renderer sees frame ids only increase;
 //   - queue depths stay within their bounds;
+//   - a cycle with the mesh thread published its surfaces from it, and only then;
 //   - memory is flat: resident memory (with no pipeline alive and free heap
 //     returned to the system) grows less than 5 % from the end of the second
 //     cycle (warm-up) to the end;

@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -333,6 +334,73 @@ TEST(LivePipeline, RealTimeRendererStallDropsAndCountsFramesAndKeepsRunning) {
   EXPECT_GT(rep.sim_steps, 500u) << "the simulation kept its rate while the renderer stalled";
   ASSERT_GT(rss_at_60, 0);
   EXPECT_LT(static_cast<double>(rss_end), 1.05 * static_cast<double>(rss_at_60)) << "memory flat after warm-up";
+}
+
+// Real time with the surface built on the mesh thread (as a CUDA simulation
+// does by default), through a scene switch and a reset and a mesh stalled
+// longer than a camera frame: every surface is the mesh thread's, the frames
+// are drawn with surfaces a few frames from their own, the simulation keeps
+// its rate, and every frame is accounted for.
+TEST(LivePipeline, RealTimeMeshThreadBuildsTheSurfacesOffTheStep) {
+  const capture::CameraCalibration calib = capture::synthetic_calibration(640, 480);
+  LiveOptions o = options_for(calib);
+  o.realtime = true;
+  o.mesh_thread = LiveOptions::MeshThread::kOn;
+  const std::string other = source_dir() + "/calib/scenes/drop_on_box.yaml";
+  o.more_scenes.emplace_back(sim::load_scene(other), other);
+  o.hooks.mesh = [](FrameId id) {
+    if (id >= 50 && id < 53) std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  };
+  LivePipeline* p = nullptr;
+  bool switched = false, reset = false;
+  Collect sink(
+      [&](const FrameRecord& r, const cv::Mat&, const cv::Mat&) {
+        if (r.frame_id >= 20 && !switched) switched = true, p->request_next_scene();
+        if (r.frame_id >= 40 && !reset) reset = true, p->request_reset();
+      },
+      true);
+  LivePipeline pipeline(synthetic(calib, capture::SyntheticScript::preset("default", "test"), 90), o, &sink);
+  p = &pipeline;
+  const LiveReport rep = run_to_end(pipeline, 60);
+  EXPECT_TRUE(rep.mesh_thread);
+  EXPECT_GT(rep.mesh.out, 40u) << "surfaces built on the mesh thread";
+  EXPECT_EQ(rep.meshes, rep.mesh.out) << "every surface published came from the mesh thread";
+  EXPECT_EQ(rep.mesh.in, rep.mesh.out) << "every hand-off was built, the last one too";
+  EXPECT_EQ(rep.unaccounted(), 0u);
+  ASSERT_GT(sink.records.size(), 60u);
+  // In real time the pose stage hands a frame to the renderer and its tool
+  // sample to the simulation at once, so a surface may be a frame ahead of
+  // the image as well as behind it.
+  std::size_t with_surface = 0, recent = 0;
+  for (const FrameRecord& r : sink.records) {
+    if (r.surface_frame == kNoFrame) continue;
+    ++with_surface;
+    recent += std::abs(r.surface_frame - r.frame_id) <= 3;
+    EXPECT_GT(r.triangles, 0u) << "frame " << r.frame_id;
+  }
+  EXPECT_GT(with_surface, sink.records.size() - 10);
+  EXPECT_GT(recent, with_surface * 8 / 10) << "surfaces within 3 frames of the image drawn over";
+  EXPECT_GT(rep.sim_steps, 300u) << "the simulation kept its rate (90 frames at 30 fps = 360 steps at 120 Hz)";
+  EXPECT_FALSE(rep.nan);
+}
+
+// The mesh thread is for real time only, and auto leaves it off on the CPU.
+TEST(LivePipeline, MeshThreadOnlyInRealTimeAndOnCudaByDefault) {
+  const capture::CameraCalibration calib = capture::synthetic_calibration(640, 480);
+  for (const auto& [realtime, choice, expected] :
+       {std::tuple{false, LiveOptions::MeshThread::kOn, false}, std::tuple{true, LiveOptions::MeshThread::kAuto, false},
+        std::tuple{true, LiveOptions::MeshThread::kOff, false}}) {
+    LiveOptions o = options_for(calib);
+    o.realtime = realtime;
+    o.mesh_thread = choice;
+    o.sim_backend = "cpu";
+    Collect sink({}, false);
+    LivePipeline pipeline(synthetic(calib, capture::SyntheticScript::preset("default", "test"), 8), o, &sink);
+    const LiveReport rep = run_to_end(pipeline, 60);
+    EXPECT_EQ(rep.mesh_thread, expected) << "realtime " << realtime;
+    EXPECT_EQ(rep.mesh.out, 0u);
+    EXPECT_GT(rep.meshes, 0u) << "the sim step built the surfaces";
+  }
 }
 
 }  // namespace
