@@ -414,6 +414,14 @@ struct LivePipeline::Impl {
   // Builds the handed-off particles' surface into the back slot the sim stage
   // described, publishes it, and gives the slot back.
   bool mesh_body(StageContext& ctx) {
+    if (!mesh_started) {
+#ifdef _OPENMP
+      // A CPU mesher here gets one thread: off the critical path it needs no
+      // team, and a team would take the solver's cores.
+      omp_set_num_threads(1);
+#endif
+      mesh_started = true;
+    }
     if (mesh_job.load(std::memory_order_acquire) != kMeshHanded) return false;
     ctx.count_in();
     Surface& out = surfaces.back();
@@ -658,6 +666,7 @@ struct LivePipeline::Impl {
   // sim and mesh stages: the mesh thread's hand-off (see publish_surface and mesh_body)
   static constexpr int kMeshIdle = 0, kMeshHanded = 1;
   bool mesh_threaded = false;  // set before start
+  bool mesh_started = false;   // mesh stage only
   std::atomic<int> mesh_job{kMeshIdle};
 
 
