@@ -120,13 +120,83 @@ __global__ void slots_kernel(const int32_t* flags, const int32_t* scan, int bric
   if (b == bricks - 1) *count = scan[b] + (on ? 1 : 0);
 }
 
+// gather_row (colour_row.cuh) as a warp does it together: the warp's 32 rows
+// (j = 0..7, k = k_first..k_first + 3) read the brick's candidate particles
+// 32 at a time, one per lane (coalesced), each lane putting its particle in
+// the brick's node units and its range of rows once; a ballot keeps those
+// whose range meets the warp's rows (and whose x reaches the brick), and the
+// rows take them from their lanes (shuffles) in increasing order, each
+// testing them as gather_row does. The particles a row adds, their order and
+// their terms are gather_row's, so the sums are its bits: a particle left out
+// is one gather_row skips for every row of the warp.
+__device__ inline void gather_row_as_warp(const ParticleGrid& g, float h, float scale, const BrickLattice& f, int brick,
+                                          int j, int k, int k_first, float acc[kBrick]) {
+  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
+  const float lo[3] = {f.origin[0] + f.cell * static_cast<float>(bi * kBrick),
+                       f.origin[1] + f.cell * static_cast<float>(bj * kBrick),
+                       f.origin[2] + f.cell * static_cast<float>(bk * kBrick)};
+  const float span = f.cell * (kBrick - 1);
+  int c0[3], c1[3];
+  for (int a = 0; a < 3; ++a) {
+    c0[a] = cell_along(lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
+    c1[a] = cell_along(lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
+  }
+  const float inv_cell = 1.0f / f.cell;
+  const float hr = h * inv_cell;
+  const float hr2 = hr * hr;
+  const float inv_hr2 = 1.0f / hr2;
+  const float last = static_cast<float>(kBrick - 1);
+  const unsigned lane = threadIdx.x & 31u;
+#pragma unroll
+  for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
+  for (int ck = c0[2]; ck <= c1[2]; ++ck) {
+    for (int cj = c0[1]; cj <= c1[1]; ++cj) {
+      const int row = g.dims[0] * (cj + g.dims[1] * ck);
+      const uint32_t begin = g.cell_start[row + c0[0]], end = g.cell_start[row + c1[0] + 1];
+      for (uint32_t base = begin; base < end; base += 32) {
+        const uint32_t s = base + lane;
+        float px = 0.0f, py = 0.0f, pz = 0.0f;
+        int rows = 0;  // gather_row's j0, j1, k0, k1 of the particle, 4 bits each
+        bool near = false;
+        if (s < end) {
+          const float4 q = g.sorted[s];
+          px = (q.x - lo[0]) * inv_cell, py = (q.y - lo[1]) * inv_cell, pz = (q.z - lo[2]) * inv_cell;
+          const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
+          const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
+          rows = (j0 & 15) | (j1 & 15) << 4 | (k0 & 15) << 8 | (k1 & 15) << 12;
+          near = j0 <= j1 && k0 <= k_first + 3 && k1 >= k_first && !(px + hr < 0.0f || px - hr > last);
+        }
+        for (unsigned mask = __ballot_sync(0xffffffffu, near); mask != 0; mask &= mask - 1) {
+          const int t = __ffs(mask) - 1;
+          const float qx = __shfl_sync(0xffffffffu, px, t), qy = __shfl_sync(0xffffffffu, py, t),
+                      qz = __shfl_sync(0xffffffffu, pz, t);
+          const int r = __shfl_sync(0xffffffffu, rows, t);
+          if (j < (r & 15) || j > (r >> 4 & 15) || k < (r >> 8 & 15) || k > (r >> 12 & 15)) continue;
+          const float dz = static_cast<float>(k) - qz, dy = static_cast<float>(j) - qy;
+          const float r2yz = dy * dy + dz * dz;
+          if (r2yz >= hr2) continue;
+#pragma unroll
+          for (int i = 0; i < kBrick; ++i) {
+            const float dx = static_cast<float>(i) - qx;
+            const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
+            acc[i] += scale * w * w * w;
+          }
+        }
+      }
+    }
+  }
+}
+
 // mesh::gather_brick (colour_field.cpp) with one thread per row (j, k) of the
-// brick (colour_row.cuh), then the brick's value range.
+// brick, each warp's rows together (gather_row_as_warp), then the brick's
+// value range.
 __global__ void __launch_bounds__(kRowThreads) gather_kernel(ParticleGrid g, float h, float scale, BrickLattice f,
                                                              float* values, float* range) {
+  static_assert(kRowThreads == 64 && kBrick == 8, "two warps a brick, each of 4 values of k");
   const int slot = blockIdx.x;
   float acc[kBrick];
-  gather_row(g, h, scale, f, f.active_brick[slot], threadIdx.x % kBrick, threadIdx.x / kBrick, acc);
+  const int k = threadIdx.x / kBrick;
+  gather_row_as_warp(g, h, scale, f, f.active_brick[slot], threadIdx.x % kBrick, k, k & ~3, acc);
   float* out = values + static_cast<size_t>(slot) * kBrickNodes + kBrick * threadIdx.x;
   float vmin = acc[0], vmax = acc[0];
 #pragma unroll

@@ -1,7 +1,8 @@
 // One row of 8 nodes of a brick's colour field, gathered from the particle
-// grid: the body of the GPU's gather (colour_field.cu, one thread per row) and,
-// called on the host, what cuda_mesh_twins_test holds against the CPU's
-// ColourFieldBuilder without a GPU. The twin of mesh::gather_brick
+// grid: what the GPU's gather computes (colour_field.cu, one thread per row,
+// each warp's 32 rows reading the particles together, gather_row_as_warp,
+// which adds the same terms in the same order) and, called on the host, what
+// cuda_mesh_twins_test holds against the CPU's ColourFieldBuilder without a GPU. The twin of mesh::gather_brick
 // (src/mesh/colour_field.cpp) restricted to row (j, k): the same particles in
 // the same order, the same clamped poly6 terms.
 #pragma once

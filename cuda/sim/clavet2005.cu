@@ -112,9 +112,7 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
     p.x_list[i] = record(xi);
   }
   p.density[i] = rho;
-  p.near_density[i] = rho_near;
-  p.pressure[i] = c.stiffness * (rho - c.pressure_density);
-  p.near_pressure[i] = c.near_stiffness * rho_near;
+  p.pressures[i] = make_float2(c.stiffness * (rho - c.pressure_density), c.near_stiffness * rho_near);
 }
 
 __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
@@ -123,7 +121,8 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   float moved2 = 0.0f, list_moved2 = 0.0f;
   if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
-  const float Pi = p.pressure[i], Pni = p.near_pressure[i];
+  const float2 Pi2 = p.pressures[i];
+  const float Pi = Pi2.x, Pni = Pi2.y;
   const float dt2 = dt * dt, half_dt2 = 0.5f * dt2;
   const float4 ni = c.csf_force > 0.0f ? p.normal[i] : make_float4(0.0f, 0.0f, 0.0f, 0.0f);
   const bool surface = ni.w > 0.0f;
@@ -136,7 +135,8 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
     if (w == 0.0f) return;
     const float3 e = unit_or_z(d, r, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
-    const float push = half_dt2 * ((Pi + __ldg(&p.pressure[j])) * w + (Pni + __ldg(&p.near_pressure[j])) * w * w);
+    const float2 Pj = __ldg(&p.pressures[j]);
+    const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);
     dx -= push * e;
     if (surface) {
       // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.

@@ -146,9 +146,8 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   for (float4** a : {&particles_.x, &particles_.v, &particles_.x_pred, &particles_.x_relaxed, &g.x_alt, &g.v_alt}) {
     *a = memory_.device_array<float4>(n);
   }
-  for (float** a : {&particles_.density, &particles_.near_density, &particles_.pressure, &particles_.near_pressure}) {
-    *a = memory_.device_array<float>(n);
-  }
+  particles_.density = memory_.device_array<float>(n);
+  particles_.pressures = memory_.device_array<float2>(n);
   particles_.close = memory_.device_array<uint32_t>(static_cast<size_t>(n) * kCloseSlots);
   particles_.close_count = memory_.device_array<uint32_t>(n);
   particles_.x_list = memory_.device_array<float4>(n);

@@ -93,9 +93,8 @@ struct DeviceParticles {
   float4* x_relaxed = nullptr;  // after the relaxation displacement
   uint32_t* id = nullptr;
   float* density = nullptr;
-  float* near_density = nullptr;
-  float* pressure = nullptr;
-  float* near_pressure = nullptr;
+  // (P, P_near) of the density pass: one 8-byte read per neighbour in the relaxation.
+  float2* pressures = nullptr;
   // Surface tension only: the unit colour gradient n̂ and the surface weight ω
   // (x, y, z, w), and |G| (surface_tension.hpp), from the density pass.
   float4* normal = nullptr;
