@@ -131,60 +131,38 @@ __global__ void slots_kernel(const int32_t* flags, const int32_t* scan, int bric
 // is one gather_row skips for every row of the warp.
 __device__ inline void gather_row_as_warp(const ParticleGrid& g, float h, float scale, const BrickLattice& f, int brick,
                                           int j, int k, int k_first, float acc[kBrick]) {
-  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
-  const float lo[3] = {f.origin[0] + f.cell * static_cast<float>(bi * kBrick),
-                       f.origin[1] + f.cell * static_cast<float>(bj * kBrick),
-                       f.origin[2] + f.cell * static_cast<float>(bk * kBrick)};
-  const float span = f.cell * (kBrick - 1);
-  int c0[3], c1[3];
-  for (int a = 0; a < 3; ++a) {
-    c0[a] = cell_along(lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
-    c1[a] = cell_along(lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
-  }
-  const float inv_cell = 1.0f / f.cell;
-  const float hr = h * inv_cell;
-  const float hr2 = hr * hr;
-  const float inv_hr2 = 1.0f / hr2;
-  const float last = static_cast<float>(kBrick - 1);
+  const BrickReach b = brick_reach(g, h, f, brick);
+  const float hr = b.hr, last = static_cast<float>(kBrick - 1);
   const unsigned lane = threadIdx.x & 31u;
 #pragma unroll
   for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
-  for (int ck = c0[2]; ck <= c1[2]; ++ck) {
-    for (int cj = c0[1]; cj <= c1[1]; ++cj) {
-      const int row = g.dims[0] * (cj + g.dims[1] * ck);
-      const uint32_t begin = g.cell_start[row + c0[0]], end = g.cell_start[row + c1[0] + 1];
-      for (uint32_t base = begin; base < end; base += 32) {
-        const uint32_t s = base + lane;
-        float px = 0.0f, py = 0.0f, pz = 0.0f;
-        int rows = 0;  // gather_row's j0, j1, k0, k1 of the particle, 4 bits each
-        bool near = false;
-        if (s < end) {
-          const float4 q = g.sorted[s];
-          px = (q.x - lo[0]) * inv_cell, py = (q.y - lo[1]) * inv_cell, pz = (q.z - lo[2]) * inv_cell;
-          const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
-          const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
-          rows = (j0 & 15) | (j1 & 15) << 4 | (k0 & 15) << 8 | (k1 & 15) << 12;
-          near = j0 <= j1 && k0 <= k_first + 3 && k1 >= k_first && !(px + hr < 0.0f || px - hr > last);
-        }
-        for (unsigned mask = __ballot_sync(0xffffffffu, near); mask != 0; mask &= mask - 1) {
-          const int t = __ffs(mask) - 1;
-          const float qx = __shfl_sync(0xffffffffu, px, t), qy = __shfl_sync(0xffffffffu, py, t),
-                      qz = __shfl_sync(0xffffffffu, pz, t);
-          const int r = __shfl_sync(0xffffffffu, rows, t);
-          if (j < (r & 15) || j > (r >> 4 & 15) || k < (r >> 8 & 15) || k > (r >> 12 & 15)) continue;
-          const float dz = static_cast<float>(k) - qz, dy = static_cast<float>(j) - qy;
-          const float r2yz = dy * dy + dz * dz;
-          if (r2yz >= hr2) continue;
-#pragma unroll
-          for (int i = 0; i < kBrick; ++i) {
-            const float dx = static_cast<float>(i) - qx;
-            const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
-            acc[i] += scale * w * w * w;
-          }
-        }
+  for_each_cell_row(g, b, [&](uint32_t begin, uint32_t end) {
+    for (uint32_t base = begin; base < end; base += 32) {
+      const uint32_t s = base + lane;
+      float px = 0.0f, py = 0.0f, pz = 0.0f;
+      int rows = 0;  // gather_row's j0, j1, k0, k1 of the particle, 4 bits each
+      bool near = false;
+      if (s < end) {
+        const float4 q = g.sorted[s];
+        px = (q.x - b.lo[0]) * b.inv_cell, py = (q.y - b.lo[1]) * b.inv_cell, pz = (q.z - b.lo[2]) * b.inv_cell;
+        const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
+        const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
+        rows = (j0 & 15) | (j1 & 15) << 4 | (k0 & 15) << 8 | (k1 & 15) << 12;
+        near = j0 <= j1 && k0 <= k_first + 3 && k1 >= k_first && !(px + hr < 0.0f || px - hr > last);
+      }
+      for (unsigned mask = __ballot_sync(0xffffffffu, near); mask != 0; mask &= mask - 1) {
+        const int t = __ffs(mask) - 1;
+        const float qx = __shfl_sync(0xffffffffu, px, t), qy = __shfl_sync(0xffffffffu, py, t),
+                    qz = __shfl_sync(0xffffffffu, pz, t);
+        const int r = __shfl_sync(0xffffffffu, rows, t);
+        if (j < (r & 15) || j > (r >> 4 & 15) || k < (r >> 8 & 15) || k > (r >> 12 & 15)) continue;
+        const float dz = static_cast<float>(k) - qz, dy = static_cast<float>(j) - qy;
+        const float r2yz = dy * dy + dz * dz;
+        if (r2yz >= b.hr2) continue;
+        add_row_terms(qx, r2yz, b.inv_hr2, scale, acc);
       }
     }
-  }
+  });
 }
 
 // mesh::gather_brick (colour_field.cpp) with one thread per row (j, k) of the

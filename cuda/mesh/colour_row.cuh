@@ -17,47 +17,75 @@ __host__ __device__ inline int cell_along(float x, float origin, float inv_cell,
   return f >= 0.0f ? (f < static_cast<float>(dims) ? static_cast<int>(f) : dims - 1) : 0;
 }
 
+// What a brick's rows share: the brick's corner, the particle grid's cells
+// that reach it, and h in node units.
+struct BrickReach {
+  float lo[3];
+  int c0[3], c1[3];
+  float inv_cell, hr, hr2, inv_hr2;
+};
+
+__host__ __device__ inline BrickReach brick_reach(const ParticleGrid& g, float h, const BrickLattice& f, int brick) {
+  BrickReach b;
+  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
+  b.lo[0] = f.origin[0] + f.cell * static_cast<float>(bi * kBrick);
+  b.lo[1] = f.origin[1] + f.cell * static_cast<float>(bj * kBrick);
+  b.lo[2] = f.origin[2] + f.cell * static_cast<float>(bk * kBrick);
+  const float span = f.cell * (kBrick - 1);
+  for (int a = 0; a < 3; ++a) {
+    b.c0[a] = cell_along(b.lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
+    b.c1[a] = cell_along(b.lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
+  }
+  b.inv_cell = 1.0f / f.cell;
+  b.hr = h * b.inv_cell;
+  b.hr2 = b.hr * b.hr;
+  b.inv_hr2 = 1.0f / b.hr2;
+  return b;
+}
+
+// f(begin, end) for each row of particle-grid cells that reaches the brick
+// (increasing k, then j): the sorted particles' index range of that row.
+template <class F>
+__host__ __device__ inline void for_each_cell_row(const ParticleGrid& g, const BrickReach& b, F&& f) {
+  for (int ck = b.c0[2]; ck <= b.c1[2]; ++ck) {
+    for (int cj = b.c0[1]; cj <= b.c1[1]; ++cj) {
+      const int row = g.dims[0] * (cj + g.dims[1] * ck);
+      f(g.cell_start[row + b.c0[0]], g.cell_start[row + b.c1[0] + 1]);
+    }
+  }
+}
+
+// A particle at x = px (node units) and squared distance r2yz from the row's
+// line: its clamped poly6 terms added to the row's 8 nodes.
+__host__ __device__ inline void add_row_terms(float px, float r2yz, float inv_hr2, float scale, float acc[kBrick]) {
+#pragma unroll
+  for (int i = 0; i < kBrick; ++i) {
+    const float dx = static_cast<float>(i) - px;
+    const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
+    acc[i] += scale * w * w * w;
+  }
+}
+
 // acc[i] = c_s at node (i, j, k) of linear brick `brick`; scale = V · W_cs(0, h).
 __host__ __device__ inline void gather_row(const ParticleGrid& g, float h, float scale, const BrickLattice& f, int brick,
                                            int j, int k, float acc[kBrick]) {
-  const int bi = brick % f.dims[0], bj = (brick / f.dims[0]) % f.dims[1], bk = brick / (f.dims[0] * f.dims[1]);
-  const float lo[3] = {f.origin[0] + f.cell * static_cast<float>(bi * kBrick),
-                       f.origin[1] + f.cell * static_cast<float>(bj * kBrick),
-                       f.origin[2] + f.cell * static_cast<float>(bk * kBrick)};
-  const float span = f.cell * (kBrick - 1);
-  int c0[3], c1[3];
-  for (int a = 0; a < 3; ++a) {
-    c0[a] = cell_along(lo[a] - h, g.origin[a], g.inv_cell, g.dims[a]);
-    c1[a] = cell_along(lo[a] + span + h, g.origin[a], g.inv_cell, g.dims[a]);
-  }
-  const float inv_cell = 1.0f / f.cell;
-  const float hr = h * inv_cell;
-  const float hr2 = hr * hr;
-  const float inv_hr2 = 1.0f / hr2;
+  const BrickReach b = brick_reach(g, h, f, brick);
+  const float hr = b.hr;
 #pragma unroll
   for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
-  for (int ck = c0[2]; ck <= c1[2]; ++ck) {
-    for (int cj = c0[1]; cj <= c1[1]; ++cj) {
-      const int row = g.dims[0] * (cj + g.dims[1] * ck);
-      const uint32_t begin = g.cell_start[row + c0[0]], end = g.cell_start[row + c1[0] + 1];
-      for (uint32_t s = begin; s < end; ++s) {
-        const float4 q = g.sorted[s];  // on the GPU the same address across the block: one broadcast read
-        const float px = (q.x - lo[0]) * inv_cell, py = (q.y - lo[1]) * inv_cell, pz = (q.z - lo[2]) * inv_cell;
-        const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
-        const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
-        if (k < k0 || k > k1 || j < j0 || j > j1 || px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1)) continue;
-        const float dz = static_cast<float>(k) - pz, dy = static_cast<float>(j) - py;
-        const float r2yz = dy * dy + dz * dz;
-        if (r2yz >= hr2) continue;
-#pragma unroll
-        for (int i = 0; i < kBrick; ++i) {
-          const float dx = static_cast<float>(i) - px;
-          const float w = fmaxf(0.0f, 1.0f - (r2yz + dx * dx) * inv_hr2);
-          acc[i] += scale * w * w * w;
-        }
-      }
+  for_each_cell_row(g, b, [&](uint32_t begin, uint32_t end) {
+    for (uint32_t s = begin; s < end; ++s) {
+      const float4 q = g.sorted[s];
+      const float px = (q.x - b.lo[0]) * b.inv_cell, py = (q.y - b.lo[1]) * b.inv_cell, pz = (q.z - b.lo[2]) * b.inv_cell;
+      const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
+      const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
+      if (k < k0 || k > k1 || j < j0 || j > j1 || px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1)) continue;
+      const float dz = static_cast<float>(k) - pz, dy = static_cast<float>(j) - py;
+      const float r2yz = dy * dy + dz * dz;
+      if (r2yz >= b.hr2) continue;
+      add_row_terms(px, r2yz, b.inv_hr2, scale, acc);
     }
-  }
+  });
 }
 
 }  // namespace arfluid::cuda::mesh
