@@ -77,5 +77,11 @@ int main(int argc, char** argv) {
     std::printf("%.2f %.1f %.1f %.3f(%.3f) %.4f %.4f %.3f %d  KE %.5f PEadh %.5f PEg %.5f\n", sim.time_s(), clus, onb, width / (2 * R), w95 / (2 * R), zmax - top, vrms, vm, sim.last_step().substeps, 0.5 * vrms * vrms, pe, pg);
     std::fflush(stdout);
   }
+  {  // the cap's contact angle from its height H (top centre + s/2) and the drop's volume V = πH²(3R_c − H)/3
+    double zt = -1e9; { auto x = sim.positions(); std::vector<double> zs; for (size_t i = 0; i < n; ++i) zs.push_back(x[i].z()); std::sort(zs.begin(), zs.end()); zt = zs[static_cast<size_t>(0.995 * (n - 1))]; }
+    const double H = zt - top + 0.5 * s, V = 4.0 / 3.0 * M_PI * R * R * R, Rc = (3 * V / (M_PI * H * H) + H) / 3;
+    std::printf("# cap: H %.2f mm (99.5%% top + s/2), theta %.0f deg (cap) %.0f deg (puddle, 2 asin(H/(2 l_c))); puddle 2 l_c sin(theta/2) = %.2f mm\n", 1000 * H, 180 / M_PI * std::acos(1 - H / Rc), 360 / M_PI * std::asin(std::min(1.0, H / (2 * std::sqrt(0.072 / (1000 * 9.81))))),
+                2000 * std::sqrt(0.072 / (1000 * 9.81)) * std::sin(theta * M_PI / 360));
+  }
   std::printf("# final: cluster %.1f%% onbox %.1f%% width %.2f mm = %.3f x 2R (95%%: %.3f), vrms %.4f\n", clus, onb, 1000 * width, width / (2 * R), w95 / (2 * R), vrms);
 }
