@@ -25,6 +25,17 @@ __device__ inline float surface_weight(float g) {
   return fminf(fmaxf((g - g0) / g0, 0.0f), 1.0f);
 }
 
+// A candidate farther than r_max (by its squared distance, before any square
+// root): one whose every term is exactly zero (w = 1 − r/h ≤ 0 past h, and not
+// listed past the lists' radius), skipped so that the ~3/4 of a grid search's
+// candidates beyond reach cost a load and a dot product. The bound is widened
+// by 1e-5 so that no candidate a term would count is skipped: the sums, and
+// the lists, are the same bits as without the test.
+__device__ inline bool beyond(float3 d, float r_max) {
+  const float bound = r_max * (1.0f + 1e-5f);
+  return dot(d, d) > bound * bound;
+}
+
 __device__ inline float3 unit_or_z(float3 d, float r, float min_r, uint32_t j, uint32_t i) {
   if (r > min_r) return (1.0f / r) * d;
   return make_float3(0.0f, 0.0f, j > i ? 1.0f : -1.0f);
@@ -48,6 +59,7 @@ __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, De
       for_each_candidate(g, xi, c.h, [&](uint32_t j) {
         if (j == static_cast<uint32_t>(i)) return;
         const float3 d = xyz(__ldg(&p.x[j])) - xi;
+        if (beyond(d, c.h)) return;
         const float r = norm(d);
         const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
         if (w == 0.0f) return;
@@ -78,9 +90,11 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   uint32_t listed = 0;
   float rho = 0.0f, rho_near = 0.0f;
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
-  const float reach = (make_lists ? list_radius : c.h) + drift_reach(totals);
+  const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
+  const float reach = counted + drift_reach(totals);
   for_each_close(p, c, g, i, xi, reach, !make_lists && lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
+    if (beyond(d, counted)) return;
     const float r = norm(d);
     if (make_lists && r < list_radius) {
       if (listed < kCloseSlots) p.close[close_slot(p, i, listed)] = j;
@@ -131,6 +145,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   float knum = 0.0f, kden = 0.0f;
   for_each_close(p, c, g, i, xi, c.h + drift_reach(totals), lists_fresh(totals, c), [&](uint32_t j) {
     const float3 d = xyz(__ldg(&p.x_pred[j])) - xi;
+    if (beyond(d, c.h)) return;
     const float r = norm(d);
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
     if (w == 0.0f) return;
