@@ -8,7 +8,8 @@
 //   number_bricks         slots in linear brick order (CUB exclusive scan), the active list
 //   gather_colour_field   per stored brick, one thread per row of 8 nodes, gathering
 //                         c_s = Σ V W_cs from the particle cells within h (same order of
-//                         terms as the CPU), and the brick's value range
+//                         terms as the CPU; each warp's rows read the candidates together,
+//                         one a lane, and share them by shuffles), and the brick's value range
 // All enqueue on `stream`; nothing waits.
 #pragma once
 
