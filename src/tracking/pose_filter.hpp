@@ -492,12 +492,16 @@ class PoseFilter {
   State imm_prediction(std::int64_t t_ns) const noexcept {
     State pred[kMaxModels];
     double c[kMaxModels];
+    predicted_probabilities(c);
+    for (int j = 0; j < nm(); ++j) pred[j] = propagate_model(m_[j], t_ns, j);
+    return mix(pred, c, nm(), most_probable(c));
+  }
+  // c_j = sum_i pi_ij mu_i: each model's probability before the measurement.
+  void predicted_probabilities(double* c) const noexcept {
     for (int j = 0; j < nm(); ++j) {
-      pred[j] = propagate_model(m_[j], t_ns, j);
       c[j] = 0;
       for (int i = 0; i < nm(); ++i) c[j] += transition(i, j) * mu_[i];
     }
-    return mix(pred, c, nm(), most_probable(c));
   }
 
   UpdateResult update_imm(std::int64_t t_ns, const Pose& measured, const Matrix6d& R) noexcept {
@@ -510,10 +514,9 @@ class PoseFilter {
     const int n = nm();
     // Mixing: c_j = sum_i pi_ij mu_i, mu_i|j = pi_ij mu_i / c_j.
     double c[kMaxModels];
+    predicted_probabilities(c);
     State pred[kMaxModels];
     for (int j = 0; j < n; ++j) {
-      c[j] = 0;
-      for (int i = 0; i < n; ++i) c[j] += transition(i, j) * mu_[i];
       double w[kMaxModels];
       for (int i = 0; i < n; ++i) w[i] = transition(i, j) * mu_[i] / c[j];
       pred[j] = propagate_model(mix(m_, w, n, j), t_ns, j);
