@@ -94,14 +94,15 @@ struct LivePipeline::Impl {
     scenes.emplace_back(options.scene, options.scene_name);
     for (const auto& more : options.more_scenes) scenes.push_back(more);
     // Every scene checked before start, its backend too (--backend cuda that cannot run is refused here).
+    std::string first_backend;
     for (const auto& [desc, name] : scenes) {
-      sim::pick_backend(options.sim_backend, desc);
+      const std::string backend = sim::pick_backend(options.sim_backend, desc).name;
+      if (first_backend.empty()) first_backend = backend;
       sim::Simulation(live_scene(desc), name);
     }
     using MeshThread = LiveOptions::MeshThread;
     mesh_threaded = realtime && (options.mesh_thread == MeshThread::kOn ||
-                                 (options.mesh_thread == MeshThread::kAuto &&
-                                  sim::pick_backend(options.sim_backend, options.scene).name == "cuda"));
+                                 (options.mesh_thread == MeshThread::kAuto && first_backend == "cuda"));
     load_scene(0, 0);
     frames.connect(&pose.doorbell());
     to_render.connect(&render.doorbell());
