@@ -132,7 +132,7 @@ __global__ void slots_kernel(const int32_t* flags, const int32_t* scan, int bric
 __device__ inline void gather_row_as_warp(const ParticleGrid& g, float h, float scale, const BrickLattice& f, int brick,
                                           int j, int k, int k_first, float acc[kBrick]) {
   const BrickReach b = brick_reach(g, h, f, brick);
-  const float hr = b.hr, last = static_cast<float>(kBrick - 1);
+  const float hr = b.hr;
   const unsigned lane = threadIdx.x & 31u;
 #pragma unroll
   for (int i = 0; i < kBrick; ++i) acc[i] = 0.0f;
@@ -145,17 +145,16 @@ __device__ inline void gather_row_as_warp(const ParticleGrid& g, float h, float 
       if (s < end) {
         const float4 q = g.sorted[s];
         px = (q.x - b.lo[0]) * b.inv_cell, py = (q.y - b.lo[1]) * b.inv_cell, pz = (q.z - b.lo[2]) * b.inv_cell;
-        const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
-        const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
-        rows = (j0 & 15) | (j1 & 15) << 4 | (k0 & 15) << 8 | (k1 & 15) << 12;
-        near = j0 <= j1 && k0 <= k_first + 3 && k1 >= k_first && !(px + hr < 0.0f || px - hr > last);
+        const RowRange rr = rows_reached(py, pz, hr);
+        rows = (rr.j0 & 15) | (rr.j1 & 15) << 4 | (rr.k0 & 15) << 8 | (rr.k1 & 15) << 12;
+        near = rr.j0 <= rr.j1 && rr.k0 <= k_first + 3 && rr.k1 >= k_first && reaches_along_x(px, hr);
       }
       for (unsigned mask = __ballot_sync(0xffffffffu, near); mask != 0; mask &= mask - 1) {
         const int t = __ffs(mask) - 1;
         const float qx = __shfl_sync(0xffffffffu, px, t), qy = __shfl_sync(0xffffffffu, py, t),
                     qz = __shfl_sync(0xffffffffu, pz, t);
         const int r = __shfl_sync(0xffffffffu, rows, t);
-        if (j < (r & 15) || j > (r >> 4 & 15) || k < (r >> 8 & 15) || k > (r >> 12 & 15)) continue;
+        if (!RowRange{r & 15, r >> 4 & 15, r >> 8 & 15, r >> 12 & 15}.holds(j, k)) continue;
         const float dz = static_cast<float>(k) - qz, dy = static_cast<float>(j) - qy;
         const float r2yz = dy * dy + dz * dz;
         if (r2yz >= b.hr2) continue;

@@ -55,6 +55,23 @@ __host__ __device__ inline void for_each_cell_row(const ParticleGrid& g, const B
   }
 }
 
+// The rows (j, k) of a brick that a particle at node coordinates (py, pz)
+// may reach (h = hr nodes), clamped to the brick; empty where j0 > j1 or k0 > k1.
+struct RowRange {
+  int j0, j1, k0, k1;
+  __host__ __device__ bool holds(int j, int k) const { return j >= j0 && j <= j1 && k >= k0 && k <= k1; }
+};
+
+__host__ __device__ inline RowRange rows_reached(float py, float pz, float hr) {
+  return {max(0, static_cast<int>(ceilf(py - hr))), min(kBrick - 1, static_cast<int>(floorf(py + hr))),
+          max(0, static_cast<int>(ceilf(pz - hr))), min(kBrick - 1, static_cast<int>(floorf(pz + hr)))};
+}
+
+// Whether a particle at node coordinate px reaches the brick's nodes along x.
+__host__ __device__ inline bool reaches_along_x(float px, float hr) {
+  return !(px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1));
+}
+
 // A particle at x = px (node units) and squared distance r2yz from the row's
 // line: its clamped poly6 terms added to the row's 8 nodes.
 __host__ __device__ inline void add_row_terms(float px, float r2yz, float inv_hr2, float scale, float acc[kBrick]) {
@@ -77,9 +94,7 @@ __host__ __device__ inline void gather_row(const ParticleGrid& g, float h, float
     for (uint32_t s = begin; s < end; ++s) {
       const float4 q = g.sorted[s];
       const float px = (q.x - b.lo[0]) * b.inv_cell, py = (q.y - b.lo[1]) * b.inv_cell, pz = (q.z - b.lo[2]) * b.inv_cell;
-      const int k0 = max(0, static_cast<int>(ceilf(pz - hr))), k1 = min(kBrick - 1, static_cast<int>(floorf(pz + hr)));
-      const int j0 = max(0, static_cast<int>(ceilf(py - hr))), j1 = min(kBrick - 1, static_cast<int>(floorf(py + hr)));
-      if (k < k0 || k > k1 || j < j0 || j > j1 || px + hr < 0.0f || px - hr > static_cast<float>(kBrick - 1)) continue;
+      if (!rows_reached(py, pz, hr).holds(j, k) || !reaches_along_x(px, hr)) continue;
       const float dz = static_cast<float>(k) - pz, dy = static_cast<float>(j) - py;
       const float r2yz = dy * dy + dz * dz;
       if (r2yz >= b.hr2) continue;
