@@ -17,7 +17,8 @@ PROGRAMS="cuda_device_test cuda_sim_test cuda_mesh_test arfluid_cuda_sim_bench a
 if [[ ${1:-} == --pack ]]; then  # here: copy the built programs, stripped, into $2
   mkdir -p "$2"
   for p in $PROGRAMS; do
-    f=$(find build-cuda-core -name "$p" -type f -perm -u+x | head -1)
+    # Not from a folder of packed programs (carry, carry-base, ...) inside the build.
+    f=$(find build-cuda-core -path 'build-cuda-core/carry*' -prune -o -name "$p" -type f -perm -u+x -print | head -1)
     [[ -n $f ]] || { echo "no $p in build-cuda-core"; exit 1; }
     strip -o "$2/$p" "$f"
   done
