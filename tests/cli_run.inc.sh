@@ -40,7 +40,7 @@ expect run_sigint_complete 0 "" -- bash -c \
 
 # --reconnect: a source that ends (or fails) is opened again and the frame ids go on.
 "$ARFLUID" run --headless --out "$run_tmp/rec" --frames 10 --reconnect 0.1 "${small[@]}" >"$run_tmp/rec.log" 2>&1 &
-pid=$!; wait_for_handlers $pid; sleep 3; kill -INT $pid; wait $pid
+pid=$!; wait_for_handlers $pid; wait_for_file "$run_tmp/rec/frame_000016.png" 60; kill -INT $pid; wait $pid
 expect run_reconnect_reopened 0 "source reopened [1-9][0-9]* times \(last lost: synthetic camera: end of script after 10 frames\)" -- cat "$run_tmp/rec.log"
 expect run_reconnect_ids_go_on 0 "" -- test -s "$run_tmp/rec/frame_000015.png"
 expect run_reconnect_bad 2 "--reconnect" -- "$ARFLUID" run --reconnect -1 --headless --out "$run_tmp/x"

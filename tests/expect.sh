@@ -32,3 +32,11 @@ wait_for_handlers() {  # wait_for_handlers PID: until it catches SIGINT (SigCgt 
     sleep 0.05
   done
 }
+
+wait_for_file() {  # wait_for_file PATH SECONDS: until PATH exists, at most SECONDS (a loaded machine renders slower)
+  local i
+  for i in $(seq $(($2 * 20))); do
+    [[ -e $1 ]] && return
+    sleep 0.05
+  done
+}
