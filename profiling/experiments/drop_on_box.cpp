@@ -7,6 +7,9 @@
 // session 13)", reverted after it; CSS and NOFLIP only in the four-lane pass: ARFLUID_FOUR_LANES=1).
 // CLA*, WALLDYN* and the cap / puddle angles printed at the end: st/pair4 (profiling/sim.md, "Issue 16, session 14, round 2").
 // WALLASYM, WALLPOS, WALLSOFT, CSKIN, SOLID_FRICTION, CL_SLIP, FALLG: st/pair5 (profiling/sim.md, "Issue 16, session 15, round 3").
+// CA, CA_EX, CA_LINE, CA_SURFW, CA_SLIP, CA_ZONE, NAVIER: st/pair7 (profiling/sim.md, "Issue 16, session 16, round 5"); a fall of
+// 0.0003 places the drop (no impact); OBLATE=a starts it as an oblate spheroid of radii (a, a, R³/a²).
+// Round 6 (profiling/sim.md, "Issue 16, session 16, round 6"): KNEAR=0.01 (k_near ≈ 0) and yield_probe.cpp, on round 5's hooks (ae9c2b4).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +40,10 @@ int main(int argc, char** argv) {
   if (!std::getenv("NOBOX")) sc.solids = {box};
   const float top = std::getenv("NOBOX") ? 0.0f : top0;
   sc.drops = {Drop{Vector3f(0.0007f, -0.0003f, top + fall + R), Vector3f::Constant(R)}};
+  if (std::getenv("OBLATE")) {  // the same volume as an oblate spheroid of radii (a, a, R³/a²) resting at the fall's height (round 5)
+    const float a = env("OBLATE", R), c = R * R * R / (a * a);
+    sc.drops = {Drop{Vector3f(0.0007f, -0.0003f, top + fall + c), Vector3f(a, a, c)}};
+  }
   if (std::getenv("VLIN")) sc.fluid.viscosity_linear = env("VLIN", 0);
   if (std::getenv("VQUAD")) sc.fluid.viscosity_quadratic = env("VQUAD", 0);
   if (std::getenv("SIGMA")) sc.fluid.surface_tension = env("SIGMA", 0.072f);
