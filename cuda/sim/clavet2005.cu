@@ -54,23 +54,18 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
   return make_float3(0.0f, 0.0f, j > i ? 1.0f : -1.0f);
 }
 
-// How far beyond h the passes at x_pred look: the prediction's largest drift
-// from the positions the grid was built at.
-__device__ inline float drift_reach(const DeviceTotals* totals) {
-  return sqrtf(__uint_as_float(totals->drift2_bits));
-}
-
+// The neighbours at x come from the last substep's lists (or its grid, with
+// the reach widened by the motion since), before this substep's sort.
 __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
                                              DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  float drift2 = 0.0f;
+  const bool fresh = lists_fresh_counted(totals, c);
   if (i < p.n) {
     const float3 xi = xyz(p.x[i]), vi = xyz(p.v[i]);
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_candidate_at(g, xi, c.h, p.x, [&](uint32_t j, float3 xj) {
-        if (j == static_cast<uint32_t>(i)) return;
+      for_each_close(p, c, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
         const float3 d = xj - xi;
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
@@ -86,10 +81,7 @@ __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, De
     const float3 v_new = vi + dv + dt * make_float3(c.gravity[0], c.gravity[1], c.gravity[2]);
     const float3 x_new = xi + dt * v_new;
     p.x_pred[i] = record(x_new);
-    const float3 moved = x_new - xi;
-    drift2 = dot(moved, moved);
   }
-  max_float(&totals->drift2_bits, drift2);
 }
 
 // The first kStagedSlots entries of a list being made are kept in shared
@@ -102,20 +94,21 @@ constexpr uint32_t kStagedSlots = 48;
 // writes the close lists (close_lists.cuh); the others read them where fresh.
 template <bool MakeLists>
 __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
-                                 const DeviceTotals* totals) {
+                                 DeviceTotals* totals) {
   constexpr bool make_lists = MakeLists;
   __shared__ uint32_t staged[MakeLists ? kStagedSlots : 1][kBlock];
+  const bool fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= p.n) return;
   const float3 xi = xyz(p.x_pred[i]);
   const bool tension = c.csf_force > 0.0f;
-  const float list_radius = c.h + list_margin(totals, c);
+  const float list_radius = c.h + totals->list_margin;
   uint32_t listed = 0;
   float rho = 0.0f, rho_near = 0.0f;
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
-  const float reach = counted + drift_reach(totals);
-  for_each_close(p, c, g, i, xi, reach, !make_lists && lists_fresh(totals, c), p.x_pred, [&](uint32_t j, float3 xj) {
+  const float reach = counted + list_drift(totals);
+  for_each_close(p, c, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, counted)) return;
     const Separation sep = separation(d);
@@ -161,7 +154,8 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
 __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                                 float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  float moved2 = 0.0f, list_moved2 = 0.0f;
+  const bool fresh = lists_fresh_counted(totals, c);
+  float moved2 = 0.0f;
   if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
   const float2 Pi2 = p.pressures[i];
@@ -172,7 +166,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, c, g, i, xi, c.h + drift_reach(totals), lists_fresh(totals, c), p.x_pred,
+  for_each_close(p, c, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, c.h)) return;
@@ -206,30 +200,24 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
     dx += (half_dt2 * (Pi * z.z + Pni * z.w) - dt2_adhesion * adhesion) * n;
   });
   p.x_relaxed[i] = record(xi + dx);
-  const float3 moved = xi + dx - xyz(p.x[i]);
-  moved2 = dot(moved, moved);
   const float3 off_list = xi + dx - xyz(p.x_list[i]);
-  list_moved2 = dot(off_list, off_list);
+  moved2 = dot(off_list, off_list);
   }
-  // Their own fields: this kernel's search reads drift2 and list_drift2.
+  // Its own field: this kernel's search reads drift2.
   max_float(&totals->relaxed_drift2_bits, moved2);
-  max_float(&totals->relaxed_list_drift2_bits, list_moved2);
 }
 
-__global__ void start_substep_drift_kernel(DeviceTotals* totals) {
-  // The last substep's lists: how far its last relaxation took the particles from them.
-  totals->last_list_drift2_bits = max(totals->list_drift2_bits, totals->relaxed_list_drift2_bits);
+__global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
+  // drift2 is still how far the last substep took the particles from the last lists.
+  totals->list_margin = next_list_margin(totals, c);
   totals->drift2_bits = 0;
   totals->relaxed_drift2_bits = 0;
-  totals->list_drift2_bits = 0;
-  totals->relaxed_list_drift2_bits = 0;
 }
 
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
-  totals->drift2_bits = max(totals->drift2_bits, totals->relaxed_drift2_bits);  // non-negative floats order as their bits
   // The lists are judged by where the particles are now: the last pass's motion from them.
-  totals->list_drift2_bits = totals->relaxed_list_drift2_bits;
-  totals->relaxed_list_drift2_bits = 0;
+  totals->drift2_bits = totals->relaxed_drift2_bits;
+  totals->relaxed_drift2_bits = 0;
 }
 
 }  // namespace
@@ -241,7 +229,7 @@ void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const 
 }
 
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
-               const DeviceTotals* totals, bool make_lists, cudaStream_t stream) {
+               DeviceTotals* totals, bool make_lists, cudaStream_t stream) {
   if (make_lists) {
     densities_kernel<true><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
   } else {
@@ -256,8 +244,8 @@ void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, con
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
-void start_substep_drift(DeviceTotals* totals, cudaStream_t stream) {
-  start_substep_drift_kernel<<<1, 1, 0, stream>>>(totals);
+void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
+  start_lists_kernel<<<1, 1, 0, stream>>>(totals, c);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -1,12 +1,11 @@
 // Clavet, Beaudoin, Poulin 2005 on the device: the GPU twins of the passes of
 // src/sim/clavet2005.hpp, one thread per particle in gather form (particle i
 // reads the others and writes only its own result), so a run gives the same
-// bits every time. The neighbours are searched on the cell grid built at the
-// substep's start positions x (neighbour_grid.hpp); the passes at the
-// predicted positions widen their reach by the prediction's largest drift,
-// read on the device, so every pair within h is seen without a rebuild test
-// or a round trip to the host. The substep's first density pass also keeps
-// each particle's close list, which the later passes read (close_lists.cuh).
+// bits every time. The neighbours come from the close lists (close_lists.cuh)
+// made by the first density pass on the grid sorted at the predicted
+// positions (neighbour_grid.hpp), or from that grid with the reach widened by
+// the motion since, read on the device, so every pair within h is seen
+// without a round trip to the host.
 #pragma once
 
 #include <cuda_runtime_api.h>
@@ -16,7 +15,8 @@
 namespace arfluid::cuda::sim {
 
 // Alg. 1 lines 2-8: v += Δt g − ½ Σ_j Δt (1 − q)(σ u + β u²) r̂ over approaching
-// pairs (u = (v_i − v_j)·r̂ > 0), x_pred = x + Δt v; drift2 ← max |x_pred − x|².
+// pairs (u = (v_i − v_j)·r̂ > 0), x_pred = x + Δt v; the neighbours at x from
+// the last substep's lists and grid, before this substep's sort.
 void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
                            DeviceTotals* totals, cudaStream_t stream);
 
@@ -25,23 +25,23 @@ void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const 
 // pass): also the close lists and x_list (close_lists.cuh); otherwise the
 // neighbours come from the lists where they are still fresh.
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
-               const DeviceTotals* totals, bool make_lists, cudaStream_t stream);
+               DeviceTotals* totals, bool make_lists, cudaStream_t stream);
 
 // Alg. 2, second loop: x_relaxed = x_pred
 //   − ½ Δt² Σ_j [(P_i + P_j)(1 − q) + (P_near_i + P_near_j)(1 − q)²] r̂_ij
 //   + Δt² Σ_walls [P_i G_wall + P_near_i G_wall_near] n_wall.
-// relaxed_drift2 ← max |x_relaxed − x|², relaxed_list_drift2 ← max |x_relaxed − x_list|².
+// relaxed_drift2 ← max |x_relaxed − x_list|².
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
 
-// At a substep's start: last_list_drift2 ← the last substep's farthest motion
-// from its lists (it sets this substep's margin), and the drifts zeroed.
-void start_substep_drift(DeviceTotals* totals, cudaStream_t stream);
+// After the sort, before the pass that makes the lists: list_margin ← the
+// margin of the lists about to be made, from drift2 (how far the last
+// substep took the particles from the last lists), and the drifts zeroed.
+void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream);
 
 // Before a further relaxation pass of the substep (which reads x_pred, the
-// caller having swapped in the last pass's x_relaxed): drift2 ← max(drift2,
-// relaxed_drift2), so the passes' grid search reaches as far as the particles went,
-// and list_drift2 ← relaxed_list_drift2, which says whether the lists still hold.
+// caller having swapped in the last pass's x_relaxed): drift2 ← relaxed_drift2,
+// which says whether the lists still hold and how far a grid search must reach.
 void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim

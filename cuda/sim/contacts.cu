@@ -17,7 +17,7 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
                                                DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   uint32_t touched = 0, inside = 0, bad_id = 0xffffffffu;
-  float speed2 = 0.0f;
+  float speed2 = 0.0f, drift2 = 0.0f;
   if (i < p.n) {
     float3 x = xyz(p.x_relaxed[i]);
     float3 v = (1.0f / dt) * (x - xyz(p.x[i]));
@@ -29,10 +29,13 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
     if (!finite3(x) || !finite3(v)) bad_id = p.id[i];
     p.x[i] = record(x);
     p.v[i] = record(v);
+    const float3 off_list = x - xyz(p.x_list[i]);
+    drift2 = dot(off_list, off_list);
   }
   add_count(&totals->contacts, touched);
   add_count(&totals->penetrations, inside);
   max_float(&totals->speed2_bits, speed2);
+  max_float(&totals->drift2_bits, drift2);  // the next substep's prediction reads the lists at x
   min_id(&totals->first_bad_id, bad_id);
 }
 

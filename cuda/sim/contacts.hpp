@@ -4,8 +4,9 @@
 // (two passes over solids and container faces: onto a skin of 10⁻³ spacing,
 // the approaching normal velocity relative to the wall bounced by the
 // restitution, the tangential part kept by 1 − friction), then the counts,
-// the top speed and the NaN check into `totals`; x and v become the next
-// substep's.
+// the top speed, the NaN check and the farthest motion from the close lists
+// (drift2, which the caller zeroes with speed2) into `totals`; x and v become
+// the next substep's.
 #pragma once
 
 #include <cuda_runtime_api.h>

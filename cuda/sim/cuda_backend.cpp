@@ -143,7 +143,8 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
 
   const int n = static_cast<int>(setup.state.size());
   particles_.n = n;
-  for (float4** a : {&particles_.x, &particles_.v, &particles_.x_pred, &particles_.x_relaxed, &g.x_alt, &g.v_alt}) {
+  for (float4** a : {&particles_.x, &particles_.v, &particles_.x_pred, &particles_.x_relaxed, &g.x_alt, &g.x_pred_alt,
+                     &g.v_alt}) {
     *a = memory_.device_array<float4>(n);
   }
   particles_.density = memory_.device_array<float>(n);
@@ -191,14 +192,16 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   ARFLUID_CUDA_CHECK(cudaMemcpyAsync(particles_.v, v_host_, n * sizeof(float4), cudaMemcpyHostToDevice, stream_));
   ARFLUID_CUDA_CHECK(cudaMemcpyAsync(particles_.id, id_host_, n * sizeof(uint32_t), cudaMemcpyHostToDevice, stream_));
 
-  // The densities of the initial lattice, so densities() means something before the first step.
+  // The densities of the initial lattice, so densities() means something
+  // before the first step, and the first lists, made at x.
   reset_totals_field(0, sizeof(DeviceTotals), 0);
   begin_substep(setup.solids);
   begin_step();
-  sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
   ARFLUID_CUDA_CHECK(cudaMemcpyAsync(particles_.x_pred, particles_.x, n * sizeof(float4), cudaMemcpyDeviceToDevice, stream_));
+  sort_by_cell();
   densities();
   wait();
+  grid_builds_ = 0;
 }
 
 CudaBackend::~CudaBackend() {
@@ -213,8 +216,8 @@ void CudaBackend::reset_totals_field(size_t offset, size_t bytes, int value) {
 }
 
 void CudaBackend::begin_step() {
-  // All but last_list_drift2 (the last field), which carries the lists' margin from step to step.
-  reset_totals_field(0, offsetof(DeviceTotals, last_list_drift2_bits), 0);
+  // The step's counts; the drifts and the margin carry the lists from step to step.
+  reset_totals_field(0, offsetof(DeviceTotals, first_bad_id), 0);
   reset_totals_field(offsetof(DeviceTotals, first_bad_id), sizeof(uint32_t), 0xff);
 }
 
@@ -226,20 +229,17 @@ void CudaBackend::begin_substep(std::span<const host::Solid> solids) {
 void CudaBackend::run(const std::function<void()>& passes) { passes(); }
 
 void CudaBackend::viscosity_and_predict(float dt) {
+  predict(dt);
   sort_by_cell();
-  predict_on_grid(dt);
 }
+
+void CudaBackend::predict(float dt) { sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_); }
 
 void CudaBackend::sort_by_cell() {
   sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
-  ++grid_builds_;
-}
-
-void CudaBackend::predict_on_grid(float dt) {
-  // The drifts: this substep's alone (the last one's sets the lists' margin).
-  start_substep_drift(totals_, stream_);
+  start_lists(totals_, params_, stream_);
   relaxed_ = false;
-  sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_);
+  ++grid_builds_;
 }
 
 void CudaBackend::springs(float) {
@@ -262,7 +262,8 @@ void CudaBackend::relaxation_displacements(float dt) {
 }
 
 void CudaBackend::velocities_and_contacts(float dt) {
-  reset_totals_field(offsetof(DeviceTotals, speed2_bits), sizeof(uint32_t), 0);
+  static_assert(offsetof(DeviceTotals, drift2_bits) == offsetof(DeviceTotals, speed2_bits) + sizeof(uint32_t));
+  reset_totals_field(offsetof(DeviceTotals, speed2_bits), 2 * sizeof(uint32_t), 0);
   sim::velocities_and_contacts(particles_, params_, boundaries_, dt, totals_, stream_);
 }
 
@@ -277,6 +278,16 @@ host::StepTotals CudaBackend::end_step() {
   t.penetrations = totals_host_->penetrations;
   t.first_bad_id = totals_host_->first_bad_id;
   return t;
+}
+
+CudaBackend::ListState CudaBackend::list_state() {
+  DeviceTotals t{};
+  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(totals_host_, totals_, sizeof(DeviceTotals), cudaMemcpyDeviceToHost, stream_));
+  wait();
+  t = *totals_host_;
+  float drift2 = 0;
+  std::memcpy(&drift2, &t.drift2_bits, sizeof drift2);
+  return {t.list_margin / params_.h, std::sqrt(drift2) / params_.h, t.grid_passes};
 }
 
 void CudaBackend::download(host::FluidState& s) {

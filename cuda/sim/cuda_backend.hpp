@@ -2,9 +2,11 @@
 // particles live on the GPU, each pass is a kernel of cuda/sim/ (the twin of
 // the CPU file of the same name), all enqueued on one stream.
 //
-// Neighbour search: the grid is rebuilt (sorted by cell) at the start of every
-// substep, and the passes walk its cells; no lists, no rebuild test, so no
-// substep waits for the host. The host waits once per scene step, for the
+// Neighbour search: after the prediction (which reads the last substep's
+// lists) the particles are sorted by the cells of their predicted positions,
+// the first density pass makes the close lists on that grid, and the later
+// pair passes read them while they hold (close_lists.cuh), all tested on the
+// device, so no substep waits for the host. The host waits once per scene step, for the
 // step's totals (contacts, penetrations, top speed, the first non-finite id),
 // and when it reads the particles (download). Device memory is allocated once,
 // for the scene's particles and grid; every CUDA call and launch is checked
@@ -75,7 +77,7 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   void upload_velocities(const arfluid::sim::FluidState& state) override;
   void wait() override;
   uint64_t list_builds() const override { return grid_builds_; }
-  float list_skin() const override { return 0.0f; }  // no lists: the grid is rebuilt every substep
+  float list_skin() const override { return 0.0f; }  // no Verlet skin: the grid is rebuilt every substep
   void set_pair_pass_observer(arfluid::sim::PairPassObserver f) override;
 
   // Whether the later pair passes of a substep read the close lists (the
@@ -83,12 +85,22 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   // bits either way, which a test checks.
   void use_close_lists(bool on) { params_.close_lists = on ? 1 : 0; }
 
+  // The close lists as the device sees them now (waits for the stream), for
+  // benchmarks: the margin they were made with and the farthest any particle
+  // has moved from them (both in h), and the pair passes so far that found
+  // them stale and searched the grid.
+  struct ListState {
+    float margin_over_h = 0, drift_over_h = 0;
+    uint32_t grid_passes = 0;
+  };
+  ListState list_state();
+
   // The stream every pass is enqueued on (benchmarks record events on it).
   cudaStream_t stream() const { return stream_; }
-  // viscosity_and_predict(dt) is sort_by_cell() then predict_on_grid(dt):
-  // apart, for benchmarks that time the grid rebuild and each pass alone.
+  // viscosity_and_predict(dt) is predict(dt) then sort_by_cell():
+  // apart, for benchmarks that time each pass and the grid rebuild alone.
+  void predict(float dt);
   void sort_by_cell();
-  void predict_on_grid(float dt);
   // The particles' positions on the device (x, y, z of float4 records, in the
   // grid's order, which is also the host state's), for the GPU mesher; current
   // once wait() or end_step() has returned.

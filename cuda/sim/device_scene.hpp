@@ -3,8 +3,8 @@
 // parameters. Shared by the host side (cuda_backend.cpp, compiled by the C++
 // compiler) and the kernels (*.cu), so both agree on one layout.
 //
-// Particles are kept sorted by grid cell, re-sorted at the start of every
-// substep (neighbour_grid.cu); positions and velocities are float4 records
+// Particles are kept sorted by grid cell, re-sorted at the predicted
+// positions in every substep (neighbour_grid.cu); positions and velocities are float4 records
 // (x, y, z, 0) so a neighbour is one 16-byte load.
 #pragma once
 
@@ -72,23 +72,26 @@ struct DeviceParams {
 
 // Reductions of a substep or step, integer atomics only (maxima of
 // non-negative floats as their bit patterns), so they are the same every run.
+// The close lists and the grid are made at the same positions, x_list (the
+// predicted positions after the sort), and kept until the next substep's
+// prediction has read them (close_lists.cuh); the drifts measure the motion
+// from there.
 struct DeviceTotals {
   unsigned long long contacts;
   unsigned long long penetrations;
-  uint32_t speed2_bits;   // max |v|² at the end of the last substep
-  uint32_t drift2_bits;   // max |x_pred − x|² of this substep's prediction
   uint32_t first_bad_id;  // lowest id gone non-finite (0xffffffff: none)
-  uint32_t relaxed_drift2_bits;  // max |x_relaxed − x|² of this substep's relaxation passes so far
-  uint32_t list_drift2_bits;          // max |x_pred − x_list|²: the close lists hold while 2√ ≤ margin
-  uint32_t relaxed_list_drift2_bits;  // max |x_relaxed − x_list|² of the last relaxation pass
-  uint32_t last_list_drift2_bits;     // the previous substep's farthest motion from its lists (sets the margin)
+  uint32_t speed2_bits;   // max |v|² at the end of the last substep
+  uint32_t drift2_bits;   // max |x − x_list|² of the positions the next pair pass reads
+  uint32_t relaxed_drift2_bits;  // max |x_relaxed − x_list|² of the last relaxation pass
+  float list_margin;             // the margin m the lists were made with: they hold while 2√drift2 ≤ m
+  uint32_t grid_passes;          // pair passes that found the lists stale and searched the grid (since the start)
 };
 
 // The particle arrays (device pointers), in sorted order.
 struct DeviceParticles {
   int n = 0;
   float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next
-  float4* v = nullptr;     // velocities at the substep's start
+  float4* v = nullptr;     // velocities at the substep's start; the contacts pass writes the next
   float4* x_pred = nullptr;   // predicted positions (viscosity + prediction)
   float4* x_relaxed = nullptr;  // after the relaxation displacement
   uint32_t* id = nullptr;

@@ -1,8 +1,9 @@
 // The uniform grid on the device: the GPU twin of sim::NeighbourGrid
-// (src/sim/neighbour_grid.hpp), rebuilt at the start of every substep.
+// (src/sim/neighbour_grid.hpp), rebuilt in every substep at the predicted
+// positions, where the close lists are then made (close_lists.cuh).
 //
-// Cell index of every particle, a stable CUB radix sort of (cell, index)
-// pairs, each cell's first sorted index (a binary search per cell, so an empty
+// Cell index of every particle's predicted position, a stable CUB radix sort
+// of (cell, index) pairs, each cell's first sorted index (a binary search per cell, so an empty
 // region costs one thread per cell, not one thread looping over it), then the
 // particle arrays re-ordered by cell for coalesced neighbour reads. Within a
 // cell particles keep their previous order, so the layout, and every sum over
@@ -30,6 +31,7 @@ struct GridBuffers {
   void* sort_temp = nullptr;
   size_t sort_temp_bytes = 0;
   float4* x_alt = nullptr;  // re-order targets, swapped with the particles' arrays
+  float4* x_pred_alt = nullptr;
   float4* v_alt = nullptr;
   uint32_t* id_alt = nullptr;
 };
@@ -37,8 +39,8 @@ struct GridBuffers {
 // Bytes of CUB scratch the sort of n keys of `key_bits` bits needs.
 size_t sort_temp_bytes(int n, int key_bits);
 
-// Bins p.x into the grid's cells, sorts by cell and re-orders x, v and id
-// (p's pointers trade places with the buffers' alternates). Enqueued on `stream`.
+// Bins p.x_pred into the grid's cells, sorts by cell and re-orders x, x_pred,
+// v and id (p's pointers trade places with the buffers' alternates). Enqueued on `stream`.
 void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim

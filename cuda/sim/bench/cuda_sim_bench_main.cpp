@@ -115,6 +115,8 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
   const int substeps = sim.last_step().substeps;
   const PairCounts pairs = count_pairs(sim);
   const float dt = static_cast<float>(1.0 / scene.rate / substeps);
+  auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
+  const uint32_t grid_passes_before = backend.list_state().grid_passes;
   const double probe = event_ms(stream, [&] { sim.substep(dt); });
   const int per_batch = std::max(1, static_cast<int>(20.0 / std::max(probe, 1e-4)));
   std::vector<double> substep_ms, step_ms;
@@ -127,6 +129,11 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     substep_ms.push_back(ms / per_batch);
     spent += ms;
   }
+  const arfluid::cuda::sim::CudaBackend::ListState lists = backend.list_state();
+  const int list_passes = 2 * sim.parameters().relaxation_passes;  // the pair passes but the one that makes the lists
+  std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes searched the grid\n",
+              sim.particle_count(), lists.margin_over_h, lists.drift_over_h, lists.grid_passes - grid_passes_before,
+              static_cast<size_t>(list_passes) * (1 + static_cast<size_t>(per_batch) * substep_ms.size()));
   spent = 0;
   while (step_ms.size() < 5 || spent < 0.5 * budget_ms) {
     const double ms = event_ms(stream, [&] { sim.step(); });
@@ -134,10 +141,9 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     spent += ms;
   }
   // Where a substep's time goes: events between its launch groups, in the
-  // order Simulation::substep enqueues them (sort, viscosity + prediction,
+  // order Simulation::substep enqueues them (viscosity + prediction, sort,
   // `relaxation_passes` × (densities, relaxation at its strength √κ_m Δt),
   // velocities + contacts), waited for once at the end; medians over 50 substeps.
-  auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
   const int passes = sim.parameters().relaxation_passes;
   const std::vector<float> kappa = arfluid::sim::relaxation_weights(passes);
   const int marks = 4 + 2 * passes;
@@ -148,9 +154,9 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     int m = 0;
     auto mark = [&] { ARFLUID_CUDA_CHECK(cudaEventRecord(events[static_cast<size_t>(m++)], stream)); };
     mark();
-    backend.sort_by_cell();
+    backend.predict(dt);
     mark();
-    backend.predict_on_grid(dt);
+    backend.sort_by_cell();
     mark();
     for (int pass = 0; pass < passes; ++pass) {
       backend.densities();
@@ -168,7 +174,7 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     }
   }
   for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventDestroy(e));
-  std::printf("%10zu passes of one substep (ms, median of 50): sort %.4f, viscosity+predict %.4f", sim.particle_count(),
+  std::printf("%10zu passes of one substep (ms, median of 50): viscosity+predict %.4f, sort %.4f", sim.particle_count(),
               median(part_ms[0]), median(part_ms[1]));
   for (int pass = 0; pass < passes; ++pass) {
     std::printf(", densities %.4f, relaxation %.4f", median(part_ms[static_cast<size_t>(2 + 2 * pass)]),
@@ -207,7 +213,7 @@ int main(int argc, char** argv) {
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
       std::printf("bench cuda sim: cells of h\n");
       for (size_t n : counts) bench(n, seconds, rate, {1});
-      for (float factor : {4.0f, 6.0f}) {
+      for (float factor : {2.2f, 4.0f}) {
         std::printf("bench cuda sim: list margin %.1f times the last substep's motion\n", factor);
         for (size_t n : counts) bench(n, seconds, rate, {2, factor});
       }
