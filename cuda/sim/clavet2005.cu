@@ -65,7 +65,7 @@ __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, De
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_close(p, c, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
+      for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
         const float3 d = xj - xi;
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
@@ -108,7 +108,7 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
   const float reach = counted + list_drift(totals);
-  for_each_close(p, c, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
+  for_each_close(p, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, counted)) return;
     const Separation sep = separation(d);
@@ -166,7 +166,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, c, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
+  for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, c.h)) return;

@@ -36,14 +36,13 @@ inline constexpr uint32_t kNoList = 0xffffffffu;
 // The margin's bounds, in h.
 inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;
 
-// m of the next lists, from how far the particles moved from the last ones (drift2).
-__device__ inline float next_list_margin(const DeviceTotals* totals, const DeviceParams& c) {
-  const float last = sqrtf(__uint_as_float(totals->drift2_bits));
-  return fminf(fmaxf(c.list_margin_factor * last, kMinListMargin * c.h), kMaxListMargin * c.h);
-}
-
 // How far the positions the next pass reads lie from the lists' and the grid's.
 __device__ inline float list_drift(const DeviceTotals* totals) { return sqrtf(__uint_as_float(totals->drift2_bits)); }
+
+// m of the next lists, from how far the particles moved from the last ones (drift2).
+__device__ inline float next_list_margin(const DeviceTotals* totals, const DeviceParams& c) {
+  return fminf(fmaxf(c.list_margin_factor * list_drift(totals), kMinListMargin * c.h), kMaxListMargin * c.h);
+}
 
 // The lists hold every pair within h at the positions the passes now read.
 __device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParams& c) {
@@ -66,8 +65,8 @@ __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t 
 // x: its list where `fresh` and it has one, else the grid's candidates within
 // `reach`. Both read four neighbours ahead (visit_four, grid_search.cuh).
 template <class F>
-__device__ inline void for_each_close(const DeviceParticles& p, const DeviceParams& c, const DeviceGrid& g, int i,
-                                      float3 xi, float reach, bool fresh, const float4* x, F&& f) {
+__device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
+                                      bool fresh, const float4* x, F&& f) {
   const uint32_t count = fresh ? p.close_count[i] : kNoList;
   if (count != kNoList) {
     visit_by_fours(0, count, [&](uint32_t k) { return load(&p.close[close_slot(p, i, k)]); }, x, f);
