@@ -32,6 +32,14 @@ std::vector<float4> samples(const std::vector<host::WallSample>& table) {
   return out;
 }
 
+// A float the device kept as its bit pattern (DeviceTotals' maxima).
+float float_of_bits(uint32_t bits) {
+  static_assert(sizeof(float) == sizeof(uint32_t));
+  float f = 0;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
 std::string device_line() {
   int device = 0, driver = 0, runtime = 0;
   ARFLUID_CUDA_CHECK(cudaGetDevice(&device));
@@ -267,27 +275,25 @@ void CudaBackend::velocities_and_contacts(float dt) {
   sim::velocities_and_contacts(particles_, params_, boundaries_, dt, totals_, stream_);
 }
 
-host::StepTotals CudaBackend::end_step() {
+const DeviceTotals& CudaBackend::read_totals() {
   ARFLUID_CUDA_CHECK(cudaMemcpyAsync(totals_host_, totals_, sizeof(DeviceTotals), cudaMemcpyDeviceToHost, stream_));
   wait();
+  return *totals_host_;
+}
+
+host::StepTotals CudaBackend::end_step() {
+  const DeviceTotals& d = read_totals();
   host::StepTotals t;
-  const uint32_t bits = totals_host_->speed2_bits;
-  static_assert(sizeof(float) == sizeof(uint32_t));
-  std::memcpy(&t.speed2, &bits, sizeof bits);
-  t.contacts = totals_host_->contacts;
-  t.penetrations = totals_host_->penetrations;
-  t.first_bad_id = totals_host_->first_bad_id;
+  t.speed2 = float_of_bits(d.speed2_bits);
+  t.contacts = d.contacts;
+  t.penetrations = d.penetrations;
+  t.first_bad_id = d.first_bad_id;
   return t;
 }
 
 CudaBackend::ListState CudaBackend::list_state() {
-  DeviceTotals t{};
-  ARFLUID_CUDA_CHECK(cudaMemcpyAsync(totals_host_, totals_, sizeof(DeviceTotals), cudaMemcpyDeviceToHost, stream_));
-  wait();
-  t = *totals_host_;
-  float drift2 = 0;
-  std::memcpy(&drift2, &t.drift2_bits, sizeof drift2);
-  return {t.list_margin / params_.h, std::sqrt(drift2) / params_.h, t.grid_passes};
+  const DeviceTotals& d = read_totals();
+  return {d.list_margin / params_.h, std::sqrt(float_of_bits(d.drift2_bits)) / params_.h, d.grid_passes};
 }
 
 void CudaBackend::download(host::FluidState& s) {

@@ -118,6 +118,8 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
     T* pinned_array(size_t count);
   };
   void reset_totals_field(size_t offset, size_t bytes, int value);
+  // The totals copied to pinned host memory, once the stream has run up to here.
+  const DeviceTotals& read_totals();
 
   Allocations memory_;
   cudaStream_t stream_ = nullptr;
