@@ -19,6 +19,20 @@ constexpr float kMinSeparation = 1e-5f;
 
 int blocks(int n) { return (n + kBlock - 1) / kBlock; }
 
+// Each pair pass has two kernels over one body. As compiled without bounds
+// they take 51–61 registers a thread, so an SM holds 8–9 blocks of them
+// (50–56 % occupancy), which leaves the passes waiting on their loads once
+// every SM has several waves of blocks to run (Nsight Compute,
+// profiling/cuda.md, session 17). For such scenes (CudaOptions::wide_particles
+// and more) the `wide` kernels are built for kWideBlocks blocks an SM: ptxas keeps
+// them to 48 registers (the relaxation spills a few to the L1), and the
+// list-making pass stages 32 slots in shared memory instead of 48. At 1 M
+// particles: 1.60 against 1.69 ms a substep; at 100 k the spills cost more
+// than the occupancy gives (0.44 against 0.37–0.41 ms), so smaller scenes
+// keep the kernels without bounds.
+constexpr int kWideBlocks = 10;
+bool wide(const DeviceParticles& p, const DeviceParams& c) { return p.n >= c.wide_particles; }
+
 // ω = clamp((|G| − g₀)/g₀, 0, 1): csf::surface_weight on the device.
 __device__ inline float surface_weight(float g) {
   constexpr float g0 = arfluid::sim::csf::kSurfaceGradient;
@@ -56,8 +70,8 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
 
 // The neighbours at x come from the last substep's lists (or its grid, with
 // the reach widened by the motion since), before this substep's sort.
-__global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
-                                             DeviceTotals* totals) {
+__device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
+                                                           DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   const bool fresh = lists_fresh_counted(totals, c);
   if (i < p.n) {
@@ -87,15 +101,18 @@ __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, De
 // The first kStagedSlots entries of a list being made are kept in shared
 // memory, one column a thread (bank = thread, whatever the entry), and
 // written out after the search slot by slot, where a warp's 32 stores are one
-// line (close_slot); written as found, each store went to its own line.
-constexpr uint32_t kStagedSlots = 48;
+// line (close_slot); written as found, each store went to its own line. 48
+// slots (24 KB a block) hold nearly every list; the wide kernel keeps 32
+// (16 KB), so that kWideBlocks blocks fit in an SM's shared memory.
+constexpr uint32_t kStagedSlots = 48, kWideStagedSlots = 32;
 
 // MakeLists: the substep's first density pass, which searches the grid and
 // writes the close lists (close_lists.cuh); the others read them where fresh.
-template <bool MakeLists>
-__global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
-                                 DeviceTotals* totals) {
+template <bool MakeLists, uint32_t StagedSlots>
+__device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                               DeviceTotals* totals) {
   constexpr bool make_lists = MakeLists;
+  constexpr uint32_t kStagedSlots = StagedSlots;
   __shared__ uint32_t staged[MakeLists ? kStagedSlots : 1][kBlock];
   const bool fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -151,8 +168,8 @@ __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c
   p.pressures[i] = make_float2(c.stiffness * (rho - c.pressure_density), c.near_stiffness * rho_near);
 }
 
-__global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
-                                                float dt, DeviceTotals* totals) {
+__device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p, DeviceGrid g, DeviceParams c,
+                                                              DeviceBoundaries b, float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   const bool fresh = lists_fresh_counted(totals, c);
   float moved2 = 0.0f;
@@ -207,6 +224,35 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
   max_float(&totals->relaxed_drift2_bits, moved2);
 }
 
+// The kernels, each body without bounds and as the wide build.
+__global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
+                                             DeviceTotals* totals) {
+  viscosity_and_predict_body(p, g, c, dt, totals);
+}
+__global__ void __launch_bounds__(kBlock, kWideBlocks)
+    viscosity_and_predict_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt, DeviceTotals* totals) {
+  viscosity_and_predict_body(p, g, c, dt, totals);
+}
+template <bool MakeLists>
+__global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                 DeviceTotals* totals) {
+  densities_body<MakeLists, kStagedSlots>(p, g, c, b, totals);
+}
+template <bool MakeLists>
+__global__ void __launch_bounds__(kBlock, kWideBlocks)
+    densities_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b, DeviceTotals* totals) {
+  densities_body<MakeLists, kWideStagedSlots>(p, g, c, b, totals);
+}
+__global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                                float dt, DeviceTotals* totals) {
+  relaxation_displacements_body(p, g, c, b, dt, totals);
+}
+__global__ void __launch_bounds__(kBlock, kWideBlocks)
+    relaxation_displacements_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b, float dt,
+                                         DeviceTotals* totals) {
+  relaxation_displacements_body(p, g, c, b, dt, totals);
+}
+
 __global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
   // drift2 is still how far the last substep took the particles from the last lists.
   totals->list_margin = next_list_margin(totals, c);
@@ -224,14 +270,23 @@ __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
 
 void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
                            DeviceTotals* totals, cudaStream_t stream) {
-  viscosity_and_predict_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
+  if (wide(p, c)) {
+    viscosity_and_predict_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
+  } else {
+    viscosity_and_predict_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
+  }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
                DeviceTotals* totals, bool make_lists, cudaStream_t stream) {
-  if (make_lists) {
+  const bool w = wide(p, c);
+  if (make_lists && w) {
+    densities_wide_kernel<true><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
+  } else if (make_lists) {
     densities_kernel<true><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
+  } else if (w) {
+    densities_wide_kernel<false><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
   } else {
     densities_kernel<false><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
   }
@@ -240,7 +295,11 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream) {
-  relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
+  if (wide(p, c)) {
+    relaxation_displacements_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
+  } else {
+    relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
+  }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -132,6 +132,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.max_curvature = 1.0f / sp.h;
   params_.close_lists = 1;
   params_.list_margin_factor = options.list_margin_factor;
+  params_.wide_particles = options.wide_particles;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
   float cell = sp.h / static_cast<float>(std::max(options.cells_per_h, 1));

@@ -43,9 +43,13 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // profiling/cuda.md; 1: cells of h, 27 or more searched).
 // list_margin_factor: the close lists' margin over the farthest any particle
 // moved from the last substep's lists (close_lists.cuh).
+// wide_particles: from this many particles on, the pair passes run kernels
+// built for more blocks an SM (fewer registers; clavet2005.cu): faster at
+// 1 M particles, slower at 100 k (profiling/cuda.md, session 17).
 struct CudaOptions {
   int cells_per_h = 2;
   float list_margin_factor = 2.5f;
+  int wide_particles = 1 << 18;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {

@@ -68,6 +68,7 @@ struct DeviceParams {
   float min_curvature_support, max_curvature;
   int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
   float list_margin_factor;  // the lists' margin over the last substep's farthest motion from them
+  int wide_particles;        // from this many particles on, the pair passes run their wide kernels (CudaOptions)
 };
 
 // Reductions of a substep or step, integer atomics only (maxima of

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -217,6 +218,10 @@ int main(int argc, char** argv) {
         std::printf("bench cuda sim: list margin %.1f times the last substep's motion\n", factor);
         for (size_t n : counts) bench(n, seconds, rate, {2, factor});
       }
+      std::printf("bench cuda sim: the wide pair kernels at every count\n");
+      for (size_t n : counts) bench(n, seconds, rate, {2, 2.5f, 0});
+      std::printf("bench cuda sim: the pair kernels without bounds at every count\n");
+      for (size_t n : counts) bench(n, seconds, rate, {2, 2.5f, std::numeric_limits<int>::max()});
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());
