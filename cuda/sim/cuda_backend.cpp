@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -135,7 +136,9 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.wide_particles = options.wide_particles;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
-  float cell = sp.h / static_cast<float>(std::max(options.cells_per_h, 1));
+  const bool wide = static_cast<int64_t>(setup.state.size()) >= options.wide_particles;
+  const int cells_per_h = options.cells_per_h > 0 ? options.cells_per_h : (wide ? 1 : 2);
+  float cell = sp.h / static_cast<float>(cells_per_h);
   const Eigen::Vector3f lo = setup.container.min - Eigen::Vector3f::Constant(sp.h);
   const Eigen::Vector3f extent = setup.container.max - setup.container.min + Eigen::Vector3f::Constant(2 * sp.h);
   for (;;) {

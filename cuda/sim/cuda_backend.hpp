@@ -39,15 +39,17 @@ DeviceSolid device_solid(const arfluid::sim::Solid& s);
 std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 
 // How the backend lays out its search. cells_per_h: the grid's cells per h
-// along an axis (2, the default, measured faster at 1 M particles:
-// profiling/cuda.md; 1: cells of h, 27 or more searched).
+// along an axis (1: cells of h, 27 or more searched; 2: halves of h); 0, the
+// default, takes 1 for scenes of wide_particles and more and 2 below: with
+// the wide kernels 1.557 against 1.605 ms a substep at 1 M particles, at
+// 100 k 0.38 against 0.36 (profiling/cuda.md, session 17).
 // list_margin_factor: the close lists' margin over the farthest any particle
 // moved from the last substep's lists (close_lists.cuh).
 // wide_particles: from this many particles on, the pair passes run kernels
 // built for more blocks an SM (fewer registers; clavet2005.cu): faster at
 // 1 M particles, slower at 100 k (profiling/cuda.md, session 17).
 struct CudaOptions {
-  int cells_per_h = 2;
+  int cells_per_h = 0;
   float list_margin_factor = 2.5f;
   int wide_particles = 1 << 18;
 };

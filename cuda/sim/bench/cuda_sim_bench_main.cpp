@@ -212,16 +212,18 @@ int main(int argc, char** argv) {
     for (size_t n : counts) bench(n, seconds, rate, {});
     // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
-      std::printf("bench cuda sim: cells of h\n");
-      for (size_t n : counts) bench(n, seconds, rate, {1});
+      for (int cells : {1, 2}) {
+        std::printf("bench cuda sim: cells of h/%d at every count\n", cells);
+        for (size_t n : counts) bench(n, seconds, rate, {cells});
+      }
       for (float factor : {2.2f, 4.0f}) {
         std::printf("bench cuda sim: list margin %.1f times the last substep's motion\n", factor);
-        for (size_t n : counts) bench(n, seconds, rate, {2, factor});
+        for (size_t n : counts) bench(n, seconds, rate, {0, factor});
       }
       std::printf("bench cuda sim: the wide pair kernels at every count\n");
-      for (size_t n : counts) bench(n, seconds, rate, {2, 2.5f, 0});
+      for (size_t n : counts) bench(n, seconds, rate, {0, 2.5f, 0});
       std::printf("bench cuda sim: the pair kernels without bounds at every count\n");
-      for (size_t n : counts) bench(n, seconds, rate, {2, 2.5f, std::numeric_limits<int>::max()});
+      for (size_t n : counts) bench(n, seconds, rate, {0, 2.5f, std::numeric_limits<int>::max()});
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());

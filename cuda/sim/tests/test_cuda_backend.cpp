@@ -233,21 +233,26 @@ TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
 // picks them by default, where lists overflow the 32 staged slots.
 TEST(CudaSim, WideKernelsGiveTheSameBits) {
   REQUIRE_GPU();
-  auto run = [](int wide_particles) {
-    Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-      arfluid::cuda::sim::CudaOptions options;
-      options.wide_particles = wide_particles;
-      return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
-    });
-    run_steps(gpu, 40);
-    return by_id(gpu);
-  };
-  const ById a = run(arfluid::cuda::sim::CudaOptions{}.wide_particles), b = run(0);
-  ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.x.size()));
-  ASSERT_EQ(a.x.size(), b.x.size());
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
-  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
-  EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0) << "densities";
+  for (int cells_per_h : {1, 2}) {
+    auto run = [=](int wide_particles) {
+      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
+        arfluid::cuda::sim::CudaOptions options;
+        options.cells_per_h = cells_per_h;
+        options.wide_particles = wide_particles;
+        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
+      });
+      run_steps(gpu, 40);
+      return by_id(gpu);
+    };
+    const ById a = run(arfluid::cuda::sim::CudaOptions{}.wide_particles), b = run(0);
+    ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.x.size()));
+    ASSERT_EQ(a.x.size(), b.x.size());
+    const std::string layout = "cells of h/" + std::to_string(cells_per_h);
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, " << layout;
+    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, " << layout;
+    EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0)
+        << "densities, " << layout;
+  }
 }
 
 // --backend: auto takes the GPU where there is one; without, auto says why
