@@ -60,6 +60,7 @@ BenchResult bench_substeps(size_t particles, double seconds, const BackendFactor
   const int per_batch = std::max(1, static_cast<int>(0.05 / std::max(probe, 1e-7)));
   std::vector<double> batch_ms;
   const uint64_t builds_before = sim.list_builds();
+  r.timed_from_s = sim.time_s() + dt;  // after the probe substep
   const auto start = clock::now();
   while (batch_ms.size() < 5 || std::chrono::duration<double>(clock::now() - start).count() < seconds) {
     const auto t0 = clock::now();
@@ -70,6 +71,7 @@ BenchResult bench_substeps(size_t particles, double seconds, const BackendFactor
   r.ms_per_substep = median(batch_ms);
   r.batches = static_cast<int>(batch_ms.size());
   r.list_builds_per_100 = 100.0 * static_cast<double>(sim.list_builds() - builds_before) / (static_cast<double>(r.batches) * per_batch);
+  r.timed_to_s = r.timed_from_s + static_cast<double>(r.batches) * per_batch * dt;
   return r;
 }
 
@@ -82,14 +84,14 @@ void print_bench_header(std::FILE* out) {
   std::fprintf(out, "bench sim: machine: %u logical CPUs, %s; solver threads: %d\n", std::thread::hardware_concurrency(),
                cpu_model().c_str(), threads);
   std::fprintf(out, "bench sim: step = one solver substep; a scene step (1/rate s) = 'sub/scene' substeps (CFL); medians\n");
-  std::fprintf(out, "%10s %12s %12s %18s %10s %15s %11s\n", "particles", "ms/step", "steps/s", "ns/particle-step", "sub/scene",
-               "scene steps/s", "builds/100");
+  std::fprintf(out, "%10s %12s %12s %18s %10s %15s %11s %13s\n", "particles", "ms/step", "steps/s", "ns/particle-step", "sub/scene",
+               "scene steps/s", "builds/100", "sim t (s)");
 }
 
 void print_bench_row(std::FILE* out, const BenchResult& r) {
-  std::fprintf(out, "%10zu %12.4f %12.1f %18.1f %10d %15.1f %11.1f\n", r.particles, r.ms_per_substep, 1e3 / r.ms_per_substep,
-               1e6 * r.ms_per_substep / static_cast<double>(r.particles), r.substeps_per_scene_step,
-               1e3 / (r.ms_per_substep * r.substeps_per_scene_step), r.list_builds_per_100);
+  std::fprintf(out, "%10zu %12.4f %12.1f %18.1f %10d %15.1f %11.1f %7.2f-%.2f\n", r.particles, r.ms_per_substep,
+               1e3 / r.ms_per_substep, 1e6 * r.ms_per_substep / static_cast<double>(r.particles), r.substeps_per_scene_step,
+               1e3 / (r.ms_per_substep * r.substeps_per_scene_step), r.list_builds_per_100, r.timed_from_s, r.timed_to_s);
   std::fflush(out);
 }
 

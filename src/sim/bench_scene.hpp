@@ -29,6 +29,11 @@ struct BenchResult {
   int substeps_per_scene_step = 0;
   int batches = 0;
   double list_builds_per_100 = 0;  // neighbour-list rebuilds per 100 timed substeps (Verlet lists)
+  // The stretch of the scene's simulated time the timed substeps covered (s):
+  // it starts after the 0.1 s warm-up and runs as far as the time budget
+  // allows, so a faster count times a later, more violent stretch of the dam
+  // break (the column's collapse, then the wave on the far wall).
+  double timed_from_s = 0, timed_to_s = 0;
 };
 
 // On the backend `backend` makes (the CPU's when empty); each batch ends by

@@ -132,9 +132,12 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
   }
   const arfluid::cuda::sim::CudaBackend::ListState lists = backend.list_state();
   const int list_passes = 2 * sim.parameters().relaxation_passes;  // the pair passes but the one that makes the lists
-  std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes searched the grid\n",
+  const size_t timed_substeps = 1 + static_cast<size_t>(per_batch) * substep_ms.size();
+  // The stretch of simulated time timed: after the warm-up, as far as the budget reaches (faster counts go further).
+  std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes searched the grid; "
+              "simulated t = %.2f-%.2f s\n",
               sim.particle_count(), lists.margin_over_h, lists.drift_over_h, lists.grid_passes - grid_passes_before,
-              static_cast<size_t>(list_passes) * (1 + static_cast<size_t>(per_batch) * substep_ms.size()));
+              static_cast<size_t>(list_passes) * timed_substeps, sim.time_s(), sim.time_s() + timed_substeps * dt);
   spent = 0;
   while (step_ms.size() < 5 || spent < 0.5 * budget_ms) {
     const double ms = event_ms(stream, [&] { sim.step(); });
