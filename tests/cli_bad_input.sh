@@ -272,6 +272,8 @@ num stress_seed_negative "$ARFLUID" stress --seed -1
 num stress_width_tiny "$ARFLUID" stress --width 10
 num bench_sim_particles_few "$ARFLUID" bench sim --particles 1000,5
 num bench_sim_seconds_inf "$ARFLUID" bench sim --seconds inf
+num bench_sim_warmup_negative "$ARFLUID" bench sim --warmup -1
+num bench_sim_warmup_nan "$ARFLUID" bench sim --warmup nan
 num bench_mesh_threads_negative "$ARFLUID" bench mesh --threads -1
 num bench_stage_rate_zero "$ARFLUID" bench stage --rate 0
 num bench_stage_mesh_every_zero "$ARFLUID" bench stage --mesh-every 0

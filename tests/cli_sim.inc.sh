@@ -52,5 +52,7 @@ expect sim_nan_reported 1 "non-finite .* at step [0-9]+ .*particle id [0-9]+" --
 expect sim_nan_keeps_dumps 0 "^[1-9][0-9]*$" -- bash -c "! ls -A '$sim_dir/blowup' | grep -q 'tmp$' && wc -l <'$sim_dir/blowup/particles_000000.csv' | grep -qx 109 && ls '$sim_dir/blowup' | wc -l"
 
 expect bench_sim_runs 0 "ns/particle-step" -- "$ARFLUID" bench sim --particles 200 --seconds 0.2
+# The row ends with the stretch of simulated time timed, which starts after --warmup.
+expect bench_sim_warmup 0 " 0\.5[0-9]-[0-9]+\.[0-9]{2}$" -- "$ARFLUID" bench sim --particles 200 --seconds 0.2 --warmup 0.5
 expect bench_sim_bad_count 2 "--particles" -- "$ARFLUID" bench sim --particles 0
 rm -rf "$sim_dir"

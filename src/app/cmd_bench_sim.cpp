@@ -1,10 +1,12 @@
 // `arfluid bench sim`: solver throughput at several particle counts.
 //
-//   arfluid bench sim [--particles 1000,10000,100000] [--seconds S] [--backend cpu|cuda|auto]
+//   arfluid bench sim [--particles 1000,10000,100000] [--seconds S] [--warmup S] [--backend cpu|cuda|auto]
 //
 // A "step" is ONE SOLVER SUBSTEP; the scene step of 1/rate s and its substep
-// count are printed beside it. The benchmark itself (scene, warm-up, batches,
-// medians) is sim/bench_scene.hpp. Threads: OpenMP's (OMP_NUM_THREADS; all
+// count are printed beside it, and the stretch of simulated time the timing
+// covered (after --warmup s of the dam break, 0.1 by default: a later warm-up
+// times the wave on the far wall instead of the column's collapse). The
+// benchmark itself (scene, warm-up, batches, medians) is sim/bench_scene.hpp. Threads: OpenMP's (OMP_NUM_THREADS; all
 // cores by default). The default backend is the CPU's; on CUDA each batch is
 // timed to its completion (the host waits for the GPU at the batch's end).
 // SIGINT/SIGTERM stop it after the count in hand: the rows measured are
@@ -27,6 +29,7 @@ namespace {
 struct BenchSimOptions {
   std::vector<long long> particles{1000, 10000, 100000};
   double seconds = 3.0;
+  double warmup = sim::kBenchWarmup;
   std::string backend = "cpu";
 };
 
@@ -48,7 +51,7 @@ int run_bench_sim(const BenchSimOptions& o) {
       return report_stopped("bench sim", std::to_string(done) + " of " + std::to_string(o.particles.size()) +
                                              " particle counts; the rows above are complete");
     std::string line;
-    const sim::BenchResult r = sim::bench_substeps(static_cast<size_t>(n), o.seconds, backend.factory, &line);
+    const sim::BenchResult r = sim::bench_substeps(static_cast<size_t>(n), o.seconds, backend.factory, &line, o.warmup);
     if (!described) std::printf("bench sim: backend %s\n", line.c_str());
     described = true;
     sim::print_bench_row(stdout, r);
@@ -67,6 +70,9 @@ void register_bench_sim(CLI::App& bench, CommandFn& run) {
   cmd->add_option("--particles", opts->particles, "Particle counts, comma-separated")->delimiter(',')->capture_default_str()
       ->check(integer_in(8, 20'000'000));
   cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str()->check(real_in(0, 3600, true));
+  cmd->add_option("--warmup", opts->warmup, "Simulated time run before the timing (s; at least one scene step)")
+      ->capture_default_str()
+      ->check(real_in(0, 60));
   cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cuda when built and a device is present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));

@@ -39,14 +39,15 @@ SceneDesc bench_scene(size_t particles) {
   return scene;
 }
 
-BenchResult bench_substeps(size_t particles, double seconds, const BackendFactory& backend, std::string* backend_line) {
+BenchResult bench_substeps(size_t particles, double seconds, const BackendFactory& backend, std::string* backend_line,
+                           double warmup_s) {
   using clock = std::chrono::steady_clock;
   const SceneDesc scene = bench_scene(particles);
   Simulation sim(scene, "bench scene", backend);
   if (backend_line) *backend_line = sim.backend().describe();
   BenchResult r;
   r.particles = sim.particle_count();
-  const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
+  const int warm_steps = std::max(1, static_cast<int>(std::ceil(warmup_s * scene.rate)));
   for (int k = 0; k < warm_steps; ++k) {
     sim.step();
     r.substeps_per_scene_step = sim.last_step().substeps;

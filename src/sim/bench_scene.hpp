@@ -23,6 +23,9 @@ namespace arfluid::sim {
 
 SceneDesc bench_scene(size_t particles);
 
+// The simulated time run before the timing starts (s), by default.
+inline constexpr double kBenchWarmup = 0.1;
+
 struct BenchResult {
   size_t particles = 0;
   double ms_per_substep = 0;  // median over batches
@@ -30,7 +33,7 @@ struct BenchResult {
   int batches = 0;
   double list_builds_per_100 = 0;  // neighbour-list rebuilds per 100 timed substeps (Verlet lists)
   // The stretch of the scene's simulated time the timed substeps covered (s):
-  // it starts after the 0.1 s warm-up and runs as far as the time budget
+  // it starts after the warm-up (0.1 s unless asked) and runs as far as the time budget
   // allows, so a faster count times a later, more violent stretch of the dam
   // break (the column's collapse, then the wave on the far wall).
   double timed_from_s = 0, timed_to_s = 0;
@@ -40,7 +43,7 @@ struct BenchResult {
 // waiting for the backend, so a GPU's batches are timed to their completion.
 // `backend_line`, when given, receives the backend's describe().
 BenchResult bench_substeps(size_t particles, double seconds, const BackendFactory& backend = {},
-                           std::string* backend_line = nullptr);
+                           std::string* backend_line = nullptr, double warmup_s = kBenchWarmup);
 
 // Machine line: logical CPUs, CPU model, solver threads.
 void print_bench_header(std::FILE* out);
