@@ -31,7 +31,6 @@ int blocks(int n) { return (n + kBlock - 1) / kBlock; }
 // than the occupancy gives (0.44 against 0.37–0.41 ms), so smaller scenes
 // keep the kernels without bounds.
 constexpr int kWideBlocks = 10;
-bool wide(const DeviceParticles& p, const DeviceParams& c) { return p.n >= c.wide_particles; }
 
 // ω = clamp((|G| − g₀)/g₀, 0, 1): csf::surface_weight on the device.
 __device__ inline float surface_weight(float g) {
@@ -270,7 +269,7 @@ __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
 
 void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
                            DeviceTotals* totals, cudaStream_t stream) {
-  if (wide(p, c)) {
+  if (wide_scene(p.n, c)) {
     viscosity_and_predict_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
   } else {
     viscosity_and_predict_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
@@ -280,7 +279,7 @@ void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const 
 
 void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, const DeviceBoundaries& b,
                DeviceTotals* totals, bool make_lists, cudaStream_t stream) {
-  const bool w = wide(p, c);
+  const bool w = wide_scene(p.n, c);
   if (make_lists && w) {
     densities_wide_kernel<true><<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, totals);
   } else if (make_lists) {
@@ -295,7 +294,7 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream) {
-  if (wide(p, c)) {
+  if (wide_scene(p.n, c)) {
     relaxation_displacements_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
   } else {
     relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);

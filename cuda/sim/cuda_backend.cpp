@@ -136,7 +136,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.wide_particles = options.wide_particles;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
-  const bool wide = static_cast<int64_t>(setup.state.size()) >= options.wide_particles;
+  const bool wide = wide_scene(static_cast<int>(setup.state.size()), params_);
   const int cells_per_h = options.cells_per_h > 0 ? options.cells_per_h : (wide ? 1 : 2);
   float cell = sp.h / static_cast<float>(cells_per_h);
   const Eigen::Vector3f lo = setup.container.min - Eigen::Vector3f::Constant(sp.h);

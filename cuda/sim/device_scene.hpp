@@ -71,6 +71,10 @@ struct DeviceParams {
   int wide_particles;        // from this many particles on, the pair passes run their wide kernels (CudaOptions)
 };
 
+// Whether a scene of n particles is wide: it runs the pair passes' wide
+// kernels (clavet2005.cu) and, unless told otherwise, cells of h (CudaOptions).
+inline bool wide_scene(int n, const DeviceParams& c) { return n >= c.wide_particles; }
+
 // Reductions of a substep or step, integer atomics only (maxima of
 // non-negative floats as their bit patterns), so they are the same every run.
 // The close lists and the grid are made at the same positions, x_list (the

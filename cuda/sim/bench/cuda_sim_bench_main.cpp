@@ -111,7 +111,7 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
     return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
   });
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
-  const int warm_steps = static_cast<int>(std::ceil(0.1 * scene.rate));
+  const int warm_steps = static_cast<int>(std::ceil(arfluid::sim::kBenchWarmup * scene.rate));
   for (int k = 0; k < warm_steps; ++k) sim.step();
   const int substeps = sim.last_step().substeps;
   const PairCounts pairs = count_pairs(sim);
