@@ -1,11 +1,13 @@
-// The CUDA benchmarks' command line, `NAME [seconds] [particle counts...]`,
+// The CUDA benchmarks' command line, `NAME [--warmup S] [seconds] [particle counts...]`,
 // and their device check, one rule for arfluid_cuda_sim_bench and
 // arfluid_cuda_mesh_bench: prints "bench LABEL: <devices>"; exits 2 with one
-// line on stderr for a non-positive time or when no CUDA device is present.
+// line on stderr for a non-positive time, a warm-up outside 0–60 simulated
+// seconds, or when no CUDA device is present.
 #pragma once
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #include "cuda/device_info.hpp"
@@ -14,14 +16,29 @@ namespace arfluid::cuda {
 
 struct BenchArgs {
   double seconds = 0;
+  double warmup = 0;  // simulated seconds before the timing (the sim bench's; `arfluid bench sim --warmup`)
   std::vector<size_t> counts;
 };
 
 inline BenchArgs bench_args_or_exit(int argc, char** argv, const char* name, const char* label,
-                                    double default_seconds) {
+                                    double default_seconds, double default_warmup = 0) {
   BenchArgs a;
-  a.seconds = argc > 1 ? std::atof(argv[1]) : default_seconds;
-  for (int i = 2; i < argc; ++i) a.counts.push_back(static_cast<size_t>(std::atoll(argv[i])));
+  a.seconds = default_seconds;
+  a.warmup = default_warmup;
+  int positional = 0;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--warmup") == 0) {
+      a.warmup = i + 1 < argc ? std::strtod(argv[++i], nullptr) : -1;
+      if (!(a.warmup >= 0 && a.warmup <= 60)) {
+        std::fprintf(stderr, "%s: --warmup must be 0 to 60 simulated seconds\n", name);
+        std::exit(2);
+      }
+    } else if (positional++ == 0) {
+      a.seconds = std::atof(argv[i]);
+    } else {
+      a.counts.push_back(static_cast<size_t>(std::atoll(argv[i])));
+    }
+  }
   if (a.counts.empty()) a.counts = {100000, 1000000};
   if (!(a.seconds > 0)) {
     std::fprintf(stderr, "%s: seconds must be positive\n", name);

@@ -72,9 +72,10 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
 __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
                                                            DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  const bool fresh = lists_fresh_counted(totals, c);
+  const bool all_fresh = lists_fresh_counted(totals, c);
   if (i < p.n) {
     const float3 xi = xyz(p.x[i]), vi = xyz(p.v[i]);
+    const bool fresh = list_holds_counted(p, g, c, totals, all_fresh, i, xi);
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
@@ -113,10 +114,11 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   constexpr bool make_lists = MakeLists;
   constexpr uint32_t kStagedSlots = StagedSlots;
   __shared__ uint32_t staged[MakeLists ? kStagedSlots : 1][kBlock];
-  const bool fresh = !make_lists && lists_fresh_counted(totals, c);
+  const bool all_fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= p.n) return;
   const float3 xi = xyz(p.x_pred[i]);
+  const bool fresh = !make_lists && list_holds_counted(p, g, c, totals, all_fresh, i, xi);
   const bool tension = c.csf_force > 0.0f;
   const float list_radius = c.h + totals->list_margin;
   uint32_t listed = 0;
@@ -170,10 +172,11 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
 __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p, DeviceGrid g, DeviceParams c,
                                                               DeviceBoundaries b, float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  const bool fresh = lists_fresh_counted(totals, c);
+  const bool all_fresh = lists_fresh_counted(totals, c);
   float moved2 = 0.0f;
   if (i < p.n) {
   const float3 xi = xyz(p.x_pred[i]);
+  const bool fresh = list_holds_counted(p, g, c, totals, all_fresh, i, xi);
   const float2 Pi2 = p.pressures[i];
   const float Pi = Pi2.x, Pni = Pi2.y;
   const float dt2 = dt * dt, half_dt2 = 0.5f * dt2;
@@ -218,6 +221,10 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   p.x_relaxed[i] = record(xi + dx);
   const float3 off_list = xi + dx - xyz(p.x_list[i]);
   moved2 = dot(off_list, off_list);
+  // The next pass's marks (fold_relaxed_drift or start_contacts makes them current).
+  if (c.close_lists != 0 && is_mover(moved2, totals->list_margin)) {
+    mark_mover_cells(g, xi + dx, c.h, totals->marks_stamp + 1);
+  }
   }
   // Its own field: this kernel's search reads drift2.
   max_float(&totals->relaxed_drift2_bits, moved2);
@@ -254,15 +261,16 @@ __global__ void __launch_bounds__(kBlock, kWideBlocks)
 
 __global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
   // drift2 is still how far the last substep took the particles from the last lists.
-  totals->list_margin = next_list_margin(totals, c);
+  totals->list_margin = c.list_margin;
   totals->drift2_bits = 0;
   totals->relaxed_drift2_bits = 0;
 }
 
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
-  // The lists are judged by where the particles are now: the last pass's motion from them.
+  // The lists are judged by where the particles are now: the last pass's motion from them, and its marks.
   totals->drift2_bits = totals->relaxed_drift2_bits;
   totals->relaxed_drift2_bits = 0;
+  ++totals->marks_stamp;
 }
 
 }  // namespace

@@ -16,11 +16,29 @@
 // the sums read from a list add the same non-zero terms in the same order as
 // the grid search: the bits do not depend on which of the two a pass took.
 //
-// The margin follows the liquid: `list_margin_factor` (CudaOptions) times the
-// farthest any particle moved from the previous lists over the last substep
-// (its relaxation and contacts), between 0.08 h and 0.3 h. Too thin and the
-// lists go stale (passes search the grid), too thick and every pass reads
-// more entries (∝ (1 + m/h)³).
+// One fast particle used to make the lists stale for everyone (the global
+// test above fails). So each particle is also judged alone ("movers"): the
+// lists hold a pair (i, j) while |x_i − x_i^L| + |x_j − x_j^L| ≤ m, so a
+// particle that moved no more than m/2 from its list position can miss only
+// neighbours that moved more than m/2, the movers. The pass that moves the
+// particles (a relaxation, the contacts) marks, with a stamp, every cell a
+// point within h of a mover's new position may fall in; the next pair pass
+// reads a particle's list where it is no mover and its cell is not marked,
+// and searches the grid (reach widened by the largest motion) for the rest.
+// A list, complete, adds the same terms in the same order as the grid: the
+// bits do not depend on which particles took which. Stamps: a relaxation
+// marks with marks_stamp + 1 (it reads the marks of marks_stamp), which
+// fold_relaxed_drift and start_contacts then make current; the contacts pass
+// marks with the stamp start_contacts set, which the next substep's
+// viscosity reads. Stale marks of an old stamp are ignored; a cell marked by
+// two passes of one stamp only sends more particles to the grid.
+//
+// The margin m is fixed, `list_margin` h (CudaOptions, 0.02 by default):
+// thicker, every pass reads more entries (∝ (1 + m/h)³); thinner, more
+// particles are movers. It used to follow the liquid (2.5 times the last
+// substep's farthest motion, up to 0.3 h), so that one splashing particle
+// widened every list; with the movers' marks a fixed margin is faster in
+// the splash and the same in the calm (profiling/cuda.md, session 18).
 #pragma once
 
 #include <cstdint>
@@ -33,16 +51,8 @@ namespace arfluid::cuda::sim {
 // close_count of a particle whose list overflowed: it searches the grid.
 inline constexpr uint32_t kNoList = 0xffffffffu;
 
-// The margin's bounds, in h.
-inline constexpr float kMinListMargin = 0.08f, kMaxListMargin = 0.3f;
-
 // How far the positions the next pass reads lie from the lists' and the grid's.
 __device__ inline float list_drift(const DeviceTotals* totals) { return sqrtf(__uint_as_float(totals->drift2_bits)); }
-
-// m of the next lists, from how far the particles moved from the last ones (drift2).
-__device__ inline float next_list_margin(const DeviceTotals* totals, const DeviceParams& c) {
-  return fminf(fmaxf(c.list_margin_factor * list_drift(totals), kMinListMargin * c.h), kMaxListMargin * c.h);
-}
 
 // The lists hold every pair within h at the positions the passes now read.
 __device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParams& c) {
@@ -54,6 +64,54 @@ __device__ inline bool lists_fresh_counted(DeviceTotals* totals, const DevicePar
   const bool fresh = lists_fresh(totals, c);
   if (!fresh && c.close_lists != 0 && blockIdx.x == 0 && threadIdx.x == 0) atomicAdd(&totals->grid_passes, 1u);
   return fresh;
+}
+
+// Whether a particle that moved |x − x^L|² = moved2 from where its list was made moved more than m/2.
+__device__ inline bool is_mover(float moved2, float margin) { return 4.0f * moved2 > margin * margin; }
+
+// Marks with `stamp` every cell that may hold a point within h of x: the
+// cells (cell_along per axis, clamped as the grid clamps) of the box x ± h,
+// widened by 1e-3 h for the rounding of x ± h.
+__device__ inline void mark_mover_cells(const DeviceGrid& g, float3 x, float h, uint32_t stamp) {
+  const float r = 1.001f * h;
+  const int i0 = cell_along(x.x - r, g.origin[0], g.inv_cell_size, g.dims[0]);
+  const int i1 = cell_along(x.x + r, g.origin[0], g.inv_cell_size, g.dims[0]);
+  const int j0 = cell_along(x.y - r, g.origin[1], g.inv_cell_size, g.dims[1]);
+  const int j1 = cell_along(x.y + r, g.origin[1], g.inv_cell_size, g.dims[1]);
+  const int k0 = cell_along(x.z - r, g.origin[2], g.inv_cell_size, g.dims[2]);
+  const int k1 = cell_along(x.z + r, g.origin[2], g.inv_cell_size, g.dims[2]);
+  for (int k = k0; k <= k1; ++k) {
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) g.marks[i + g.dims[0] * (j + g.dims[1] * k)] = stamp;
+    }
+  }
+}
+
+// Whether particle i's list holds every neighbour within h of x_i, the
+// position the pass reads: all lists do (`all_fresh`), or i is no mover and
+// no mover's marks reach its cell.
+__device__ inline bool list_holds(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                                  const DeviceTotals* totals, bool all_fresh, int i, float3 xi) {
+  if (all_fresh) return true;
+  if (c.close_lists == 0) return false;
+  const float3 off = xi - xyz(p.x_list[i]);
+  if (is_mover(dot(off, off), totals->list_margin)) return false;
+  return g.marks[linear_cell(g, xi)] != totals->marks_stamp;
+}
+
+// list_holds, with the particles of a stale pass that search the grid
+// counted (grid_particles, one atomic a warp of the calling lanes).
+__device__ inline bool list_holds_counted(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                                          DeviceTotals* totals, bool all_fresh, int i, float3 xi) {
+  const bool holds = list_holds(p, g, c, totals, all_fresh, i, xi);
+  if (!all_fresh && c.close_lists != 0) {
+    const uint32_t active = __activemask();
+    const uint32_t searching = __ballot_sync(active, !holds);
+    if (searching != 0 && (threadIdx.x & 31) == static_cast<uint32_t>(__ffs(active) - 1)) {
+      atomicAdd(&totals->grid_particles, static_cast<unsigned long long>(__popc(searching)));
+    }
+  }
+  return holds;
 }
 
 // Where entry k of particle i's list lives.

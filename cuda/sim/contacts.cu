@@ -2,6 +2,7 @@
 #include "cuda/sim/contacts.hpp"
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/sim/close_lists.cuh"
 #include "cuda/sim/contact_projection.cuh"
 #include "cuda/sim/totals.cuh"
 
@@ -13,8 +14,15 @@ constexpr int kBlock = 256;
 
 __device__ inline bool finite3(float3 a) { return isfinite(a.x) && isfinite(a.y) && isfinite(a.z); }
 
-__global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c, DeviceBoundaries b, float dt,
-                                               DeviceTotals* totals) {
+// The pass's maxima start from zero, and the marks it makes become current.
+__global__ void start_contacts_kernel(DeviceTotals* totals) {
+  totals->speed2_bits = 0;
+  totals->drift2_bits = 0;
+  ++totals->marks_stamp;
+}
+
+__global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                               float dt, DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   uint32_t touched = 0, inside = 0, bad_id = 0xffffffffu;
   float speed2 = 0.0f, drift2 = 0.0f;
@@ -31,6 +39,8 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
     p.v[i] = record(v);
     const float3 off_list = x - xyz(p.x_list[i]);
     drift2 = dot(off_list, off_list);
+    // The next substep's viscosity reads the lists at x (close_lists.cuh, movers).
+    if (c.close_lists != 0 && is_mover(drift2, totals->list_margin)) mark_mover_cells(g, x, c.h, totals->marks_stamp);
   }
   add_count(&totals->contacts, touched);
   add_count(&totals->penetrations, inside);
@@ -41,9 +51,11 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceParams c
 
 }  // namespace
 
-void velocities_and_contacts(const DeviceParticles& p, const DeviceParams& c, const DeviceBoundaries& b, float dt,
-                             DeviceTotals* totals, cudaStream_t stream) {
-  velocities_and_contacts_kernel<<<(p.n + kBlock - 1) / kBlock, kBlock, 0, stream>>>(p, c, b, dt, totals);
+void velocities_and_contacts(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                             const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream) {
+  start_contacts_kernel<<<1, 1, 0, stream>>>(totals);
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  velocities_and_contacts_kernel<<<(p.n + kBlock - 1) / kBlock, kBlock, 0, stream>>>(p, g, c, b, dt, totals);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

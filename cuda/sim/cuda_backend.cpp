@@ -132,7 +132,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.min_curvature_support = host::csf::kMinCurvatureSupport * sp.spacing * sp.spacing;
   params_.max_curvature = 1.0f / sp.h;
   params_.close_lists = 1;
-  params_.list_margin_factor = options.list_margin_factor;
+  params_.list_margin = options.list_margin * sp.h;
   params_.wide_particles = options.wide_particles;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
@@ -173,6 +173,8 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   g.sort_temp_bytes = sort_temp_bytes(n, g.key_bits);
   g.sort_temp = memory_.device_array<unsigned char>(g.sort_temp_bytes);
   grid_.cell_start = g.cell_start;
+  grid_.marks = memory_.device_array<uint32_t>(static_cast<size_t>(g.cells));
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(grid_.marks, 0, static_cast<size_t>(g.cells) * sizeof(uint32_t), stream_));
   totals_ = memory_.device_array<DeviceTotals>(1);
   totals_host_ = memory_.pinned_array<DeviceTotals>(1);
   x_host_ = memory_.pinned_array<float4>(n);
@@ -274,9 +276,7 @@ void CudaBackend::relaxation_displacements(float dt) {
 }
 
 void CudaBackend::velocities_and_contacts(float dt) {
-  static_assert(offsetof(DeviceTotals, drift2_bits) == offsetof(DeviceTotals, speed2_bits) + sizeof(uint32_t));
-  reset_totals_field(offsetof(DeviceTotals, speed2_bits), 2 * sizeof(uint32_t), 0);
-  sim::velocities_and_contacts(particles_, params_, boundaries_, dt, totals_, stream_);
+  sim::velocities_and_contacts(particles_, grid_, params_, boundaries_, dt, totals_, stream_);
 }
 
 const DeviceTotals& CudaBackend::read_totals() {
@@ -297,7 +297,8 @@ host::StepTotals CudaBackend::end_step() {
 
 CudaBackend::ListState CudaBackend::list_state() {
   const DeviceTotals& d = read_totals();
-  return {d.list_margin / params_.h, std::sqrt(float_of_bits(d.drift2_bits)) / params_.h, d.grid_passes};
+  return {d.list_margin / params_.h, std::sqrt(float_of_bits(d.drift2_bits)) / params_.h, d.grid_passes,
+          d.grid_particles};
 }
 
 void CudaBackend::download(host::FluidState& s) {

@@ -43,14 +43,15 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // default, takes 1 for scenes of wide_particles and more and 2 below: with
 // the wide kernels 1.557 against 1.605 ms a substep at 1 M particles, at
 // 100 k 0.38 against 0.36 (profiling/cuda.md, session 17).
-// list_margin_factor: the close lists' margin over the farthest any particle
-// moved from the last substep's lists (close_lists.cuh).
+// list_margin: the close lists' margin, in h (close_lists.cuh): every pair
+// within h + m is listed, and a particle that moved m/2 from its list is a
+// mover, whose neighbours search the grid.
 // wide_particles: from this many particles on, the pair passes run kernels
 // built for more blocks an SM (fewer registers; clavet2005.cu): faster at
 // 1 M particles, slower at 100 k (profiling/cuda.md, session 17).
 struct CudaOptions {
   int cells_per_h = 0;
-  float list_margin_factor = 2.5f;
+  float list_margin = 0.02f;
   int wide_particles = 1 << 18;
 };
 
@@ -93,11 +94,13 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
 
   // The close lists as the device sees them now (waits for the stream), for
   // benchmarks: the margin they were made with and the farthest any particle
-  // has moved from them (both in h), and the pair passes so far that found
-  // them stale and searched the grid.
+  // has moved from them (both in h), the pair passes so far that found
+  // them stale, and the particles of those passes that searched the grid
+  // (the others, no movers, read their lists: close_lists.cuh).
   struct ListState {
     float margin_over_h = 0, drift_over_h = 0;
     uint32_t grid_passes = 0;
+    uint64_t grid_particles = 0;
   };
   ListState list_state();
 

@@ -47,11 +47,14 @@ struct DeviceBoundaries {
 };
 
 // The uniform grid: cell c of the sorted particles is [cell_start[c], cell_start[c + 1]).
+// marks: one stamp a cell, where the lists may miss a neighbour of a particle
+// in that cell (close_lists.cuh, "movers").
 struct DeviceGrid {
   float origin[3];
   float inv_cell_size;
   int dims[3];
   const uint32_t* cell_start = nullptr;  // dims product + 1 entries
+  uint32_t* marks = nullptr;             // dims product entries
 };
 
 struct DeviceParams {
@@ -67,7 +70,7 @@ struct DeviceParams {
   float csf_force, adhesion_acceleration, container_adhesion;
   float min_curvature_support, max_curvature;
   int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
-  float list_margin_factor;  // the lists' margin over the last substep's farthest motion from them
+  float list_margin;         // the close lists' margin m (a length, CudaOptions::list_margin h)
   int wide_particles;        // from this many particles on, the pair passes run their wide kernels (CudaOptions)
 };
 
@@ -90,6 +93,8 @@ struct DeviceTotals {
   uint32_t relaxed_drift2_bits;  // max |x_relaxed − x_list|² of the last relaxation pass
   float list_margin;             // the margin m the lists were made with: they hold while 2√drift2 ≤ m
   uint32_t grid_passes;          // pair passes that found the lists stale and searched the grid (since the start)
+  uint32_t marks_stamp;          // the stamp of the marked cells (close_lists.cuh) the next pair pass reads
+  unsigned long long grid_particles;  // particles of such passes that searched the grid (since the start)
 };
 
 // The particle arrays (device pointers), in sorted order.

@@ -1,8 +1,8 @@
-// `arfluid_cuda_sim_bench [seconds] [count...]`: the CUDA backend's throughput
+// `arfluid_cuda_sim_bench [--warmup S] [seconds] [count...]`: the CUDA backend's throughput
 // on the bench scene of `arfluid bench sim` (sim/bench_scene.hpp: a dam break
 // of about `count` particles), timed with CUDA events on the backend's stream.
 //
-// After 0.1 s of simulated time, batches of solver substeps (each one grid
+// After S (default 0.1) s of simulated time, batches of solver substeps (each one grid
 // sort and every pass) are timed between two events for about `seconds`; the
 // median batch gives ms per substep. Whole scene steps (all their CFL
 // substeps and the one wait for the step's totals) are timed the same way.
@@ -105,19 +105,20 @@ PairCounts count_pairs(const Simulation& sim) {
   return {static_cast<double>(candidates) / n, static_cast<double>(within) / n};
 }
 
-void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid::cuda::sim::CudaOptions& options) {
+void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
+           const arfluid::cuda::sim::CudaOptions& options) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
   Simulation sim(scene, "bench scene", [options](const arfluid::sim::SolverSetup& setup) {
     return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
   });
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
-  const int warm_steps = static_cast<int>(std::ceil(arfluid::sim::kBenchWarmup * scene.rate));
+  const int warm_steps = std::max(1, static_cast<int>(std::ceil(warmup * scene.rate)));
   for (int k = 0; k < warm_steps; ++k) sim.step();
   const int substeps = sim.last_step().substeps;
   const PairCounts pairs = count_pairs(sim);
   const float dt = static_cast<float>(1.0 / scene.rate / substeps);
   auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
-  const uint32_t grid_passes_before = backend.list_state().grid_passes;
+  const arfluid::cuda::sim::CudaBackend::ListState lists_before = backend.list_state();
   const double probe = event_ms(stream, [&] { sim.substep(dt); });
   const int per_batch = std::max(1, static_cast<int>(20.0 / std::max(probe, 1e-4)));
   std::vector<double> substep_ms, step_ms;
@@ -134,10 +135,15 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
   const int list_passes = 2 * sim.parameters().relaxation_passes;  // the pair passes but the one that makes the lists
   const size_t timed_substeps = 1 + static_cast<size_t>(per_batch) * substep_ms.size();
   // The stretch of simulated time timed: after the warm-up, as far as the budget reaches (faster counts go further).
-  std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes searched the grid; "
-              "simulated t = %.2f-%.2f s\n",
-              sim.particle_count(), lists.margin_over_h, lists.drift_over_h, lists.grid_passes - grid_passes_before,
-              static_cast<size_t>(list_passes) * timed_substeps, sim.time_s(), sim.time_s() + timed_substeps * dt);
+  const uint32_t stale = lists.grid_passes - lists_before.grid_passes;
+  const double searched = stale ? static_cast<double>(lists.grid_particles - lists_before.grid_particles) /
+                                      (static_cast<double>(stale) * static_cast<double>(sim.particle_count()))
+                                : 0.0;
+  std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes found them stale, "
+              "where %.2f %% of the particles searched the grid; simulated t = %.2f-%.2f s\n",
+              sim.particle_count(), lists.margin_over_h, lists.drift_over_h, stale,
+              static_cast<size_t>(list_passes) * timed_substeps, 100.0 * searched, sim.time_s(),
+              sim.time_s() + timed_substeps * dt);
   spent = 0;
   while (step_ms.size() < 5 || spent < 0.5 * budget_ms) {
     const double ms = event_ms(stream, [&] { sim.step(); });
@@ -200,7 +206,8 @@ void bench(size_t count, double seconds, double copy_bytes_per_s, const arfluid:
 }  // namespace
 
 int main(int argc, char** argv) {
-  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(argc, argv, "arfluid_cuda_sim_bench", "cuda sim", 3.0);
+  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(argc, argv, "arfluid_cuda_sim_bench", "cuda sim", 3.0,
+                                                                         arfluid::sim::kBenchWarmup);
   const double seconds = args.seconds;
   const std::vector<size_t>& counts = args.counts;
   std::printf("bench cuda sim: substep = one grid sort + every pass; CUDA events on the backend's stream; medians\n");
@@ -212,21 +219,28 @@ int main(int argc, char** argv) {
     std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
                 "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
                 "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");
-    for (size_t n : counts) bench(n, seconds, rate, {});
+    arfluid::cuda::sim::CudaOptions options;
+    // ARFLUID_CUDA_LIST_MARGIN=M: the close lists' margin in h (CudaOptions::list_margin).
+    if (const char* m = std::getenv("ARFLUID_CUDA_LIST_MARGIN")) {
+      options.list_margin = static_cast<float>(std::atof(m));
+      std::printf("bench cuda sim: list margin %.3f h\n", options.list_margin);
+    }
+    for (size_t n : counts) bench(n, seconds, args.warmup, rate, options);
     // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {
       for (int cells : {1, 2}) {
         std::printf("bench cuda sim: cells of h/%d at every count\n", cells);
-        for (size_t n : counts) bench(n, seconds, rate, {cells});
+        for (size_t n : counts) bench(n, seconds, args.warmup, rate, {cells});
       }
-      for (float factor : {2.2f, 4.0f}) {
-        std::printf("bench cuda sim: list margin %.1f times the last substep's motion\n", factor);
-        for (size_t n : counts) bench(n, seconds, rate, {0, factor});
+      for (float margin : {0.05f, 0.12f}) {
+        std::printf("bench cuda sim: list margin %.2f h\n", margin);
+        for (size_t n : counts) bench(n, seconds, args.warmup, rate, {0, margin});
       }
+      const float margin = arfluid::cuda::sim::CudaOptions{}.list_margin;
       std::printf("bench cuda sim: the wide pair kernels at every count\n");
-      for (size_t n : counts) bench(n, seconds, rate, {0, 2.5f, 0});
+      for (size_t n : counts) bench(n, seconds, args.warmup, rate, {0, margin, 0});
       std::printf("bench cuda sim: the pair kernels without bounds at every count\n");
-      for (size_t n : counts) bench(n, seconds, rate, {0, 2.5f, std::numeric_limits<int>::max()});
+      for (size_t n : counts) bench(n, seconds, args.warmup, rate, {0, margin, std::numeric_limits<int>::max()});
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "arfluid_cuda_sim_bench: %s\n", e.what());

@@ -207,21 +207,32 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
 
 // The close lists (cuda/sim/close_lists.cuh) hold every pair within h, in
 // the grid's order: reading them gives the grid search's bits. A pair missing
-// from a list, or one out of order, would change them.
+// from a list, or one out of order, would change them. The run has passes
+// where some particle moved too far for the lists to hold for everyone; in
+// those, most particles still read their lists (the movers' marks), and the
+// bits must still be the grid's.
 TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
   REQUIRE_GPU();
+  using arfluid::cuda::sim::CudaBackend;
   for (int cells_per_h : {1, 2}) {
-    auto run = [cells_per_h](bool lists) {
+    CudaBackend::ListState state;
+    auto run = [cells_per_h, &state](bool lists) {
       Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-        auto backend = std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, arfluid::cuda::sim::CudaOptions{cells_per_h});
+        auto backend = std::make_unique<CudaBackend>(setup, arfluid::cuda::sim::CudaOptions{cells_per_h});
         backend->use_close_lists(lists);
         return backend;
       });
       run_steps(gpu, 40);
+      if (lists) state = const_cast<CudaBackend&>(dynamic_cast<const CudaBackend&>(gpu.backend())).list_state();
       return by_id(gpu);
     };
     const ById a = run(true), b = run(false);
     ASSERT_EQ(a.x.size(), b.x.size());
+    std::printf("cells of h/%d: %u stale pair passes, %.1f %% of their particles searched the grid\n", cells_per_h,
+                state.grid_passes, 100.0 * state.grid_particles / std::max(1.0, 1.0 * state.grid_passes * a.x.size()));
+    EXPECT_GT(state.grid_passes, 0u) << "no pass found the lists stale: the movers' path is not exercised";
+    EXPECT_LT(state.grid_particles, uint64_t{state.grid_passes} * a.x.size() / 2)
+        << "in the stale passes most particles searched the grid";
     EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, cells of h/" << cells_per_h;
     EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, cells of h/" << cells_per_h;
   }
