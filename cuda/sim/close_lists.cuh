@@ -74,8 +74,8 @@ __device__ inline bool is_mover(float moved2, float margin) { return 4.0f * move
 // widened by 1e-3 h for the rounding of x ± h.
 __device__ inline void mark_mover_cells(const DeviceGrid& g, float3 x, float h, uint32_t stamp) {
   const float r = 1.001f * h;
-  const int i0 = cell_along(x.x - r, g.origin[0], g.inv_cell_size, g.dims[0]);
-  const int i1 = cell_along(x.x + r, g.origin[0], g.inv_cell_size, g.dims[0]);
+  const int i0 = cell_along(x.x - r, g.origin[0], g.inv_cell_x, g.dims[0]);
+  const int i1 = cell_along(x.x + r, g.origin[0], g.inv_cell_x, g.dims[0]);
   const int j0 = cell_along(x.y - r, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int j1 = cell_along(x.y + r, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int k0 = cell_along(x.z - r, g.origin[2], g.inv_cell_size, g.dims[2]);

@@ -138,16 +138,21 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   // Cells of h / cells_per_h over the container and a margin of h around it.
   const bool wide = wide_scene(static_cast<int>(setup.state.size()), params_);
   const int cells_per_h = options.cells_per_h > 0 ? options.cells_per_h : (wide ? 1 : 2);
+  const int x_splits = options.x_splits > 0 ? options.x_splits : (wide ? 2 : 1);
   float cell = sp.h / static_cast<float>(cells_per_h);
   const Eigen::Vector3f lo = setup.container.min - Eigen::Vector3f::Constant(sp.h);
   const Eigen::Vector3f extent = setup.container.max - setup.container.min + Eigen::Vector3f::Constant(2 * sp.h);
   for (;;) {
-    for (int a = 0; a < 3; ++a) grid_.dims[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / cell)));
+    for (int a = 0; a < 3; ++a) {
+      const float side = a == 0 ? cell / static_cast<float>(x_splits) : cell;
+      grid_.dims[a] = std::max(1, static_cast<int>(std::ceil(extent[a] / side)));
+    }
     if (int64_t{grid_.dims[0]} * grid_.dims[1] * grid_.dims[2] <= kMaxCells) break;
     cell *= 1.25f;
   }
   for (int a = 0; a < 3; ++a) grid_.origin[a] = lo[a];
   grid_.inv_cell_size = 1.0f / cell;
+  grid_.inv_cell_x = static_cast<float>(x_splits) / cell;
   GridBuffers& g = grid_buffers_;
   g.cells = grid_.dims[0] * grid_.dims[1] * grid_.dims[2];
   g.key_bits = 1;

@@ -49,10 +49,17 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // wide_particles: from this many particles on, the pair passes run kernels
 // built for more blocks an SM (fewer registers; clavet2005.cu): faster at
 // 1 M particles, slower at 100 k (profiling/cuda.md, session 17).
+// x_splits: each cell split into that many slabs along x, so that a row's
+// search ends nearer the ball's extent (fewer candidates, as many rows); 0,
+// the default, splits in 2 for scenes of wide_particles and more and not
+// below: at 1 M particles the list-making pass 0.480 against 0.540 ms, at
+// 100 k (halves of h) 0.40 against 0.39 ms a substep (profiling/cuda.md,
+// session 18).
 struct CudaOptions {
   int cells_per_h = 0;
   float list_margin = 0.02f;
   int wide_particles = 1 << 18;
+  int x_splits = 0;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {

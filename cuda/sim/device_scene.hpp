@@ -49,9 +49,12 @@ struct DeviceBoundaries {
 // The uniform grid: cell c of the sorted particles is [cell_start[c], cell_start[c + 1]).
 // marks: one stamp a cell, where the lists may miss a neighbour of a particle
 // in that cell (close_lists.cuh, "movers").
+// Cells are cubes of side 1/inv_cell_size, or split along x into
+// inv_cell_x/inv_cell_size slabs (CudaOptions::x_splits).
 struct DeviceGrid {
   float origin[3];
-  float inv_cell_size;
+  float inv_cell_size;  // y and z (and x unless split)
+  float inv_cell_x;     // x
   int dims[3];
   const uint32_t* cell_start = nullptr;  // dims product + 1 entries
   uint32_t* marks = nullptr;             // dims product entries

@@ -14,7 +14,7 @@ __host__ __device__ inline int cell_along(float x, float origin, float inv_cell,
 }
 
 __host__ __device__ inline uint32_t linear_cell(const DeviceGrid& g, float3 p) {
-  const int i = cell_along(p.x, g.origin[0], g.inv_cell_size, g.dims[0]);
+  const int i = cell_along(p.x, g.origin[0], g.inv_cell_x, g.dims[0]);
   const int j = cell_along(p.y, g.origin[1], g.inv_cell_size, g.dims[1]);
   const int k = cell_along(p.z, g.origin[2], g.inv_cell_size, g.dims[2]);
   return static_cast<uint32_t>(i + g.dims[0] * (j + g.dims[1] * k));
@@ -51,8 +51,8 @@ __host__ __device__ inline void for_each_candidate_row(const DeviceGrid& g, floa
       const float across2 = reach2 - dy * dy - dz * dz;
       if (across2 < 0.0f) continue;
       const float half = sqrtf(across2);
-      const int i0 = cell_along(p.x - half, g.origin[0], g.inv_cell_size, g.dims[0]);
-      const int i1 = cell_along(p.x + half, g.origin[0], g.inv_cell_size, g.dims[0]);
+      const int i0 = cell_along(p.x - half, g.origin[0], g.inv_cell_x, g.dims[0]);
+      const int i1 = cell_along(p.x + half, g.origin[0], g.inv_cell_x, g.dims[0]);
       const int row = g.dims[0] * (j + g.dims[1] * k);
       f(load(&g.cell_start[row + i0]), load(&g.cell_start[row + i1 + 1]));
     }

@@ -225,6 +225,11 @@ int main(int argc, char** argv) {
       options.list_margin = static_cast<float>(std::atof(m));
       std::printf("bench cuda sim: list margin %.3f h\n", options.list_margin);
     }
+    // ARFLUID_CUDA_X_SPLITS=S: cells split into S slabs along x (CudaOptions::x_splits).
+    if (const char* x = std::getenv("ARFLUID_CUDA_X_SPLITS")) {
+      options.x_splits = std::atoi(x);
+      std::printf("bench cuda sim: cells split in %d along x\n", options.x_splits);
+    }
     for (size_t n : counts) bench(n, seconds, args.warmup, rate, options);
     // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.
     if (const char* all = std::getenv("ARFLUID_CUDA_LAYOUTS"); all && std::string(all) == "1") {

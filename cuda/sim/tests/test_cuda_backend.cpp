@@ -214,11 +214,19 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
 TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
   REQUIRE_GPU();
   using arfluid::cuda::sim::CudaBackend;
-  for (int cells_per_h : {1, 2}) {
+  struct Layout {
+    int cells_per_h, x_splits;
+  };
+  for (const Layout layout : {Layout{1, 1}, Layout{2, 1}, Layout{1, 2}}) {
+    arfluid::cuda::sim::CudaOptions options;
+    options.cells_per_h = layout.cells_per_h;
+    options.x_splits = layout.x_splits;
+    const std::string name =
+        "cells of h/" + std::to_string(layout.cells_per_h) + ", split in " + std::to_string(layout.x_splits) + " along x";
     CudaBackend::ListState state;
-    auto run = [cells_per_h, &state](bool lists) {
+    auto run = [&](bool lists) {
       Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-        auto backend = std::make_unique<CudaBackend>(setup, arfluid::cuda::sim::CudaOptions{cells_per_h});
+        auto backend = std::make_unique<CudaBackend>(setup, options);
         backend->use_close_lists(lists);
         return backend;
       });
@@ -228,13 +236,13 @@ TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
     };
     const ById a = run(true), b = run(false);
     ASSERT_EQ(a.x.size(), b.x.size());
-    std::printf("cells of h/%d: %u stale pair passes, %.1f %% of their particles searched the grid\n", cells_per_h,
+    std::printf("%s: %u stale pair passes, %.1f %% of their particles searched the grid\n", name.c_str(),
                 state.grid_passes, 100.0 * state.grid_particles / std::max(1.0, 1.0 * state.grid_passes * a.x.size()));
     EXPECT_GT(state.grid_passes, 0u) << "no pass found the lists stale: the movers' path is not exercised";
     EXPECT_LT(state.grid_particles, uint64_t{state.grid_passes} * a.x.size() / 2)
         << "in the stale passes most particles searched the grid";
-    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, cells of h/" << cells_per_h;
-    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, cells of h/" << cells_per_h;
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, " << name;
+    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, " << name;
   }
 }
 
@@ -249,6 +257,7 @@ TEST(CudaSim, WideKernelsGiveTheSameBits) {
       Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
         arfluid::cuda::sim::CudaOptions options;
         options.cells_per_h = cells_per_h;
+        options.x_splits = 1;  // the same grid for both (the default splits wide scenes' cells)
         options.wide_particles = wide_particles;
         return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
       });

@@ -105,7 +105,7 @@ TEST(CudaTwins, CellIndexMatchesTheCpuGrid) {
     gpu.origin[a] = cpu.origin[a];
     gpu.dims[a] = cpu.dims[a];
   }
-  gpu.inv_cell_size = 1.0f / cpu.cell_size;
+  gpu.inv_cell_size = gpu.inv_cell_x = 1.0f / cpu.cell_size;
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-0.1f, 0.4f);  // some outside: clamped into the border cells
   for (int k = 0; k < 20000; ++k) {
@@ -122,47 +122,56 @@ TEST(CudaTwins, CellIndexMatchesTheCpuGrid) {
 // sorts them, queried at random points and reaches (some outside the grid,
 // clamped into its border cells), against every pair by brute force; the
 // visited indices increase (the order the sums and the close lists rely on).
+// For cubic cells and for cells split in two along x (CudaOptions::x_splits).
 TEST(CudaTwins, GridSearchVisitsEveryPointWithinReachInIncreasingOrder) {
-  cuda::sim::DeviceGrid g{};
-  const float cell = 0.01f;
-  const int dims[3] = {14, 9, 11};
-  for (int a = 0; a < 3; ++a) g.origin[a] = -0.02f, g.dims[a] = dims[a];
-  g.inv_cell_size = 1.0f / cell;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(-0.05f, 0.16f);
-  std::vector<Vector3f> points(6000);
-  for (Vector3f& p : points) p = Vector3f(u(rng), u(rng), u(rng));
-  auto key = [&](const Vector3f& p) { return cuda::sim::twins::cell_index(g, p.x(), p.y(), p.z()); };
-  std::stable_sort(points.begin(), points.end(), [&](const Vector3f& a, const Vector3f& b) { return key(a) < key(b); });
-  const int cells = dims[0] * dims[1] * dims[2];
-  std::vector<uint32_t> start(static_cast<size_t>(cells) + 1);
-  for (int c = 0, i = 0; c <= cells; ++c) {
-    while (i < static_cast<int>(points.size()) && static_cast<int>(key(points[static_cast<size_t>(i)])) < c) ++i;
-    start[static_cast<size_t>(c)] = static_cast<uint32_t>(i);
-  }
-  g.cell_start = start.data();
-  size_t visited = 0, cube = 0;
-  for (int q = 0; q < 400; ++q) {
-    const Vector3f p(u(rng), u(rng), u(rng));
-    const float reach = std::uniform_real_distribution<float>(0.5f * cell, 2.6f * cell)(rng);
-    const std::vector<uint32_t> seen = cuda::sim::twins::candidates(g, p.x(), p.y(), p.z(), reach);
-    ASSERT_TRUE(std::is_sorted(seen.begin(), seen.end()));
-    ASSERT_TRUE(std::adjacent_find(seen.begin(), seen.end()) == seen.end()) << "an index visited twice";
-    for (uint32_t j = 0; j < points.size(); ++j) {
-      if ((points[j] - p).norm() >= reach) continue;
-      ASSERT_TRUE(std::binary_search(seen.begin(), seen.end(), j)) << "point " << j << " within reach missed";
+  for (int splits : {1, 2}) {
+    cuda::sim::DeviceGrid g{};
+    const float cell = 0.01f;
+    const float side[3] = {cell / static_cast<float>(splits), cell, cell};
+    const int dims[3] = {14 * splits, 9, 11};
+    for (int a = 0; a < 3; ++a) g.origin[a] = -0.02f, g.dims[a] = dims[a];
+    g.inv_cell_size = 1.0f / cell;
+    g.inv_cell_x = 1.0f / side[0];
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-0.05f, 0.16f);
+    std::vector<Vector3f> points(6000);
+    for (Vector3f& p : points) p = Vector3f(u(rng), u(rng), u(rng));
+    auto key = [&](const Vector3f& p) { return cuda::sim::twins::cell_index(g, p.x(), p.y(), p.z()); };
+    std::stable_sort(points.begin(), points.end(), [&](const Vector3f& a, const Vector3f& b) { return key(a) < key(b); });
+    const int cells = dims[0] * dims[1] * dims[2];
+    std::vector<uint32_t> start(static_cast<size_t>(cells) + 1);
+    for (int c = 0, i = 0; c <= cells; ++c) {
+      while (i < static_cast<int>(points.size()) && static_cast<int>(key(points[static_cast<size_t>(i)])) < c) ++i;
+      start[static_cast<size_t>(c)] = static_cast<uint32_t>(i);
     }
-    visited += seen.size();
-    // What a search of the whole cube of cells in reach would visit.
-    auto along = [&](float x, int a) { return std::clamp(static_cast<int>(std::floor((x - g.origin[a]) / cell)), 0, dims[a] - 1); };
-    for (const Vector3f& x : points) {
-      bool inside = true;
-      for (int a = 0; a < 3; ++a) inside &= along(x[a], a) >= along(p[a] - reach, a) && along(x[a], a) <= along(p[a] + reach, a);
-      cube += inside;
+    g.cell_start = start.data();
+    size_t visited = 0, cube = 0;
+    for (int q = 0; q < 400; ++q) {
+      const Vector3f p(u(rng), u(rng), u(rng));
+      const float reach = std::uniform_real_distribution<float>(0.5f * cell, 2.6f * cell)(rng);
+      const std::vector<uint32_t> seen = cuda::sim::twins::candidates(g, p.x(), p.y(), p.z(), reach);
+      ASSERT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+      ASSERT_TRUE(std::adjacent_find(seen.begin(), seen.end()) == seen.end()) << "an index visited twice";
+      for (uint32_t j = 0; j < points.size(); ++j) {
+        if ((points[j] - p).norm() >= reach) continue;
+        ASSERT_TRUE(std::binary_search(seen.begin(), seen.end(), j))
+            << "point " << j << " within reach missed, x split in " << splits;
+      }
+      visited += seen.size();
+      // What a search of the whole box of cells in reach would visit.
+      auto along = [&](float x, int a) {
+        return std::clamp(static_cast<int>(std::floor((x - g.origin[a]) / side[a])), 0, dims[a] - 1);
+      };
+      for (const Vector3f& x : points) {
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside &= along(x[a], a) >= along(p[a] - reach, a) && along(x[a], a) <= along(p[a] + reach, a);
+        cube += inside;
+      }
     }
+    std::printf("grid search, x split in %d: %zu candidates visited, against %zu in the boxes of cells in reach\n",
+                splits, visited, cube);
+    EXPECT_LT(visited, cube) << "no cell was skipped";
   }
-  std::printf("grid search: %zu candidates visited, against %zu in the cubes of cells in reach\n", visited, cube);
-  EXPECT_LT(visited, cube) << "no cell was skipped";
 }
 
 
