@@ -9,8 +9,9 @@
 // Defaults: 3 s, 100000 1000000.
 //
 // Beside the times: the pairs each substep evaluates (counted on the host on
-// the state after the warm-up, with the CPU's grid in cells of h, as the GPU
-// searches: candidates in the 27 cells, and those within h; 1 + 2 × relaxation_passes
+// the state after the warm-up, with the CPU's grid in cells of h: candidates
+// in the 27 cells, and those within h; the GPU's wide scenes search cells split
+// along x, so fewer candidates than this count; 1 + 2 × relaxation_passes
 // pair passes a substep), and a bandwidth roofline: the bytes a substep must move through
 // device memory (the floor model in profiling/cuda.md, 300 B a particle) over
 // the card's device-to-device copy rate, measured here first.
