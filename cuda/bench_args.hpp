@@ -20,16 +20,23 @@ struct BenchArgs {
   std::vector<size_t> counts;
 };
 
+// default_warmup < 0: the bench takes no --warmup (the surface bench).
 inline BenchArgs bench_args_or_exit(int argc, char** argv, const char* name, const char* label,
-                                    double default_seconds, double default_warmup = 0) {
+                                    double default_seconds, double default_warmup = -1) {
   BenchArgs a;
   a.seconds = default_seconds;
   a.warmup = default_warmup;
   int positional = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--warmup") == 0) {
-      a.warmup = i + 1 < argc ? std::strtod(argv[++i], nullptr) : -1;
-      if (!(a.warmup >= 0 && a.warmup <= 60)) {
+      if (default_warmup < 0) {
+        std::fprintf(stderr, "%s: takes no --warmup\n", name);
+        std::exit(2);
+      }
+      const char* text = i + 1 < argc ? argv[++i] : "";
+      char* end = nullptr;
+      a.warmup = std::strtod(text, &end);
+      if (end == text || *end != '\0' || !(a.warmup >= 0 && a.warmup <= 60)) {
         std::fprintf(stderr, "%s: --warmup must be 0 to 60 simulated seconds\n", name);
         std::exit(2);
       }

@@ -30,8 +30,10 @@
 // marks with marks_stamp + 1 (it reads the marks of marks_stamp), which
 // fold_relaxed_drift and start_contacts then make current; the contacts pass
 // marks with the stamp start_contacts set, which the next substep's
-// viscosity reads. Stale marks of an old stamp are ignored; a cell marked by
-// two passes of one stamp only sends more particles to the grid.
+// viscosity reads. A cell counts as marked when its stamp is the current one
+// or later: a later relaxation pass overwrites, while it runs, marks that its
+// own reads need, and the later stamp keeps those cells marked (it only sends
+// more particles to the grid). Older stamps are stale and ignored.
 //
 // The margin m is fixed, `list_margin` h (CudaOptions, 0.02 by default):
 // thicker, every pass reads more entries (∝ (1 + m/h)³); thinner, more
@@ -87,6 +89,12 @@ __device__ inline void mark_mover_cells(const DeviceGrid& g, float3 x, float h, 
   }
 }
 
+// Whether a cell's stamp marks it for the current stamp: that stamp or a later
+// one (by their difference, so that the counter may wrap).
+__device__ inline bool marked(uint32_t cell_stamp, uint32_t stamp) {
+  return static_cast<int32_t>(cell_stamp - stamp) >= 0;
+}
+
 // Whether particle i's list holds every neighbour within h of x_i, the
 // position the pass reads: all lists do (`all_fresh`), or i is no mover and
 // no mover's marks reach its cell.
@@ -96,7 +104,7 @@ __device__ inline bool list_holds(const DeviceParticles& p, const DeviceGrid& g,
   if (c.close_lists == 0) return false;
   const float3 off = xi - xyz(p.x_list[i]);
   if (is_mover(dot(off, off), totals->list_margin)) return false;
-  return g.marks[linear_cell(g, xi)] != totals->marks_stamp;
+  return !marked(g.marks[linear_cell(g, xi)], totals->marks_stamp);
 }
 
 // list_holds, with the particles of a stale pass that search the grid
