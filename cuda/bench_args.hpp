@@ -1,7 +1,7 @@
 // The CUDA benchmarks' command line, `NAME [--warmup S] [seconds] [particle counts...]`,
 // and their device check, one rule for arfluid_cuda_sim_bench and
 // arfluid_cuda_mesh_bench: prints "bench LABEL: <devices>"; exits 2 with one
-// line on stderr for a non-positive time, a warm-up outside 0–60 simulated
+// line on stderr for a non-positive time, a warm-up outside the bench's 0–max simulated
 // seconds, or when no CUDA device is present.
 #pragma once
 
@@ -20,24 +20,28 @@ struct BenchArgs {
   std::vector<size_t> counts;
 };
 
-// default_warmup < 0: the bench takes no --warmup (the surface bench).
+// The --warmup a bench takes: its default and largest value (s); none (the surface bench) where max < 0.
+struct WarmupRule {
+  double fallback = 0, max = -1;
+};
+
 inline BenchArgs bench_args_or_exit(int argc, char** argv, const char* name, const char* label,
-                                    double default_seconds, double default_warmup = -1) {
+                                    double default_seconds, WarmupRule warmup = {}) {
   BenchArgs a;
   a.seconds = default_seconds;
-  a.warmup = default_warmup;
+  a.warmup = warmup.fallback;
   int positional = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--warmup") == 0) {
-      if (default_warmup < 0) {
+      if (warmup.max < 0) {
         std::fprintf(stderr, "%s: takes no --warmup\n", name);
         std::exit(2);
       }
       const char* text = i + 1 < argc ? argv[++i] : "";
       char* end = nullptr;
       a.warmup = std::strtod(text, &end);
-      if (end == text || *end != '\0' || !(a.warmup >= 0 && a.warmup <= 60)) {
-        std::fprintf(stderr, "%s: --warmup must be 0 to 60 simulated seconds\n", name);
+      if (end == text || *end != '\0' || !(a.warmup >= 0 && a.warmup <= warmup.max)) {
+        std::fprintf(stderr, "%s: --warmup must be 0 to %g simulated seconds\n", name, warmup.max);
         std::exit(2);
       }
     } else if (positional++ == 0) {

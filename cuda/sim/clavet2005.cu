@@ -222,9 +222,7 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   const float3 off_list = xi + dx - xyz(p.x_list[i]);
   moved2 = dot(off_list, off_list);
   // The next pass's marks (fold_relaxed_drift or start_contacts makes them current).
-  if (c.close_lists != 0 && is_mover(moved2, totals->list_margin)) {
-    mark_mover_cells(g, xi + dx, c.h, totals->marks_stamp + 1);
-  }
+  mark_if_mover(g, c, totals, moved2, xi + dx, totals->marks_stamp + 1);
   }
   // Its own field: this kernel's search reads drift2.
   max_float(&totals->relaxed_drift2_bits, moved2);

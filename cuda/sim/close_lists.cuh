@@ -89,6 +89,12 @@ __device__ inline void mark_mover_cells(const DeviceGrid& g, float3 x, float h, 
   }
 }
 
+// A pass that moved a particle moved2 from its list, to x: its cells marked with `stamp` if it is a mover.
+__device__ inline void mark_if_mover(const DeviceGrid& g, const DeviceParams& c, const DeviceTotals* totals,
+                                     float moved2, float3 x, uint32_t stamp) {
+  if (c.close_lists != 0 && is_mover(moved2, totals->list_margin)) mark_mover_cells(g, x, c.h, stamp);
+}
+
 // Whether a cell's stamp marks it for the current stamp: that stamp or a later
 // one (by their difference, so that the counter may wrap).
 __device__ inline bool marked(uint32_t cell_stamp, uint32_t stamp) {

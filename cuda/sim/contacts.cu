@@ -40,7 +40,7 @@ __global__ void velocities_and_contacts_kernel(DeviceParticles p, DeviceGrid g, 
     const float3 off_list = x - xyz(p.x_list[i]);
     drift2 = dot(off_list, off_list);
     // The next substep's viscosity reads the lists at x (close_lists.cuh, movers).
-    if (c.close_lists != 0 && is_mover(drift2, totals->list_margin)) mark_mover_cells(g, x, c.h, totals->marks_stamp);
+    mark_if_mover(g, c, totals, drift2, x, totals->marks_stamp);
   }
   add_count(&totals->contacts, touched);
   add_count(&totals->penetrations, inside);

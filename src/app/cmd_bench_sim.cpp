@@ -72,7 +72,7 @@ void register_bench_sim(CLI::App& bench, CommandFn& run) {
   cmd->add_option("--seconds", opts->seconds, "Timing per count (s)")->capture_default_str()->check(real_in(0, 3600, true));
   cmd->add_option("--warmup", opts->warmup, "Simulated time run before the timing (s; at least one scene step)")
       ->capture_default_str()
-      ->check(real_in(0, 60));
+      ->check(real_in(0, sim::kMaxBenchWarmup));
   cmd->add_option("--backend", opts->backend, "cpu, cuda or auto (auto: cuda when built and a device is present)")
       ->capture_default_str()
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));

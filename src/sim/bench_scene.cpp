@@ -47,7 +47,7 @@ BenchResult bench_substeps(size_t particles, double seconds, const BackendFactor
   if (backend_line) *backend_line = sim.backend().describe();
   BenchResult r;
   r.particles = sim.particle_count();
-  const int warm_steps = std::max(1, static_cast<int>(std::ceil(warmup_s * scene.rate)));
+  const int warm_steps = bench_warmup_steps(warmup_s, scene.rate);
   for (int k = 0; k < warm_steps; ++k) {
     sim.step();
     r.substeps_per_scene_step = sim.last_step().substeps;

@@ -12,6 +12,8 @@
 // lists are rebuilt only every few substeps; `builds/100` says how often.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <string>
@@ -23,8 +25,13 @@ namespace arfluid::sim {
 
 SceneDesc bench_scene(size_t particles);
 
-// The simulated time run before the timing starts (s), by default.
-inline constexpr double kBenchWarmup = 0.1;
+// The simulated time run before the timing starts (s), by default, and at most.
+inline constexpr double kBenchWarmup = 0.1, kMaxBenchWarmup = 60;
+
+// Scene steps of the warm-up: warmup_s of simulated time, at least one step.
+inline int bench_warmup_steps(double warmup_s, double rate) {
+  return std::max(1, static_cast<int>(std::ceil(warmup_s * rate)));
+}
 
 struct BenchResult {
   size_t particles = 0;

@@ -113,7 +113,7 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
     return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
   });
   const cudaStream_t stream = dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()).stream();
-  const int warm_steps = std::max(1, static_cast<int>(std::ceil(warmup * scene.rate)));
+  const int warm_steps = arfluid::sim::bench_warmup_steps(warmup, scene.rate);
   for (int k = 0; k < warm_steps; ++k) sim.step();
   const int substeps = sim.last_step().substeps;
   const PairCounts pairs = count_pairs(sim);
@@ -135,12 +135,12 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
   const arfluid::cuda::sim::CudaBackend::ListState lists = backend.list_state();
   const int list_passes = 2 * sim.parameters().relaxation_passes;  // the pair passes but the one that makes the lists
   const size_t timed_substeps = 1 + static_cast<size_t>(per_batch) * substep_ms.size();
-  // The stretch of simulated time timed: after the warm-up, as far as the budget reaches (faster counts go further).
   const uint32_t stale = lists.grid_passes - lists_before.grid_passes;
   const double searched = stale ? static_cast<double>(lists.grid_particles - lists_before.grid_particles) /
                                       (static_cast<double>(stale) * static_cast<double>(sim.particle_count()))
                                 : 0.0;
   std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes found them stale, "
+              // The stretch of simulated time timed: after the warm-up, as far as the budget reaches.
               "where %.2f %% of the particles searched the grid; simulated t = %.2f-%.2f s\n",
               sim.particle_count(), lists.margin_over_h, lists.drift_over_h, stale,
               static_cast<size_t>(list_passes) * timed_substeps, 100.0 * searched, sim.time_s(),
@@ -207,8 +207,8 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
 }  // namespace
 
 int main(int argc, char** argv) {
-  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(argc, argv, "arfluid_cuda_sim_bench", "cuda sim", 3.0,
-                                                                         arfluid::sim::kBenchWarmup);
+  const arfluid::cuda::BenchArgs args = arfluid::cuda::bench_args_or_exit(
+      argc, argv, "arfluid_cuda_sim_bench", "cuda sim", 3.0, {arfluid::sim::kBenchWarmup, arfluid::sim::kMaxBenchWarmup});
   const double seconds = args.seconds;
   const std::vector<size_t>& counts = args.counts;
   std::printf("bench cuda sim: substep = one grid sort + every pass; CUDA events on the backend's stream; medians\n");
