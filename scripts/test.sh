@@ -29,12 +29,12 @@ if [[ -z ${ARFLUID_SKIP_SANITIZERS:-} ]]; then
   # the ThreadSanitizer stage's build took 212 s instead of 403 s on 2 cores.
   san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DARFLUID_BENCHMARKS=OFF
              -DCMAKE_UNITY_BUILD=ON)
-  echo "== tests: ThreadSanitizer (runtime, and a short stress run of the live pipeline)"
+  echo "== tests: ThreadSanitizer (runtime, a short stress run of the live pipeline, the headless output's writer)"
   cmake -S . -B build-tsan "${san_flags[@]}" -DARFLUID_SANITIZE=thread \
     "-DARFLUID_COMPONENTS=runtime;sim;mesh;capture;tracking;render;live" >/dev/null
   runtime_tests=(runtime_bounded_fifo_test runtime_mailbox_test runtime_stage_chain_test runtime_fixed_rate_loop_test
                  runtime_basics_test runtime_trace_test)
-  tsan_tests=("${runtime_tests[@]}" live_stress_test)
+  tsan_tests=("${runtime_tests[@]}" live_stress_test live_headless_output_test)
   cmake --build build-tsan -j "$JOBS" --target "${tsan_tests[@]}"
   (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
     ctest --output-on-failure -j "$JOBS" -L sanitize -R "^($(IFS='|'; echo "${tsan_tests[*]}"))\$" --timeout 900) || status=1

@@ -81,6 +81,8 @@ class RecordingSink final : public live::FrameSink {
       out_ = std::make_unique<live::HeadlessOutput>(dir, size_, 0.0);
       std::printf("recording into %s\n", dir.c_str());
     } else if (!want && out_) {
+      out_->close();  // the frames still queued written first
+      out_->rethrow_write_error();
       std::printf("recorded %ld frames into %s\n", out_->frames(), out_->directory().c_str());
       out_.reset();
     }
@@ -299,6 +301,7 @@ int run_live(const RunOptions& o) {
     std::printf("profile: %s\n", o.profile.c_str());
   }
   pipeline.rethrow_if_failed();  // a stage's fault first: a video cut short by it is its consequence
+  if (output) output->rethrow_write_error();  // a frame's write that failed among the last queued
   if (!output_error.empty()) {
     std::fflush(stdout);
     std::fprintf(stderr, "arfluid: %s; the %ld PNGs and frames.csv in %s are complete\n", output_error.c_str(),

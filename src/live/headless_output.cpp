@@ -1,6 +1,7 @@
 #include "live/headless_output.hpp"
 
 #include <cstdio>
+#include <utility>
 
 namespace arfluid::live {
 
@@ -12,19 +13,91 @@ HeadlessOutput::HeadlessOutput(const std::string& directory, cv::Size size, doub
   if (video_fps > 0) video_ = std::make_unique<render::VideoFileWriter>(directory_ + "/run.mp4", video_fps, size);
   csv_ = std::make_unique<StreamedFile>(directory_ + "/frames.csv", "frames.csv");
   csv_->append(std::string(kFramesCsvHeader) + "\n");
+  writer_ = std::thread([this] { write_frames(); });
 }
 
-HeadlessOutput::~HeadlessOutput() { video_.reset(); }  // csv_ commits itself, never throwing
+HeadlessOutput::~HeadlessOutput() {
+  stop_writer();
+  video_.reset();  // csv_ commits itself, never throwing
+}
+
+void HeadlessOutput::stop_writer() {
+  if (!writer_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  writer_.join();
+}
+
+std::exception_ptr HeadlessOutput::take_error() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(error_, nullptr);
+}
 
 void HeadlessOutput::close() {
+  stop_writer();
+  const std::exception_ptr failed = take_error();
   if (csv_) csv_->commit();
+  if (failed != nullptr) {
+    write_error_ = failed;
+    // The frame's error is the one to tell; a video it cut short is removed, as any video found short is.
+    try {
+      if (video_) std::unique_ptr<render::VideoFileWriter>(std::move(video_))->close();
+    } catch (const std::exception&) {
+    }
+    return;
+  }
   if (video_) std::unique_ptr<render::VideoFileWriter>(std::move(video_))->close();  // throws when run.mp4 is not whole
 }
 
+void HeadlessOutput::rethrow_write_error() {
+  if (write_error_ != nullptr) std::rethrow_exception(std::exchange(write_error_, nullptr));
+}
+
 void HeadlessOutput::on_frame(const FrameRecord& r, const cv::Mat&, const cv::Mat* rendered) {
-  if (rendered != nullptr) {
-    if (pngs_) pngs_->write(*rendered, r.frame_id);
-    if (video_) video_->write(*rendered, r.frame_id);
+  QueuedFrame f{r, rendered != nullptr ? rendered->clone() : cv::Mat()};
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return queue_.size() < kQueuedFrames || error_ != nullptr; });
+  if (error_ != nullptr) std::rethrow_exception(std::exchange(error_, nullptr));
+  queue_.push_back(std::move(f));
+  lock.unlock();
+  changed_.notify_all();
+}
+
+void HeadlessOutput::write_frames() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !queue_.empty() || stopping_; });
+    if (queue_.empty()) return;  // stopping, and everything queued is written
+    QueuedFrame f = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    changed_.notify_all();  // room in the queue
+    std::exception_ptr failed;
+    try {
+      write_frame(f);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    lock.lock();
+    if (failed != nullptr) {
+      // Nothing after a failed frame is written: its row and the later ones would name files that are not there.
+      error_ = failed;
+      queue_.clear();
+      lock.unlock();
+      changed_.notify_all();
+      return;
+    }
+  }
+}
+
+void HeadlessOutput::write_frame(const QueuedFrame& f) {
+  const FrameRecord& r = f.record;
+  if (!f.rendered.empty()) {
+    if (pngs_) pngs_->write(f.rendered, r.frame_id);
+    if (video_) video_->write(f.rendered, r.frame_id);
   }
   const Eigen::Vector3d t = r.T_world_camera.translation();
   const Eigen::Quaterniond q = rotation_of(r.T_world_camera);
