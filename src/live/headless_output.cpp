@@ -84,7 +84,7 @@ void HeadlessOutput::write_frames() {
     lock.lock();
     if (failed != nullptr) {
       // Nothing after a failed frame is written: its row and the later ones would name files that are not there.
-      error_ = failed;
+      error_ = std::move(failed);  // the one reference, handed over under the lock
       queue_.clear();
       lock.unlock();
       changed_.notify_all();

@@ -7,7 +7,10 @@
 // remap) and Mesa's lavapipe (its rasteriser threads) synchronise in code TSan
 // cannot see, so it reports their memory as racing. `called_from_lib` drops
 // what their own calls do; `race:` entries drop reports whose stack is inside
-// them. Everything our code does between the stage threads is still checked.
+// them. PNG writes (the headless output's writer thread) go through OpenCV's
+// imgcodecs into GDAL, whose own mutexes TSan sees taken in both orders
+// within that one thread (`deadlock:` on GDAL's mutex calls). Everything our
+// code does between the stage threads is still checked.
 #if defined(ARFLUID_TSAN)
 extern "C" const char* __tsan_default_suppressions() {
   return "race:concurrentqueue/concurrentqueue.h\n"
@@ -21,6 +24,10 @@ extern "C" const char* __tsan_default_suppressions() {
          "race:libopencv_imgproc.so.406\n"
          "race:libopencv_aruco.so.406\n"
          "race:libopencv_calib3d.so.406\n"
+         "called_from_lib:libopencv_imgcodecs.so.406\n"
+         "race:libopencv_imgcodecs.so.406\n"
+         "deadlock:CPLAcquireMutex\n"
+         "deadlock:CPLCreateOrAcquireMutexEx\n"
          // OpenCV's thread-local storage, freed by glibc as each stage thread ends.
          "mutex:__nptl_deallocate_tsd\n";
 }
