@@ -73,14 +73,13 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
                                                            DeviceTotals* totals) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   const bool all_fresh = lists_fresh_counted(totals, c);
-  float lag2 = 0.0f;
   if (i < p.n) {
     const float3 xi = xyz(p.x[i]), vi = xyz(p.v[i]);
     const bool fresh = list_holds_counted(p, g, c, totals, all_fresh, i, xi);
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_close(p, g, i, xi, grid_reach(totals, c.h), fresh, p.x, [&](uint32_t j, float3 xj) {
+      for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
         const float3 d = xj - xi;
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
@@ -96,14 +95,7 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
     const float3 v_new = vi + dv + dt * make_float3(c.gravity[0], c.gravity[1], c.gravity[2]);
     const float3 x_new = xi + dt * v_new;
     p.x_pred[i] = record(x_new);
-    if (c.outer_lists != 0) {
-      // How far the grid (and the outer lists) now lag behind this particle; the outer movers' marks.
-      const float3 off_grid = x_new - xyz(p.x_grid[i]);
-      lag2 = dot(off_grid, off_grid);
-      mark_if_outer_mover(g, c, lag2, x_new, totals->outer_stamp + 1);
-    }
   }
-  if (c.outer_lists != 0) max_float(&totals->pred_lag2_bits, lag2);
 }
 
 // The first kStagedSlots entries of a list being made are kept in shared
@@ -114,30 +106,8 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
 // (16 KB), so that kWideBlocks blocks fit in an SM's shared memory.
 constexpr uint32_t kStagedSlots = 48, kWideStagedSlots = 32;
 
-// Entry `listed` of particle i's list (kSlots slots a particle, slot-major),
-// the first kStaged in `staged`; counts it.
-template <uint32_t kSlots, uint32_t kStaged>
-__device__ inline void list_entry(uint32_t (&staged)[kStaged][kBlock], uint32_t* list, const DeviceParticles& p,
-                                  int i, uint32_t& listed, uint32_t j) {
-  if (listed < kStaged) {
-    staged[listed][threadIdx.x] = j;
-  } else if (listed < kSlots) {
-    list[close_slot(p, i, listed)] = j;
-  }
-  ++listed;
-}
-
-// The staged entries written out; the list's count (kNoList: it overflowed).
-template <uint32_t kSlots, uint32_t kStaged>
-__device__ inline uint32_t finish_list(const uint32_t (&staged)[kStaged][kBlock], uint32_t* list,
-                                       const DeviceParticles& p, int i, uint32_t listed) {
-  for (uint32_t k = 0; k < min(listed, kStaged); ++k) list[close_slot(p, i, k)] = staged[k][threadIdx.x];
-  return listed <= kSlots ? listed : kNoList;
-}
-
-// MakeLists: the substep's first density pass, which writes the close lists
-// (close_lists.cuh) from a grid search, or from the outer lists where they are
-// kept; the others read them where fresh.
+// MakeLists: the substep's first density pass, which searches the grid and
+// writes the close lists (close_lists.cuh); the others read them where fresh.
 template <bool MakeLists, uint32_t StagedSlots>
 __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                                DeviceTotals* totals) {
@@ -155,15 +125,20 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   float rho = 0.0f, rho_near = 0.0f;
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
-  const float reach = grid_reach(totals, counted);
-  const bool from_outer = make_lists && c.outer_lists != 0;
-  const bool outer_holds = from_outer && outer_list_holds_counted(p, g, c, totals, i, xi);
-  const auto sum = [&](uint32_t j, float3 xj) {
+  const float reach = counted + list_drift(totals);
+  for_each_close(p, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, counted)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
-    if (make_lists && r < list_radius) list_entry<kCloseSlots>(staged, p.close, p, i, listed, j);
+    if (make_lists && r < list_radius) {
+      if (listed < kStagedSlots) {
+        staged[listed][threadIdx.x] = j;
+      } else if (listed < kCloseSlots) {
+        p.close[close_slot(p, i, listed)] = j;
+      }
+      ++listed;
+    }
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
     rho += w * w;
     rho_near += w * w * w;
@@ -172,12 +147,7 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
       const float u = w * (2.0f - w);
       G += (u * u) * d;
     }
-  };
-  if (from_outer) {
-    for_each_listed(p.outer, p.outer_count, p, g, i, xi, reach, outer_holds, p.x_pred, sum);
-  } else {
-    for_each_close(p, g, i, xi, reach, fresh, p.x_pred, sum);
-  }
+  });
   if (tension) {
     G = c.inv_h * G;
     const float gn = norm(G);
@@ -191,7 +161,8 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
     rho_near += z.y;
   });
   if (make_lists) {
-    p.close_count[i] = finish_list<kCloseSlots>(staged, p.close, p, i, listed);
+    for (uint32_t k = 0; k < min(listed, kStagedSlots); ++k) p.close[close_slot(p, i, k)] = staged[k][threadIdx.x];
+    p.close_count[i] = listed <= kCloseSlots ? listed : kNoList;
     p.x_list[i] = record(xi);
   }
   p.density[i] = rho;
@@ -214,7 +185,7 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, g, i, xi, grid_reach(totals, c.h), fresh, p.x_pred,
+  for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, c.h)) return;
@@ -257,24 +228,6 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   max_float(&totals->relaxed_drift2_bits, moved2);
 }
 
-// Right after a sort: particle i's outer list, every j within h + M of x_i
-// in the grid's order, and x_grid (close_lists.cuh, outer lists).
-constexpr uint32_t kOuterStagedSlots = 48;
-__global__ void outer_lists_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c) {
-  __shared__ uint32_t staged[kOuterStagedSlots][kBlock];
-  const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  if (i >= p.n) return;
-  const float3 xi = xyz(p.x_pred[i]);
-  const float radius = c.h + c.outer_margin;
-  uint32_t listed = 0;
-  for_each_candidate_at(g, xi, radius, p.x_pred, [&](uint32_t j, float3 xj) {
-    if (j == static_cast<uint32_t>(i) || beyond(xj - xi, radius)) return;
-    list_entry<kOuterSlots>(staged, p.outer, p, i, listed, j);
-  });
-  p.outer_count[i] = finish_list<kOuterSlots>(staged, p.outer, p, i, listed);
-  p.x_grid[i] = record(xi);
-}
-
 // The kernels, each body without bounds and as the wide build.
 __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
                                              DeviceTotals* totals) {
@@ -304,16 +257,11 @@ __global__ void __launch_bounds__(kBlock, kWideBlocks)
   relaxation_displacements_body(p, g, c, b, dt, totals);
 }
 
-__global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c, bool sorted) {
-  // The lists about to be made are at x_pred: no drift from them yet.
+__global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
+  // drift2 is still how far the last substep took the particles from the last lists.
   totals->list_margin = c.list_margin;
   totals->drift2_bits = 0;
   totals->relaxed_drift2_bits = 0;
-  // x_pred's lag behind the grid (none after a sort); the prediction's outer
-  // marks current, or stale after a sort.
-  totals->grid_lag2_bits = sorted ? 0u : totals->pred_lag2_bits;
-  totals->pred_lag2_bits = 0;
-  totals->outer_stamp += sorted ? 2u : 1u;
 }
 
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
@@ -360,13 +308,8 @@ void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, con
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
-void outer_lists(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, cudaStream_t stream) {
-  outer_lists_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c);
-  ARFLUID_CUDA_CHECK(cudaGetLastError());
-}
-
-void start_lists(DeviceTotals* totals, const DeviceParams& c, bool sorted, cudaStream_t stream) {
-  start_lists_kernel<<<1, 1, 0, stream>>>(totals, c, sorted);
+void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
+  start_lists_kernel<<<1, 1, 0, stream>>>(totals, c);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

@@ -34,15 +34,10 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
 
-// Right after a sort, where outer lists are kept: every particle's outer
-// list (its neighbours within h + M at x_pred) and x_grid ← x_pred.
-void outer_lists(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, cudaStream_t stream);
-
-// After the prediction (and the sort, if the substep sorts), before the pass
-// that makes the close lists: list_margin ← m, the drifts zeroed, grid_lag2 ←
-// the prediction's lag behind the grid (0 if `sorted`), and the prediction's
-// outer marks made current (stale if `sorted`).
-void start_lists(DeviceTotals* totals, const DeviceParams& c, bool sorted, cudaStream_t stream);
+// After the sort, before the pass that makes the lists: list_margin ← the
+// margin of the lists about to be made, from drift2 (how far the last
+// substep took the particles from the last lists), and the drifts zeroed.
+void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream);
 
 // Before a further relaxation pass of the substep (which reads x_pred, the
 // caller having swapped in the last pass's x_relaxed): drift2 ← relaxed_drift2,

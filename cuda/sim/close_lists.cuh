@@ -41,21 +41,6 @@
 // substep's farthest motion, up to 0.3 h), so that one splashing particle
 // widened every list; with the movers' marks a fixed margin is faster in
 // the splash and the same in the calm (profiling/cuda.md, session 18).
-//
-// Outer lists (DeviceParams::outer_lists, CudaOptions::sort_every): the
-// grid is then sorted only every few substeps, and at each sort every
-// particle's neighbours within h + M (M, the outer margin, ≫ m) are listed
-// in an outer list, at x_grid. In the substeps between, the pass that makes
-// the close lists filters each particle's outer list instead of searching
-// the grid. The same argument as above: an outer list holds every pair within
-// h + m while |x_i − x_i^G| + |x_j − x_j^G| ≤ M − m, so a particle that moved
-// (M − m)/2 or more from x_grid is an outer mover; the prediction marks, in
-// outer_marks, the cells within h + m of each, and the close lists of the
-// particles there (and of the movers) come from the grid. The outer list is
-// in the grid's order too, so the close lists it gives are those the grid
-// gives, the same bits. The grid itself lags behind the particles between
-// sorts: every grid search widens its reach by grid_lag, the farthest any
-// particle's list position lies from where the grid binned it.
 #pragma once
 
 #include <cstdint>
@@ -68,17 +53,8 @@ namespace arfluid::cuda::sim {
 // close_count of a particle whose list overflowed: it searches the grid.
 inline constexpr uint32_t kNoList = 0xffffffffu;
 
-// How far the positions the next pass reads lie from the lists'.
+// How far the positions the next pass reads lie from the lists' and the grid's.
 __device__ inline float list_drift(const DeviceTotals* totals) { return sqrtf(__uint_as_float(totals->drift2_bits)); }
-
-// How far the lists' positions lie from the grid's (0 right after a sort).
-__device__ inline float grid_lag(const DeviceTotals* totals) { return sqrtf(__uint_as_float(totals->grid_lag2_bits)); }
-
-// The reach of a grid search for the neighbours within r of the positions a
-// pass reads: a neighbour there was binned at most list_drift + grid_lag away.
-__device__ inline float grid_reach(const DeviceTotals* totals, float r) {
-  return r + list_drift(totals) + grid_lag(totals);
-}
 
 // The lists hold every pair within h at the positions the passes now read.
 __device__ inline bool lists_fresh(const DeviceTotals* totals, const DeviceParams& c) {
@@ -95,11 +71,11 @@ __device__ inline bool lists_fresh_counted(DeviceTotals* totals, const DevicePar
 // Whether a particle that moved |x − x^L|² = moved2 from where its list was made moved more than m/2.
 __device__ inline bool is_mover(float moved2, float margin) { return 4.0f * moved2 > margin * margin; }
 
-// Marks with `stamp`, in `marks`, every cell that may hold a point within
-// `radius` of x: the cells (cell_along per axis, clamped as the grid clamps)
-// of the box x ± radius, widened by 1e-3 of it for the rounding of x ± radius.
-__device__ inline void mark_mover_cells(const DeviceGrid& g, uint32_t* marks, float3 x, float radius, uint32_t stamp) {
-  const float r = 1.001f * radius;
+// Marks with `stamp` every cell that may hold a point within h of x: the
+// cells (cell_along per axis, clamped as the grid clamps) of the box x ± h,
+// widened by 1e-3 h for the rounding of x ± h.
+__device__ inline void mark_mover_cells(const DeviceGrid& g, float3 x, float h, uint32_t stamp) {
+  const float r = 1.001f * h;
   const int i0 = cell_along(x.x - r, g.origin[0], g.inv_cell_x, g.dims[0]);
   const int i1 = cell_along(x.x + r, g.origin[0], g.inv_cell_x, g.dims[0]);
   const int j0 = cell_along(x.y - r, g.origin[1], g.inv_cell_size, g.dims[1]);
@@ -108,7 +84,7 @@ __device__ inline void mark_mover_cells(const DeviceGrid& g, uint32_t* marks, fl
   const int k1 = cell_along(x.z + r, g.origin[2], g.inv_cell_size, g.dims[2]);
   for (int k = k0; k <= k1; ++k) {
     for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) marks[i + g.dims[0] * (j + g.dims[1] * k)] = stamp;
+      for (int i = i0; i <= i1; ++i) g.marks[i + g.dims[0] * (j + g.dims[1] * k)] = stamp;
     }
   }
 }
@@ -116,17 +92,7 @@ __device__ inline void mark_mover_cells(const DeviceGrid& g, uint32_t* marks, fl
 // A pass that moved a particle moved2 from its list, to x: its cells marked with `stamp` if it is a mover.
 __device__ inline void mark_if_mover(const DeviceGrid& g, const DeviceParams& c, const DeviceTotals* totals,
                                      float moved2, float3 x, uint32_t stamp) {
-  if (c.close_lists != 0 && is_mover(moved2, totals->list_margin)) mark_mover_cells(g, g.marks, x, c.h, stamp);
-}
-
-// The prediction, having moved a particle to x, lag2 = |x − x_grid|² from
-// where the grid binned it: the cells within h + m of x marked, for the pass
-// that makes the close lists, if it is an outer mover.
-__device__ inline void mark_if_outer_mover(const DeviceGrid& g, const DeviceParams& c, float lag2, float3 x,
-                                           uint32_t stamp) {
-  if (c.close_lists != 0 && is_mover(lag2, c.outer_margin - c.list_margin)) {
-    mark_mover_cells(g, g.outer_marks, x, c.h + c.list_margin, stamp);
-  }
+  if (c.close_lists != 0 && is_mover(moved2, totals->list_margin)) mark_mover_cells(g, x, c.h, stamp);
 }
 
 // Whether a cell's stamp marks it for the current stamp: that stamp or a later
@@ -145,33 +111,6 @@ __device__ inline bool list_holds(const DeviceParticles& p, const DeviceGrid& g,
   const float3 off = xi - xyz(p.x_list[i]);
   if (is_mover(dot(off, off), totals->list_margin)) return false;
   return !marked(g.marks[linear_cell(g, xi)], totals->marks_stamp);
-}
-
-// Whether particle i's outer list holds every neighbour within h + m of x_i
-// (the pass that makes the close lists): no particle is an outer mover (the
-// grid lags by no more than (M − m)/2), or i is none and no outer mover's
-// marks reach its cell.
-__device__ inline bool outer_list_holds(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
-                                        const DeviceTotals* totals, int i, float3 xi) {
-  if (c.close_lists == 0) return false;
-  const float slack = c.outer_margin - c.list_margin;
-  if (2.0f * grid_lag(totals) <= slack) return true;
-  const float3 off = xi - xyz(p.x_grid[i]);
-  if (is_mover(dot(off, off), slack)) return false;
-  return !marked(g.outer_marks[linear_cell(g, xi)], totals->outer_stamp);
-}
-
-// outer_list_holds, with the particles whose close lists came from the grid
-// between sorts counted (outer_grid_particles, one atomic a warp).
-__device__ inline bool outer_list_holds_counted(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
-                                                DeviceTotals* totals, int i, float3 xi) {
-  const bool holds = outer_list_holds(p, g, c, totals, i, xi);
-  const uint32_t active = __activemask();
-  const uint32_t searching = __ballot_sync(active, !holds);
-  if (searching != 0 && (threadIdx.x & 31) == static_cast<uint32_t>(__ffs(active) - 1)) {
-    atomicAdd(&totals->outer_grid_particles, static_cast<unsigned long long>(__popc(searching)));
-  }
-  return holds;
 }
 
 // list_holds, with the particles of a stale pass that search the grid
@@ -195,28 +134,19 @@ __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t 
 }
 
 // Calls f(j, x_j) for particle i's neighbours j ≠ i, x_j their positions in
-// x: its entries of `list` (slot-major, `counts` a particle) where `fresh` and
-// it has some, else the grid's candidates within `reach`. Both read four
-// neighbours ahead (visit_four, grid_search.cuh).
+// x: its list where `fresh` and it has one, else the grid's candidates within
+// `reach`. Both read four neighbours ahead (visit_four, grid_search.cuh).
 template <class F>
-__device__ inline void for_each_listed(const uint32_t* list, const uint32_t* counts, const DeviceParticles& p,
-                                       const DeviceGrid& g, int i, float3 xi, float reach, bool fresh,
-                                       const float4* x, F&& f) {
-  const uint32_t count = fresh ? counts[i] : kNoList;
+__device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
+                                      bool fresh, const float4* x, F&& f) {
+  const uint32_t count = fresh ? p.close_count[i] : kNoList;
   if (count != kNoList) {
-    visit_by_fours(0, count, [&](uint32_t k) { return load(&list[close_slot(p, i, k)]); }, x, f);
+    visit_by_fours(0, count, [&](uint32_t k) { return load(&p.close[close_slot(p, i, k)]); }, x, f);
     return;
   }
   for_each_candidate_at(g, xi, reach, x, [&](uint32_t j, float3 xj) {
     if (j != static_cast<uint32_t>(i)) f(j, xj);
   });
-}
-
-// for_each_listed over particle i's close list.
-template <class F>
-__device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
-                                      bool fresh, const float4* x, F&& f) {
-  for_each_listed(p.close, p.close_count, p, g, i, xi, reach, fresh, x, f);
 }
 
 }  // namespace arfluid::cuda::sim

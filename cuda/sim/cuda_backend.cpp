@@ -134,12 +134,6 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.close_lists = 1;
   params_.list_margin = options.list_margin * sp.h;
   params_.wide_particles = options.wide_particles;
-  if (options.sort_every < 1 || !(options.outer_margin > options.list_margin)) {
-    throw std::invalid_argument("CudaOptions: sort_every must be 1 or more and outer_margin above list_margin");
-  }
-  sort_every_ = options.sort_every;
-  params_.outer_lists = sort_every_ > 1 ? 1 : 0;
-  params_.outer_margin = options.outer_margin * sp.h;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
   const bool wide = wide_scene(static_cast<int>(setup.state.size()), params_);
@@ -175,11 +169,6 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   particles_.close = memory_.device_array<uint32_t>(static_cast<size_t>(n) * kCloseSlots);
   particles_.close_count = memory_.device_array<uint32_t>(n);
   particles_.x_list = memory_.device_array<float4>(n);
-  if (params_.outer_lists != 0) {
-    particles_.outer = memory_.device_array<uint32_t>(static_cast<size_t>(n) * kOuterSlots);
-    particles_.outer_count = memory_.device_array<uint32_t>(n);
-    particles_.x_grid = memory_.device_array<float4>(n);
-  }
   particles_.normal = memory_.device_array<float4>(n);
   particles_.surface_gradient = memory_.device_array<float>(n);
   for (uint32_t** a : {&particles_.id, &g.id_alt, &g.keys, &g.keys_sorted, &g.order, &g.order_sorted}) {
@@ -191,11 +180,6 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   grid_.cell_start = g.cell_start;
   grid_.marks = memory_.device_array<uint32_t>(static_cast<size_t>(g.cells));
   ARFLUID_CUDA_CHECK(cudaMemsetAsync(grid_.marks, 0, static_cast<size_t>(g.cells) * sizeof(uint32_t), stream_));
-  if (params_.outer_lists != 0) {
-    grid_.outer_marks = memory_.device_array<uint32_t>(static_cast<size_t>(g.cells));
-    ARFLUID_CUDA_CHECK(
-        cudaMemsetAsync(grid_.outer_marks, 0, static_cast<size_t>(g.cells) * sizeof(uint32_t), stream_));
-  }
   totals_ = memory_.device_array<DeviceTotals>(1);
   totals_host_ = memory_.pinned_array<DeviceTotals>(1);
   x_host_ = memory_.pinned_array<float4>(n);
@@ -265,25 +249,14 @@ void CudaBackend::run(const std::function<void()>& passes) { passes(); }
 
 void CudaBackend::viscosity_and_predict(float dt) {
   predict(dt);
-  regrid();
+  sort_by_cell();
 }
 
 void CudaBackend::predict(float dt) { sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_); }
 
-void CudaBackend::regrid() {
-  if (++substeps_since_sort_ >= sort_every_) {
-    sort_by_cell();
-    return;
-  }
-  start_lists(totals_, params_, false, stream_);
-  relaxed_ = false;
-}
-
 void CudaBackend::sort_by_cell() {
   sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
-  if (params_.outer_lists != 0) outer_lists(particles_, grid_, params_, stream_);
-  start_lists(totals_, params_, true, stream_);
-  substeps_since_sort_ = 0;
+  start_lists(totals_, params_, stream_);
   relaxed_ = false;
   ++grid_builds_;
 }
@@ -330,7 +303,7 @@ host::StepTotals CudaBackend::end_step() {
 CudaBackend::ListState CudaBackend::list_state() {
   const DeviceTotals& d = read_totals();
   return {d.list_margin / params_.h, std::sqrt(float_of_bits(d.drift2_bits)) / params_.h, d.grid_passes,
-          d.grid_particles, d.outer_grid_particles};
+          d.grid_particles};
 }
 
 void CudaBackend::download(host::FluidState& s) {

@@ -55,17 +55,11 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // below: at 1 M particles the list-making pass 0.480 against 0.540 ms, at
 // 100 k (halves of h) 0.40 against 0.39 ms a substep (profiling/cuda.md,
 // session 18).
-// sort_every: the grid sorted every that many substeps (1: every substep,
-// the close lists made from its search); between sorts the close lists are
-// made from outer lists of margin outer_margin h, made at each sort
-// (close_lists.cuh).
 struct CudaOptions {
   int cells_per_h = 0;
   float list_margin = 0.02f;
   int wide_particles = 1 << 18;
   int x_splits = 0;
-  int sort_every = 1;
-  float outer_margin = 0.2f;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {
@@ -97,8 +91,7 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   void upload_velocities(const arfluid::sim::FluidState& state) override;
   void wait() override;
   uint64_t list_builds() const override { return grid_builds_; }
-  // The outer lists' margin where they are kept, else 0 (the grid is rebuilt every substep).
-  float list_skin() const override { return params_.outer_lists != 0 ? params_.outer_margin : 0.0f; }
+  float list_skin() const override { return 0.0f; }  // no Verlet skin: the grid is rebuilt every substep
   void set_pair_pass_observer(arfluid::sim::PairPassObserver f) override;
 
   // Whether the later pair passes of a substep read the close lists (the
@@ -111,23 +104,18 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   // has moved from them (both in h), the pair passes so far that found
   // them stale, and the particles of those passes that searched the grid
   // (the others, no movers, read their lists: close_lists.cuh).
-  // outer_grid_particles: close lists made from the grid between sorts
-  // where outer lists are kept (the outer movers and their neighbours).
   struct ListState {
     float margin_over_h = 0, drift_over_h = 0;
     uint32_t grid_passes = 0;
     uint64_t grid_particles = 0;
-    uint64_t outer_grid_particles = 0;
   };
   ListState list_state();
 
   // The stream every pass is enqueued on (benchmarks record events on it).
   cudaStream_t stream() const { return stream_; }
-  // viscosity_and_predict(dt) is predict(dt) then regrid(), which sorts
-  // (sort_by_cell) every sort_every-th substep: apart, for benchmarks that
-  // time each pass and the grid rebuild alone.
+  // viscosity_and_predict(dt) is predict(dt) then sort_by_cell():
+  // apart, for benchmarks that time each pass and the grid rebuild alone.
   void predict(float dt);
-  void regrid();
   void sort_by_cell();
   // The particles' positions on the device (x, y, z of float4 records, in the
   // grid's order, which is also the host state's), for the GPU mesher; current
@@ -165,8 +153,6 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   uint32_t* id_host_ = nullptr;
   float* density_host_ = nullptr;
   uint64_t grid_builds_ = 0;
-  int sort_every_ = 1;
-  int substeps_since_sort_ = 0;
   bool relaxed_ = false;  // a relaxation pass has run in this substep (x_relaxed holds its result)
 };
 

@@ -4,9 +4,8 @@
 // compiler) and the kernels (*.cu), so both agree on one layout.
 //
 // Particles are kept sorted by grid cell, re-sorted at the predicted
-// positions in every substep, or every few where outer lists are kept
-// (neighbour_grid.cu, close_lists.cuh); positions and velocities are float4
-// records (x, y, z, 0) so a neighbour is one 16-byte load.
+// positions in every substep (neighbour_grid.cu); positions and velocities are float4 records
+// (x, y, z, 0) so a neighbour is one 16-byte load.
 #pragma once
 
 #include <cstdint>
@@ -20,8 +19,6 @@ inline constexpr int kMaxSolids = 16;
 
 // The close lists' slots per particle (cuda/sim/close_lists.cuh).
 inline constexpr uint32_t kCloseSlots = 96;
-// The outer lists' slots per particle (cuda/sim/close_lists.cuh, "outer lists").
-inline constexpr uint32_t kOuterSlots = 160;
 
 // A rigid solid as sim::Solid (solid.hpp): shape in its own frame, pose, motion.
 struct DeviceSolid {
@@ -49,11 +46,9 @@ struct DeviceBoundaries {
   int edge_samples = 0;
 };
 
-// The uniform grid: cell c of the sorted particles is [cell_start[c], cell_start[c + 1]),
-// binned at x_grid (the positions of the last sort).
+// The uniform grid: cell c of the sorted particles is [cell_start[c], cell_start[c + 1]).
 // marks: one stamp a cell, where the lists may miss a neighbour of a particle
-// in that cell (close_lists.cuh, "movers"); outer_marks the same for the
-// outer lists.
+// in that cell (close_lists.cuh, "movers").
 // Cells are cubes of side 1/inv_cell_size, or split along x into
 // inv_cell_x/inv_cell_size slabs (CudaOptions::x_splits).
 struct DeviceGrid {
@@ -63,7 +58,6 @@ struct DeviceGrid {
   int dims[3];
   const uint32_t* cell_start = nullptr;  // dims product + 1 entries
   uint32_t* marks = nullptr;             // dims product entries
-  uint32_t* outer_marks = nullptr;       // dims product entries where outer lists are kept, else null
 };
 
 struct DeviceParams {
@@ -80,12 +74,6 @@ struct DeviceParams {
   float min_curvature_support, max_curvature;
   int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
   float list_margin;         // the close lists' margin m (a length, CudaOptions::list_margin h)
-  // The outer lists (close_lists.cuh): 0, the grid is sorted in every
-  // substep and the close lists made from its search; 1, the grid and the
-  // outer lists, of margin outer_margin (a length), are kept over substeps and
-  // the close lists made from them.
-  int outer_lists;
-  float outer_margin;
   int wide_particles;        // from this many particles on, the pair passes run their wide kernels (CudaOptions)
 };
 
@@ -110,11 +98,6 @@ struct DeviceTotals {
   uint32_t grid_passes;          // pair passes that found the lists stale and searched the grid (since the start)
   uint32_t marks_stamp;          // the stamp of the marked cells (close_lists.cuh) the next pair pass reads
   unsigned long long grid_particles;  // particles of such passes that searched the grid (since the start)
-  // The grid was binned at x_grid, the close lists made at x_list:
-  uint32_t grid_lag2_bits;  // max |x_list − x_grid|², which widens every grid search's reach
-  uint32_t pred_lag2_bits;  // max |x_pred − x_grid|² of the substep's prediction (the next grid_lag2)
-  uint32_t outer_stamp;     // the stamp of the outer lists' marked cells the pass making the close lists reads
-  unsigned long long outer_grid_particles;  // close lists made from the grid where outer lists are kept (since the start)
 };
 
 // The particle arrays (device pointers), in sorted order.
@@ -137,11 +120,6 @@ struct DeviceParticles {
   uint32_t* close = nullptr;
   uint32_t* close_count = nullptr;
   float4* x_list = nullptr;
-  // Where outer lists are kept (DeviceParams::outer_lists), the same for
-  // them: kOuterSlots × n, made at x_grid at each sort; else null.
-  uint32_t* outer = nullptr;
-  uint32_t* outer_count = nullptr;
-  float4* x_grid = nullptr;
 };
 
 }  // namespace arfluid::cuda::sim

@@ -139,16 +139,12 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
   const double searched = stale ? static_cast<double>(lists.grid_particles - lists_before.grid_particles) /
                                       (static_cast<double>(stale) * static_cast<double>(sim.particle_count()))
                                 : 0.0;
-  // Close lists made from the grid where outer lists are kept, a share of all close lists made.
-  const double outer_missed = static_cast<double>(lists.outer_grid_particles - lists_before.outer_grid_particles) /
-                              (static_cast<double>(timed_substeps) * static_cast<double>(sim.particle_count()));
   std::printf("%10zu lists: margin %.3f h, drift at the end %.3f h; %u of %zu list-reading pair passes found them stale, "
               // The stretch of simulated time timed: after the warm-up, as far as the budget reaches.
-              "where %.2f %% of the particles searched the grid; sorts every %d substeps, %.2f %% of the close lists "
-              "from the grid between; simulated t = %.2f-%.2f s\n",
+              "where %.2f %% of the particles searched the grid; simulated t = %.2f-%.2f s\n",
               sim.particle_count(), lists.margin_over_h, lists.drift_over_h, stale,
-              static_cast<size_t>(list_passes) * timed_substeps, 100.0 * searched, options.sort_every,
-              100.0 * outer_missed, sim.time_s(), sim.time_s() + timed_substeps * dt);
+              static_cast<size_t>(list_passes) * timed_substeps, 100.0 * searched, sim.time_s(),
+              sim.time_s() + timed_substeps * dt);
   spent = 0;
   while (step_ms.size() < 5 || spent < 0.5 * budget_ms) {
     const double ms = event_ms(stream, [&] { sim.step(); });
@@ -171,7 +167,7 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
     mark();
     backend.predict(dt);
     mark();
-    backend.regrid();
+    backend.sort_by_cell();
     mark();
     for (int pass = 0; pass < passes; ++pass) {
       backend.densities();
@@ -189,11 +185,8 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
     }
   }
   for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventDestroy(e));
-  // The grid's column is a mean: a sort (and its outer lists) in one substep of sort_every.
-  double grid_ms = 0;
-  for (double t : part_ms[1]) grid_ms += t / static_cast<double>(part_ms[1].size());
-  std::printf("%10zu passes of one substep (ms, median of 50): viscosity+predict %.4f, sort (mean of 50) %.4f",
-              sim.particle_count(), median(part_ms[0]), grid_ms);
+  std::printf("%10zu passes of one substep (ms, median of 50): viscosity+predict %.4f, sort %.4f", sim.particle_count(),
+              median(part_ms[0]), median(part_ms[1]));
   for (int pass = 0; pass < passes; ++pass) {
     std::printf(", densities %.4f, relaxation %.4f", median(part_ms[static_cast<size_t>(2 + 2 * pass)]),
                 median(part_ms[static_cast<size_t>(3 + 2 * pass)]));
@@ -237,16 +230,6 @@ int main(int argc, char** argv) {
     if (const char* x = std::getenv("ARFLUID_CUDA_X_SPLITS")) {
       options.x_splits = std::atoi(x);
       std::printf("bench cuda sim: cells split in %d along x\n", options.x_splits);
-    }
-    // ARFLUID_CUDA_SORT_EVERY=K, ARFLUID_CUDA_OUTER_MARGIN=M: a sort every K
-    // substeps, outer lists of margin M h between (CudaOptions::sort_every, outer_margin).
-    if (const char* k = std::getenv("ARFLUID_CUDA_SORT_EVERY")) {
-      options.sort_every = std::atoi(k);
-      std::printf("bench cuda sim: a sort every %d substeps\n", options.sort_every);
-    }
-    if (const char* m = std::getenv("ARFLUID_CUDA_OUTER_MARGIN")) {
-      options.outer_margin = static_cast<float>(std::atof(m));
-      std::printf("bench cuda sim: outer margin %.3f h\n", options.outer_margin);
     }
     for (size_t n : counts) bench(n, seconds, args.warmup, rate, options);
     // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.

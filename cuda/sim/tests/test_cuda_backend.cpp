@@ -74,41 +74,30 @@ Bulk bulk(const Simulation& sim) {
 
 // Over the first steps the two backends integrate the same equations and
 // differ only in the order their sums are added: positions agree to far
-// below a spacing. Also with the grid sorted every 4th substep and the close
-// lists made from thin outer lists between (many outer movers).
+// below a spacing.
 TEST(CudaSim, FirstStepsAgreeWithCpu) {
   REQUIRE_GPU();
-  arfluid::cuda::sim::CudaOptions kept;
-  kept.sort_every = 4;
-  kept.outer_margin = 0.1f;
-  for (const arfluid::cuda::sim::CudaOptions& options : {arfluid::cuda::sim::CudaOptions{}, kept}) {
-    for (const SceneDesc& scene : {dam_break(), dam_break_with_turning_box()}) {
-      Simulation cpu(scene, "cpu");
-      Simulation gpu(scene, "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
-      });
-      ASSERT_EQ(cpu.particle_count(), gpu.particle_count());
-      const ById a0 = by_id(cpu), b0 = by_id(gpu);
-      float density0 = 0;
-      for (size_t i = 0; i < a0.density.size(); ++i) {
-        density0 = std::max(density0, std::abs(a0.density[i] - b0.density[i]));
-      }
-      EXPECT_LT(density0, 1e-4f * cpu.parameters().rest_density) << "initial densities";
-      run_steps(cpu, 6);
-      run_steps(gpu, 6);
-      EXPECT_EQ(cpu.last_step().substeps, gpu.last_step().substeps);
-      const ById a = by_id(cpu), b = by_id(gpu);
-      float worst = 0, moved = 0;
-      for (size_t i = 0; i < a.x.size(); ++i) {
-        worst = std::max(worst, (a.x[i] - b.x[i]).norm());
-        moved = std::max(moved, (a.x[i] - a0.x[i]).norm());
-      }
-      std::printf("first 6 steps (%zu particles, %zu solids, sorted every %d substeps): largest CPU-GPU position "
-                  "difference %.3g m, largest motion %.3g m\n",
-                  a.x.size(), scene.solids.size(), options.sort_every, worst, moved);
-      EXPECT_GT(moved, 0.1f * scene.particle_spacing) << "nothing moved: the comparison would prove nothing";
-      EXPECT_LT(worst, 1e-3f * scene.particle_spacing);
+  for (const SceneDesc& scene : {dam_break(), dam_break_with_turning_box()}) {
+    Simulation cpu(scene, "cpu");
+    Simulation gpu(scene, "gpu", arfluid::cuda::sim::make_cuda_backend);
+    ASSERT_EQ(cpu.particle_count(), gpu.particle_count());
+    const ById a0 = by_id(cpu), b0 = by_id(gpu);
+    float density0 = 0;
+    for (size_t i = 0; i < a0.density.size(); ++i) density0 = std::max(density0, std::abs(a0.density[i] - b0.density[i]));
+    EXPECT_LT(density0, 1e-4f * cpu.parameters().rest_density) << "initial densities";
+    run_steps(cpu, 6);
+    run_steps(gpu, 6);
+    EXPECT_EQ(cpu.last_step().substeps, gpu.last_step().substeps);
+    const ById a = by_id(cpu), b = by_id(gpu);
+    float worst = 0, moved = 0;
+    for (size_t i = 0; i < a.x.size(); ++i) {
+      worst = std::max(worst, (a.x[i] - b.x[i]).norm());
+      moved = std::max(moved, (a.x[i] - a0.x[i]).norm());
     }
+    std::printf("first 6 steps (%zu particles, %zu solids): largest CPU-GPU position difference %.3g m, largest motion %.3g m\n",
+                a.x.size(), scene.solids.size(), worst, moved);
+    EXPECT_GT(moved, 0.1f * scene.particle_spacing) << "nothing moved: the comparison would prove nothing";
+    EXPECT_LT(worst, 1e-3f * scene.particle_spacing);
   }
 }
 
@@ -221,27 +210,19 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
 // from a list, or one out of order, would change them. The run has passes
 // where some particle moved too far for the lists to hold for everyone; in
 // those, most particles still read their lists (the movers' marks), and the
-// bits must still be the grid's. The same where the grid is sorted only every
-// few substeps and the close lists come from outer lists (both runs sort on
-// the same substeps): some particles moved too far for their outer lists,
-// and the bits must still be the grid's.
+// bits must still be the grid's.
 TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
   REQUIRE_GPU();
   using arfluid::cuda::sim::CudaBackend;
   struct Layout {
-    int cells_per_h, x_splits, sort_every;
-    float outer_margin;
+    int cells_per_h, x_splits;
   };
-  for (const Layout layout : {Layout{1, 1, 1, 0.2f}, Layout{2, 1, 1, 0.2f}, Layout{1, 2, 1, 0.2f},
-                              Layout{1, 2, 4, 0.2f}, Layout{2, 1, 3, 0.1f}}) {
+  for (const Layout layout : {Layout{1, 1}, Layout{2, 1}, Layout{1, 2}}) {
     arfluid::cuda::sim::CudaOptions options;
     options.cells_per_h = layout.cells_per_h;
     options.x_splits = layout.x_splits;
-    options.sort_every = layout.sort_every;
-    options.outer_margin = layout.outer_margin;
-    const std::string name = "cells of h/" + std::to_string(layout.cells_per_h) + ", split in " +
-                             std::to_string(layout.x_splits) + " along x, sorted every " +
-                             std::to_string(layout.sort_every) + " substeps";
+    const std::string name =
+        "cells of h/" + std::to_string(layout.cells_per_h) + ", split in " + std::to_string(layout.x_splits) + " along x";
     CudaBackend::ListState state;
     auto run = [&](bool lists) {
       Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
@@ -260,11 +241,6 @@ TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
     EXPECT_GT(state.grid_passes, 0u) << "no pass found the lists stale: the movers' path is not exercised";
     EXPECT_LT(state.grid_particles, uint64_t{state.grid_passes} * a.x.size() / 2)
         << "in the stale passes most particles searched the grid";
-    if (layout.sort_every > 1) {
-      std::printf("%s: %llu close lists made from the grid between sorts\n", name.c_str(),
-                  static_cast<unsigned long long>(state.outer_grid_particles));
-      EXPECT_GT(state.outer_grid_particles, 0u) << "no outer mover: the outer lists' movers are not exercised";
-    }
     EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, " << name;
     EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, " << name;
   }
