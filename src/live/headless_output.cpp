@@ -38,18 +38,19 @@ std::exception_ptr HeadlessOutput::take_error() {
 
 void HeadlessOutput::close() {
   stop_writer();
-  const std::exception_ptr failed = take_error();
+  write_error_ = take_error();
   if (csv_) csv_->commit();
-  if (failed != nullptr) {
-    write_error_ = failed;
-    // The frame's error is the one to tell; a video it cut short is removed, as any video found short is.
-    try {
-      if (video_) std::unique_ptr<render::VideoFileWriter>(std::move(video_))->close();
-    } catch (const std::exception&) {
-    }
+  if (!video_) return;
+  const std::unique_ptr<render::VideoFileWriter> video = std::move(video_);
+  if (write_error_ == nullptr) {
+    video->close();  // throws when run.mp4 is not whole
     return;
   }
-  if (video_) std::unique_ptr<render::VideoFileWriter>(std::move(video_))->close();  // throws when run.mp4 is not whole
+  // The frame's error is the one to tell; a video it cut short is removed, as any video found short is.
+  try {
+    video->close();
+  } catch (const std::exception&) {
+  }
 }
 
 void HeadlessOutput::rethrow_write_error() {

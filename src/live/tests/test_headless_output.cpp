@@ -47,11 +47,8 @@ std::vector<std::string> csv_lines(const fs::path& file) {
   return lines;
 }
 
-bool png_exists(const fs::path& dir, int id) {
-  char name[32];
-  std::snprintf(name, sizeof name, "frame_%06d.png", id);
-  return fs::exists(dir / name);
-}
+// Where the output writes frame `id`'s PNG in `dir` (which exists).
+fs::path png_path(const fs::path& dir, FrameId id) { return render::PngSequenceWriter(dir.string()).path_for(id); }
 
 // Frames handed over faster than they are written (the queue fills, on_frame
 // waits) are all written, in order, once close() returns.
@@ -75,15 +72,13 @@ TEST(HeadlessOutput, WritesEveryFrameInOrder) {
   for (int i = 0; i < frames; ++i) {
     EXPECT_EQ(lines[static_cast<size_t>(i) + 1].substr(0, lines[static_cast<size_t>(i) + 1].find(',')),
               std::to_string(i));
-    EXPECT_TRUE(png_exists(dir, i)) << i;
+    EXPECT_TRUE(fs::exists(png_path(dir, i))) << i;
   }
   // The copies were written, not the caller's cleared images.
   for (int i : {0, frames - 1}) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06d.png", i);
-    const cv::Mat back = cv::imread((dir / name).string());
-    ASSERT_FALSE(back.empty()) << name;
-    EXPECT_EQ(cv::norm(back, test_frame(i), cv::NORM_INF), 0.0) << name;
+    const cv::Mat back = cv::imread(png_path(dir, i).string());
+    ASSERT_FALSE(back.empty()) << png_path(dir, i);
+    EXPECT_EQ(cv::norm(back, test_frame(i), cv::NORM_INF), 0.0) << png_path(dir, i);
   }
   fs::remove_all(dir);
 }
@@ -96,9 +91,8 @@ TEST(HeadlessOutput, AFailedWriteIsThrownOnceAndNothingAfterItIsWritten) {
   int thrown = 0;
   {
     HeadlessOutput out(dir.string(), cv::Size(64, 48), 0.0);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%06d.png", kBad);
-    fs::create_directories(dir / name);
+    const std::string name = png_path(dir, kBad).filename().string();
+    fs::create_directories(png_path(dir, kBad));
     for (int i = 0; i < kFrames && thrown == 0; ++i) {
       const cv::Mat image = test_frame(i);
       try {
@@ -120,7 +114,7 @@ TEST(HeadlessOutput, AFailedWriteIsThrownOnceAndNothingAfterItIsWritten) {
   }
   EXPECT_EQ(thrown, 1);
   EXPECT_EQ(csv_lines(dir / "frames.csv").size(), static_cast<size_t>(kBad) + 1);
-  for (int i = 0; i < kFrames; ++i) EXPECT_EQ(png_exists(dir, i), i <= kBad) << i;  // frame 5's name is the folder
+  for (int i = 0; i < kFrames; ++i) EXPECT_EQ(fs::exists(png_path(dir, i)), i <= kBad) << i;  // frame 5's name is the folder
   fs::remove_all(dir);
 }
 
