@@ -38,7 +38,8 @@ std::exception_ptr HeadlessOutput::take_error() {
 
 void HeadlessOutput::close() {
   stop_writer();
-  write_error_ = take_error();
+  // Kept until rethrow_write_error() tells it (a later close() finds none to take).
+  if (std::exception_ptr failed = take_error()) write_error_ = std::move(failed);
   if (csv_) csv_->commit();
   if (!video_) return;
   const std::unique_ptr<render::VideoFileWriter> video = std::move(video_);
