@@ -91,8 +91,9 @@ TEST(HeadlessOutput, AFailedWriteIsThrownOnceAndNothingAfterItIsWritten) {
   int thrown = 0;
   {
     HeadlessOutput out(dir.string(), cv::Size(64, 48), 0.0);
-    const std::string name = png_path(dir, kBad).filename().string();
-    fs::create_directories(png_path(dir, kBad));
+    const fs::path bad = png_path(dir, kBad);
+    const std::string name = bad.filename().string();
+    fs::create_directories(bad);
     for (int i = 0; i < kFrames && thrown == 0; ++i) {
       const cv::Mat image = test_frame(i);
       try {
