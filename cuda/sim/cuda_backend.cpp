@@ -175,6 +175,8 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
     *a = memory_.device_array<uint32_t>(n);
   }
   g.cell_start = memory_.device_array<uint32_t>(static_cast<size_t>(g.cells) + 1);
+  // The first sort's search starts from these (any value gives the same starts).
+  ARFLUID_CUDA_CHECK(cudaMemsetAsync(g.cell_start, 0, (static_cast<size_t>(g.cells) + 1) * sizeof(uint32_t), stream_));
   g.sort_temp_bytes = sort_temp_bytes(n, g.key_bits);
   g.sort_temp = memory_.device_array<unsigned char>(g.sort_temp_bytes);
   grid_.cell_start = g.cell_start;

@@ -52,7 +52,7 @@ void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuff
   size_t temp_bytes = b.sort_temp_bytes;
   ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(b.sort_temp, temp_bytes, b.keys, b.keys_sorted, b.order,
                                                      b.order_sorted, n, 0, b.key_bits, stream));
-  cell_start_kernel<<<blocks(b.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, b.cells, b.cell_start);
+  cell_start_from_last_kernel<<<blocks(b.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, b.cells, b.cell_start);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
   reorder_kernel<<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
   ARFLUID_CUDA_CHECK(cudaGetLastError());

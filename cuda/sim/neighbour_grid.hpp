@@ -3,8 +3,9 @@
 // positions, where the close lists are then made (close_lists.cuh).
 //
 // Cell index of every particle's predicted position, a stable CUB radix sort
-// of (cell, index) pairs, each cell's first sorted index (a binary search per cell, so an empty
-// region costs one thread per cell, not one thread looping over it), then the
+// of (cell, index) pairs, each cell's first sorted index (a search per cell
+// from the last substep's start, so an empty region costs one thread per
+// cell, not one thread looping over it; cell_start.cuh), then the
 // particle arrays re-ordered by cell for coalesced neighbour reads. Within a
 // cell particles keep their previous order, so the layout, and every sum over
 // it, is the same on every run.

@@ -1,6 +1,8 @@
 // Host calls of the device helpers (see device_twins.hpp).
 #include "cuda/sim/tests/device_twins.hpp"
 
+#include "cuda/cell_start.cuh"
+
 #include "cuda/sim/contact_projection.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/solid.cuh"
@@ -46,6 +48,10 @@ std::vector<uint32_t> candidates(const DeviceGrid& g, float x, float y, float z,
   std::vector<uint32_t> out;
   for_each_candidate(g, make_float3(x, y, z), reach, Collect{&out});
   return out;
+}
+
+uint32_t lower_bound_from(const std::vector<uint32_t>& sorted_keys, uint32_t key, uint32_t guess) {
+  return arfluid::cuda::lower_bound_from(sorted_keys.data(), static_cast<int>(sorted_keys.size()), key, guess);
 }
 
 }  // namespace arfluid::cuda::sim::twins

@@ -24,6 +24,9 @@ uint32_t cell_index(const DeviceGrid& g, float x, float y, float z);
 // The sorted indices for_each_candidate visits around (x, y, z), in its order.
 std::vector<uint32_t> candidates(const DeviceGrid& g, float x, float y, float z, float reach);
 
+// lower_bound_from (cell_start.cuh): the first index whose key is `key` or more, searched from `guess`.
+uint32_t lower_bound_from(const std::vector<uint32_t>& sorted_keys, uint32_t key, uint32_t guess);
+
 // resolve_contact (contact_projection.cuh) of a particle at x moving at v.
 struct ContactResult {
   float x[3], v[3];

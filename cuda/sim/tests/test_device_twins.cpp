@@ -179,6 +179,41 @@ TEST(CudaTwins, GridSearchVisitsEveryPointWithinReachInIncreasingOrder) {
 // CPU's: balls crossing the tank's wall and floor, particles in and around
 // them, random velocities. Same position and velocity (to rounding), same
 // verdict on penetration, and the slide's cases are among them.
+// The cell starts searched from the last sort's (cell_start.cuh) are the
+// binary search's, whatever the guess: near, far, past the end, garbage.
+TEST(CudaTwins, CellStartFromAnyGuessIsTheLowerBound) {
+  std::mt19937 rng(5);
+  int checked = 0, far = 0;
+  for (const int n : {0, 1, 2, 3, 7, 64, 1000, 4099}) {
+    // Runs of one key, with gaps (empty cells) of up to 40 keys between them.
+    std::vector<uint32_t> keys;
+    uint32_t key = rng() % 3;
+    while (static_cast<int>(keys.size()) < n) {
+      const int run = 1 + static_cast<int>(rng() % 9);
+      for (int r = 0; r < run && static_cast<int>(keys.size()) < n; ++r) keys.push_back(key);
+      key += 1 + (rng() % 4 == 0 ? rng() % 40 : 0);
+    }
+    const uint32_t last = keys.empty() ? 0 : keys.back();
+    for (uint32_t c = 0; c <= last + 2; ++c) {
+      const uint32_t want = static_cast<uint32_t>(std::lower_bound(keys.begin(), keys.end(), c) - keys.begin());
+      std::vector<uint32_t> guesses = {want, 0, static_cast<uint32_t>(n), static_cast<uint32_t>(n) + 5, 0xffffffffu,
+                                       static_cast<uint32_t>(rng())};
+      for (int off = 1; off <= 70; off = off * 2 + 1) {
+        guesses.push_back(want + off);
+        guesses.push_back(want >= static_cast<uint32_t>(off) ? want - off : 0);
+      }
+      for (const uint32_t guess : guesses) {
+        ASSERT_EQ(cuda::sim::twins::lower_bound_from(keys, c, guess), want)
+            << "n " << n << ", key " << c << ", guess " << guess;
+        ++checked;
+        if (guess > want + 8 || guess + 8 < want) ++far;
+      }
+    }
+  }
+  EXPECT_GT(far, 1000);
+  std::printf("%d searches, %d from guesses more than 8 places off\n", checked, far);
+}
+
 TEST(CudaTwins, ContactProjectionMatchesTheCpu) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
