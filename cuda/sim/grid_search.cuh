@@ -93,6 +93,32 @@ __device__ inline void visit_by_fours(uint32_t begin, uint32_t end, Index&& inde
   }
 }
 
+// visit_by_fours(0, count, index, x, f) over a list whose entries index(k)
+// are loads themselves: the next four entries are read before the current
+// four's positions are waited on, so that a group of four waits on one round
+// trip instead of two. Four more registers: the relaxation, at its 48, spills
+// more and loses (0.209 against 0.195 ms a pass at 1 M particles); the
+// viscosity and densities passes gain 0.006–0.009 ms (profiling/cuda.md,
+// session 21). The same j in the same order.
+template <class Index, class F>
+__device__ inline void visit_list_by_fours_ahead(uint32_t count, Index&& index, const float4* x, F&& f) {
+  uint32_t k = 0;
+  if (count >= 4) {
+    uint32_t next[4] = {index(0), index(1), index(2), index(3)};
+    for (k = 4; k + 4 <= count; k += 4) {
+      const uint32_t now[4] = {next[0], next[1], next[2], next[3]};
+#pragma unroll
+      for (int u = 0; u < 4; ++u) next[u] = index(k + u);
+      visit_four(now, x, f);
+    }
+    visit_four(next, x, f);
+  }
+  for (; k < count; ++k) {
+    const uint32_t j = index(k);
+    f(j, xyz(load(&x[j])));
+  }
+}
+
 // f(j, x_j) for every candidate j of for_each_candidate, in its order, the
 // positions read four ahead.
 template <class F>
