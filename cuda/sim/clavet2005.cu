@@ -25,12 +25,19 @@ int blocks(int n) { return (n + kBlock - 1) / kBlock; }
 // every SM has several waves of blocks to run (Nsight Compute,
 // profiling/cuda.md, session 17). For such scenes (CudaOptions::wide_particles
 // and more) the `wide` kernels are built for kWideBlocks blocks an SM: ptxas keeps
-// them to 48 registers (the relaxation spills a few to the L1), and the
+// them to 48 registers (the relaxation: kRelaxationWideBlocks below), and the
 // list-making pass stages 32 slots in shared memory instead of 48. At 1 M
 // particles: 1.60 against 1.69 ms a substep; at 100 k the spills cost more
 // than the occupancy gives (0.44 against 0.37–0.41 ms), so smaller scenes
 // keep the kernels without bounds.
 constexpr int kWideBlocks = 10;
+// The relaxation's wide kernel reads its lists ahead (visit_list_by_fours_ahead),
+// for which 48 registers spill 100 bytes: built for 8 blocks an SM it has 64
+// and no spills, and at 1 M particles its passes take 0.188 / 0.198 ms
+// against 0.194 / 0.205 at 10 blocks without the read-ahead (0.187 / 0.248
+// against 0.192 / 0.270 in the splash; profiling/cuda.md, session 21).
+// Without the read-ahead, 8 blocks lost (session 19).
+constexpr int kRelaxationWideBlocks = 8;
 
 // ω = clamp((|G| − g₀)/g₀, 0, 1): csf::surface_weight on the device.
 __device__ inline float surface_weight(float g) {
@@ -185,7 +192,7 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
+  for_each_close<true>(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, c.h)) return;
@@ -251,7 +258,7 @@ __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g,
                                                 float dt, DeviceTotals* totals) {
   relaxation_displacements_body(p, g, c, b, dt, totals);
 }
-__global__ void __launch_bounds__(kBlock, kWideBlocks)
+__global__ void __launch_bounds__(kBlock, kRelaxationWideBlocks)
     relaxation_displacements_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b, float dt,
                                          DeviceTotals* totals) {
   relaxation_displacements_body(p, g, c, b, dt, totals);

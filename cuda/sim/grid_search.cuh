@@ -96,10 +96,10 @@ __device__ inline void visit_by_fours(uint32_t begin, uint32_t end, Index&& inde
 // visit_by_fours(0, count, index, x, f) over a list whose entries index(k)
 // are loads themselves: the next four entries are read before the current
 // four's positions are waited on, so that a group of four waits on one round
-// trip instead of two. Four more registers: the relaxation, at its 48, spills
-// more and loses (0.209 against 0.195 ms a pass at 1 M particles); the
-// viscosity and densities passes gain 0.006–0.009 ms (profiling/cuda.md,
-// session 21). The same j in the same order.
+// trip instead of two. Four more registers: at 1 M particles the viscosity
+// and densities passes gain 0.006–0.009 ms at their 48; the relaxation, which
+// spills at 48, only with more registers (kRelaxationWideBlocks,
+// clavet2005.cu; profiling/cuda.md, session 21). The same j in the same order.
 template <class Index, class F>
 __device__ inline void visit_list_by_fours_ahead(uint32_t count, Index&& index, const float4* x, F&& f) {
   uint32_t k = 0;
