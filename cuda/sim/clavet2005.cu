@@ -26,7 +26,7 @@ int blocks(int n) { return (n + kBlock - 1) / kBlock; }
 // profiling/cuda.md, session 17). For such scenes (CudaOptions::wide_particles
 // and more) the `wide` kernels are built for kWideBlocks blocks an SM: ptxas keeps
 // them to 48 registers (the relaxation: kRelaxationWideBlocks below), and the
-// list-making pass stages 32 slots in shared memory instead of 48. At 1 M
+// list-making pass stages 40 slots in shared memory instead of 48. At 1 M
 // particles: 1.60 against 1.69 ms a substep; at 100 k the spills cost more
 // than the occupancy gives (0.44 against 0.37–0.41 ms), so smaller scenes
 // keep the kernels without bounds.
@@ -109,9 +109,11 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
 // memory, one column a thread (bank = thread, whatever the entry), and
 // written out after the search slot by slot, where a warp's 32 stores are one
 // line (close_slot); written as found, each store went to its own line. 48
-// slots (24 KB a block) hold nearly every list; the wide kernel keeps 32
-// (16 KB), so that kWideBlocks blocks fit in an SM's shared memory.
-constexpr uint32_t kStagedSlots = 48, kWideStagedSlots = 32;
+// slots (24 KB a block) hold nearly every list; the wide kernel keeps 40
+// (20 KB), so that kWideBlocks blocks fit in an SM's shared memory (at 1 M
+// particles its pass takes 0.473 ms against 0.482 with 32 slots; 48 slots at
+// 8 or 9 blocks an SM 0.479 / 0.487; profiling/cuda.md, session 21).
+constexpr uint32_t kStagedSlots = 48, kWideStagedSlots = 40;
 
 // MakeLists: the substep's first density pass, which searches the grid and
 // writes the close lists (close_lists.cuh); the others read them where fresh.
