@@ -1,8 +1,10 @@
 // cell_start[c] for c = 0..cells: the first index of `sorted_keys` (n keys in
 // ascending order) whose key is c or more, a lower bound per thread. After a
 // radix sort of cell keys, cell c's particles are [cell_start[c],
-// cell_start[c + 1]). Used by the simulation's neighbour grid and the mesher's
-// particle grid. Internal linkage: each .cu that includes it has its own copy.
+// cell_start[c + 1]). The mesher's particle grid takes it; the simulation's
+// neighbour grid, re-sorted every substep, takes cell_start_from_last_kernel
+// below, which searches from the last sort's starts. Internal linkage: each
+// .cu that includes it has its own copy.
 #pragma once
 
 #include <cstdint>

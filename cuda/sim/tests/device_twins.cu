@@ -2,7 +2,6 @@
 #include "cuda/sim/tests/device_twins.hpp"
 
 #include "cuda/cell_start.cuh"
-
 #include "cuda/sim/contact_projection.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/solid.cuh"

@@ -174,11 +174,6 @@ TEST(CudaTwins, GridSearchVisitsEveryPointWithinReachInIncreasingOrder) {
   }
 }
 
-
-// The contact projection of one particle, the wall slide included, against the
-// CPU's: balls crossing the tank's wall and floor, particles in and around
-// them, random velocities. Same position and velocity (to rounding), same
-// verdict on penetration, and the slide's cases are among them.
 // The cell starts searched from the last sort's (cell_start.cuh) are the
 // binary search's, whatever the guess: near, far, past the end, garbage.
 TEST(CudaTwins, CellStartFromAnyGuessIsTheLowerBound) {
@@ -214,6 +209,10 @@ TEST(CudaTwins, CellStartFromAnyGuessIsTheLowerBound) {
   std::printf("%d searches, %d from guesses more than 8 places off\n", checked, far);
 }
 
+// The contact projection of one particle, the wall slide included, against the
+// CPU's: balls crossing the tank's wall and floor, particles in and around
+// them, random velocities. Same position and velocity (to rounding), same
+// verdict on penetration, and the slide's cases are among them.
 TEST(CudaTwins, ContactProjectionMatchesTheCpu) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
