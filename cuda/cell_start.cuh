@@ -12,25 +12,30 @@
 namespace arfluid::cuda {
 namespace {
 
-__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
-  const int c = blockIdx.x * blockDim.x + threadIdx.x;
-  if (c > cells) return;
-  int lo = 0, hi = n;
+// The first index in [lo, hi] of `sorted_keys` whose key is `key` or more,
+// given that the keys before lo are less and the key at hi (or hi = n) is not.
+__host__ __device__ inline int lower_bound_between(const uint32_t* sorted_keys, int lo, int hi, uint32_t key) {
   while (lo < hi) {
-    const int mid = (lo + hi) / 2;
-    if (sorted_keys[mid] < static_cast<uint32_t>(c)) {
+    const int mid = lo + (hi - lo) / 2;
+    if (sorted_keys[mid] < key) {
       lo = mid + 1;
     } else {
       hi = mid;
     }
   }
-  cell_start[c] = static_cast<uint32_t>(lo);
+  return lo;
+}
+
+__global__ void cell_start_kernel(const uint32_t* sorted_keys, int n, int cells, uint32_t* cell_start) {
+  const int c = blockIdx.x * blockDim.x + threadIdx.x;
+  if (c > cells) return;
+  cell_start[c] = static_cast<uint32_t>(lower_bound_between(sorted_keys, 0, n, static_cast<uint32_t>(c)));
 }
 
 // The first index of `sorted_keys` (n keys in ascending order) whose key is
 // `key` or more, as the binary search above finds it, searched outward from
 // `guess` (any value; clamped to [0, n]): a gallop away from it, doubling
-// its step, until it brackets the answer, then the bracket halved. With the
+// its step, until it brackets the answer, then lower_bound_between. With the
 // guess a few places off, a few loads instead of log2 n. The answer does not
 // depend on the guess.
 __host__ __device__ inline uint32_t lower_bound_from(const uint32_t* sorted_keys, int n, uint32_t key,
@@ -59,15 +64,7 @@ __host__ __device__ inline uint32_t lower_bound_from(const uint32_t* sorted_keys
       lo = probe + 1;
     }
   }
-  while (lo < hi) {
-    const int mid = lo + (hi - lo) / 2;
-    if (sorted_keys[mid] < key) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  return static_cast<uint32_t>(lo);
+  return static_cast<uint32_t>(lower_bound_between(sorted_keys, lo, hi, key));
 }
 
 // cell_start_kernel's result from the starts the last sort left in
