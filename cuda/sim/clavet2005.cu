@@ -86,7 +86,7 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_close<true>(p, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
+      for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
         const float3 d = xj - xi;
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
@@ -135,7 +135,7 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
   const float reach = counted + list_drift(totals);
-  for_each_close<true>(p, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
+  for_each_close(p, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, counted)) return;
     const Separation sep = separation(d);
@@ -194,7 +194,7 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close<true>(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
+  for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, c.h)) return;

@@ -135,19 +135,14 @@ __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t 
 
 // Calls f(j, x_j) for particle i's neighbours j ≠ i, x_j their positions in
 // x: its list where `fresh` and it has one, else the grid's candidates within
-// `reach`. Both read four neighbours ahead (visit_four, grid_search.cuh);
-// with ListReadAhead a list's next four entries too (visit_list_by_fours_ahead).
-template <bool ListReadAhead = false, class F>
+// `reach`. Both read four neighbours ahead (visit_four, grid_search.cuh); a
+// list its next four entries too (visit_list_by_fours_ahead).
+template <class F>
 __device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
                                       bool fresh, const float4* x, F&& f) {
   const uint32_t count = fresh ? p.close_count[i] : kNoList;
   if (count != kNoList) {
-    const auto entry = [&](uint32_t k) { return load(&p.close[close_slot(p, i, k)]); };
-    if (ListReadAhead) {
-      visit_list_by_fours_ahead(count, entry, x, f);
-    } else {
-      visit_by_fours(0, count, entry, x, f);
-    }
+    visit_list_by_fours_ahead(count, [&](uint32_t k) { return load(&p.close[close_slot(p, i, k)]); }, x, f);
     return;
   }
   for_each_candidate_at(g, xi, reach, x, [&](uint32_t j, float3 xj) {
