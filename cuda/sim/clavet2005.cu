@@ -5,6 +5,7 @@
 #include "cuda/sim/close_lists.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/totals.cuh"
+#include "cuda/sim/velocity_and_contact.cuh"
 #include "cuda/sim/wall_weight.cuh"
 #include "sim/surface_tension.hpp"
 
@@ -77,7 +78,7 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
 // The neighbours at x come from the last substep's lists (or its grid, with
 // the reach widened by the motion since), before this substep's sort.
 __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
-                                                           DeviceTotals* totals) {
+                                                           DeviceTotals* totals, SortKeys keys) {
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   const bool all_fresh = lists_fresh_counted(totals, c);
   if (i < p.n) {
@@ -102,6 +103,9 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
     const float3 v_new = vi + dv + dt * make_float3(c.gravity[0], c.gravity[1], c.gravity[2]);
     const float3 x_new = xi + dt * v_new;
     p.x_pred[i] = record(x_new);
+    // The sort's keys (neighbour_grid.hpp): x_pred's cell, and i.
+    keys.cell[i] = linear_cell(g, x_new);
+    keys.order[i] = static_cast<uint32_t>(i);
   }
 }
 
@@ -178,12 +182,10 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   p.pressures[i] = make_float2(c.stiffness * (rho - c.pressure_density), c.near_stiffness * rho_near);
 }
 
-__device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p, DeviceGrid g, DeviceParams c,
-                                                              DeviceBoundaries b, float dt, DeviceTotals* totals) {
-  const int i = blockIdx.x * blockDim.x + threadIdx.x;
-  const bool all_fresh = lists_fresh_counted(totals, c);
-  float moved2 = 0.0f;
-  if (i < p.n) {
+// Particle i's position after the relaxation, x_pred + the displacement.
+__device__ __forceinline__ float3 relaxed_position(const DeviceParticles& p, const DeviceGrid& g,
+                                                   const DeviceParams& c, const DeviceBoundaries& b, float dt,
+                                                   DeviceTotals* totals, bool all_fresh, int i) {
   const float3 xi = xyz(p.x_pred[i]);
   const bool fresh = list_holds_counted(p, g, c, totals, all_fresh, i, xi);
   const float2 Pi2 = p.pressures[i];
@@ -227,24 +229,52 @@ __device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p,
   for_each_wall(b, xi, c.h, c.container_adhesion, [&](float4 z, float3 n, float adhesion) {
     dx += (half_dt2 * (Pi * z.z + Pni * z.w) - dt2_adhesion * adhesion) * n;
   });
-  p.x_relaxed[i] = record(xi + dx);
-  const float3 off_list = xi + dx - xyz(p.x_list[i]);
-  moved2 = dot(off_list, off_list);
-  // The next pass's marks (fold_relaxed_drift or start_contacts makes them current).
-  mark_if_mover(g, c, totals, moved2, xi + dx, totals->marks_stamp + 1);
+  return xi + dx;
+}
+
+__device__ __forceinline__ void relaxation_displacements_body(DeviceParticles p, DeviceGrid g, DeviceParams c,
+                                                              DeviceBoundaries b, float dt, DeviceTotals* totals) {
+  const int i = blockIdx.x * blockDim.x + threadIdx.x;
+  const bool all_fresh = lists_fresh_counted(totals, c);
+  float moved2 = 0.0f;
+  if (i < p.n) {
+    const float3 x = relaxed_position(p, g, c, b, dt, totals, all_fresh, i);
+    p.x_relaxed[i] = record(x);
+    const float3 off_list = x - xyz(p.x_list[i]);
+    moved2 = dot(off_list, off_list);
+    // The next pass's marks (fold_relaxed_drift or start_contacts makes them current).
+    mark_if_mover(g, c, totals, moved2, x, totals->marks_stamp + 1);
   }
   // Its own field: this kernel's search reads drift2.
   max_float(&totals->relaxed_drift2_bits, moved2);
 }
 
+// The last relaxation pass and then, in the same thread, the particle's
+// velocity and contacts (velocity_and_contact.cuh): one pass over the
+// particles fewer. Its marks and largest drift, like a relaxation pass's,
+// become current in fold_relaxed_drift.
+__device__ __forceinline__ void relaxation_and_contacts_body(DeviceParticles p, DeviceGrid g, DeviceParams c,
+                                                             DeviceBoundaries b, float relaxation_dt, float dt,
+                                                             DeviceTotals* totals) {
+  const int i = blockIdx.x * blockDim.x + threadIdx.x;
+  const bool all_fresh = lists_fresh_counted(totals, c);
+  ContactTally t;
+  if (i < p.n) {
+    const float3 x = relaxed_position(p, g, c, b, relaxation_dt, totals, all_fresh, i);
+    t = velocity_and_contact(p, g, c, b, dt, totals, i, x, totals->marks_stamp + 1);
+  }
+  add_contact_tally(totals, t, &totals->relaxed_drift2_bits);
+}
+
 // The kernels, each body without bounds and as the wide build.
 __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
-                                             DeviceTotals* totals) {
-  viscosity_and_predict_body(p, g, c, dt, totals);
+                                             DeviceTotals* totals, SortKeys keys) {
+  viscosity_and_predict_body(p, g, c, dt, totals, keys);
 }
 __global__ void __launch_bounds__(kBlock, kWideBlocks)
-    viscosity_and_predict_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt, DeviceTotals* totals) {
-  viscosity_and_predict_body(p, g, c, dt, totals);
+    viscosity_and_predict_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt, DeviceTotals* totals,
+                                      SortKeys keys) {
+  viscosity_and_predict_body(p, g, c, dt, totals, keys);
 }
 template <bool MakeLists>
 __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
@@ -266,9 +296,20 @@ __global__ void __launch_bounds__(kBlock, kRelaxationWideBlocks)
   relaxation_displacements_body(p, g, c, b, dt, totals);
 }
 
+__global__ void relaxation_and_contacts_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                              float relaxation_dt, float dt, DeviceTotals* totals) {
+  relaxation_and_contacts_body(p, g, c, b, relaxation_dt, dt, totals);
+}
+__global__ void __launch_bounds__(kBlock, kRelaxationWideBlocks)
+    relaxation_and_contacts_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
+                                        float relaxation_dt, float dt, DeviceTotals* totals) {
+  relaxation_and_contacts_body(p, g, c, b, relaxation_dt, dt, totals);
+}
+
 __global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
   // drift2 is still how far the last substep took the particles from the last lists.
   totals->list_margin = c.list_margin;
+  totals->speed2_bits = 0;  // relaxation_and_contacts takes the substep's top speed
   totals->drift2_bits = 0;
   totals->relaxed_drift2_bits = 0;
 }
@@ -283,11 +324,11 @@ __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
 }  // namespace
 
 void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
-                           DeviceTotals* totals, cudaStream_t stream) {
+                           DeviceTotals* totals, SortKeys keys, cudaStream_t stream) {
   if (wide_scene(p.n, c)) {
-    viscosity_and_predict_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
+    viscosity_and_predict_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals, keys);
   } else {
-    viscosity_and_predict_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals);
+    viscosity_and_predict_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, dt, totals, keys);
   }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
@@ -315,6 +356,18 @@ void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, con
     relaxation_displacements_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, dt, totals);
   }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
+}
+
+void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                             const DeviceBoundaries& b, float relaxation_dt, float dt, DeviceTotals* totals,
+                             cudaStream_t stream) {
+  if (wide_scene(p.n, c)) {
+    relaxation_and_contacts_wide_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, relaxation_dt, dt, totals);
+  } else {
+    relaxation_and_contacts_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, relaxation_dt, dt, totals);
+  }
+  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  fold_relaxed_drift(totals, stream);
 }
 
 void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {

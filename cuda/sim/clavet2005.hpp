@@ -11,14 +11,17 @@
 #include <cuda_runtime_api.h>
 
 #include "cuda/sim/device_scene.hpp"
+#include "cuda/sim/neighbour_grid.hpp"
 
 namespace arfluid::cuda::sim {
 
 // Alg. 1 lines 2-8: v += Δt g − ½ Σ_j Δt (1 − q)(σ u + β u²) r̂ over approaching
 // pairs (u = (v_i − v_j)·r̂ > 0), x_pred = x + Δt v; the neighbours at x from
-// the last substep's lists and grid, before this substep's sort.
+// the last substep's lists and grid, before this substep's sort, whose keys
+// (x_pred's cell, i) it writes (sort_particles_by_cell then skips its own
+// pass over x_pred).
 void viscosity_and_predict(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c, float dt,
-                           DeviceTotals* totals, cudaStream_t stream);
+                           DeviceTotals* totals, SortKeys keys, cudaStream_t stream);
 
 // Alg. 2, first loop, at x_pred: ρ = Σ (1 − q)² + Z_wall, ρ_near = Σ (1 − q)³ + Z_wall_near,
 // P = k (ρ − ρ0), P_near = k_near ρ_near. make_lists (the substep's first
@@ -33,6 +36,14 @@ void densities(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams
 // relaxed_drift2 ← max |x_relaxed − x_list|².
 void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                               const DeviceBoundaries& b, float dt, DeviceTotals* totals, cudaStream_t stream);
+
+// The substep's last relaxation pass (of strength relaxation_dt) and then
+// velocities_and_contacts (contacts.hpp, substep dt) in the same thread, one
+// launch where there were two; drift2, the marks and the top speed end as
+// velocities_and_contacts leaves them.
+void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
+                             const DeviceBoundaries& b, float relaxation_dt, float dt, DeviceTotals* totals,
+                             cudaStream_t stream);
 
 // After the sort, before the pass that makes the lists: list_margin ← the
 // margin of the lists about to be made, from drift2 (how far the last

@@ -134,6 +134,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.close_lists = 1;
   params_.list_margin = options.list_margin * sp.h;
   params_.wide_particles = options.wide_particles;
+  fused_contacts_ = options.fused_contacts;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
   const bool wide = wide_scene(static_cast<int>(setup.state.size()), params_);
@@ -223,6 +224,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   densities();
   wait();
   grid_builds_ = 0;
+  constructed_ = true;
 }
 
 CudaBackend::~CudaBackend() {
@@ -254,10 +256,17 @@ void CudaBackend::viscosity_and_predict(float dt) {
   sort_by_cell();
 }
 
-void CudaBackend::predict(float dt) { sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, stream_); }
+void CudaBackend::predict(float dt) {
+  sim::viscosity_and_predict(particles_, grid_, params_, dt, totals_, {grid_buffers_.keys, grid_buffers_.order},
+                             stream_);
+}
 
 void CudaBackend::sort_by_cell() {
-  sort_particles_by_cell(particles_, grid_, grid_buffers_, stream_);
+  // The constructor's sort bins x_pred itself and carries the velocities the
+  // host gave; a substep's comes after its prediction, which wrote the keys,
+  // and before its velocities pass, which writes every v before anything
+  // reads one.
+  sort_particles_by_cell(particles_, grid_, grid_buffers_, constructed_, !constructed_, stream_);
   start_lists(totals_, params_, stream_);
   relaxed_ = false;
   ++grid_builds_;
@@ -284,6 +293,16 @@ void CudaBackend::relaxation_displacements(float dt) {
 
 void CudaBackend::velocities_and_contacts(float dt) {
   sim::velocities_and_contacts(particles_, grid_, params_, boundaries_, dt, totals_, stream_);
+}
+
+void CudaBackend::relaxation_and_contacts(float relaxation_dt, float dt) {
+  if (!fused_contacts_) {
+    relaxation_displacements(relaxation_dt);
+    velocities_and_contacts(dt);
+    return;
+  }
+  sim::relaxation_and_contacts(particles_, grid_, params_, boundaries_, relaxation_dt, dt, totals_, stream_);
+  relaxed_ = true;  // as after the two calls; only a sort makes the next densities() make lists
 }
 
 const DeviceTotals& CudaBackend::read_totals() {

@@ -55,11 +55,15 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // below: at 1 M particles the list-making pass 0.480 against 0.540 ms, at
 // 100 k (halves of h) 0.40 against 0.39 ms a substep (profiling/cuda.md,
 // session 18).
+// fused_contacts: the substep's last relaxation pass and the velocities and
+// contacts run as one kernel (relaxation_and_contacts); off, as two, with
+// the same bits (a test compares them).
 struct CudaOptions {
   int cells_per_h = 0;
   float list_margin = 0.02f;
   int wide_particles = 1 << 18;
   int x_splits = 0;
+  bool fused_contacts = true;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {
@@ -83,6 +87,8 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   void densities() override;
   void relaxation_displacements(float dt) override;
   void velocities_and_contacts(float dt) override;
+  // One kernel (clavet2005.hpp): the last relaxation, then each particle's velocity and contacts.
+  void relaxation_and_contacts(float relaxation_dt, float dt) override;
   bool failed_mid_step() const override { return false; }  // known at end_step()
   arfluid::sim::StepTotals end_step() override;
 
@@ -154,6 +160,8 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   float* density_host_ = nullptr;
   uint64_t grid_builds_ = 0;
   bool relaxed_ = false;  // a relaxation pass has run in this substep (x_relaxed holds its result)
+  bool fused_contacts_ = true;
+  bool constructed_ = false;  // past the constructor's sort (sort_by_cell)
 };
 
 std::unique_ptr<arfluid::sim::SolverBackend> make_cuda_backend(const arfluid::sim::SolverSetup& setup);

@@ -24,6 +24,7 @@ __global__ void cell_index_kernel(const float4* x, int n, DeviceGrid g, uint32_t
   order[i] = static_cast<uint32_t>(i);
 }
 
+template <bool Velocities>
 __global__ void reorder_kernel(const uint32_t* order, DeviceParticles p, float4* x_out, float4* x_pred_out,
                                float4* v_out, uint32_t* id_out) {
   const int k = blockIdx.x * blockDim.x + threadIdx.x;
@@ -31,7 +32,7 @@ __global__ void reorder_kernel(const uint32_t* order, DeviceParticles p, float4*
   const uint32_t from = order[k];
   x_out[k] = p.x[from];
   x_pred_out[k] = p.x_pred[from];
-  v_out[k] = p.v[from];
+  if (Velocities) v_out[k] = p.v[from];
   id_out[k] = p.id[from];
 }
 
@@ -45,20 +46,27 @@ size_t sort_temp_bytes(int n, int key_bits) {
   return bytes;
 }
 
-void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, cudaStream_t stream) {
+void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool keys_made,
+                            bool velocities, cudaStream_t stream) {
   const int n = p.n;
-  cell_index_kernel<<<blocks(n), kBlock, 0, stream>>>(p.x_pred, n, grid, b.keys, b.order);
-  ARFLUID_CUDA_CHECK(cudaGetLastError());
+  if (!keys_made) {
+    cell_index_kernel<<<blocks(n), kBlock, 0, stream>>>(p.x_pred, n, grid, b.keys, b.order);
+    ARFLUID_CUDA_CHECK(cudaGetLastError());
+  }
   size_t temp_bytes = b.sort_temp_bytes;
   ARFLUID_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(b.sort_temp, temp_bytes, b.keys, b.keys_sorted, b.order,
                                                      b.order_sorted, n, 0, b.key_bits, stream));
   cell_start_from_last_kernel<<<blocks(b.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, b.cells, b.cell_start);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
-  reorder_kernel<<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
+  if (velocities) {
+    reorder_kernel<true><<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
+    std::swap(p.v, b.v_alt);
+  } else {
+    reorder_kernel<false><<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
+  }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
   std::swap(p.x, b.x_alt);
   std::swap(p.x_pred, b.x_pred_alt);
-  std::swap(p.v, b.v_alt);
   std::swap(p.id, b.id_alt);
 }
 

@@ -230,14 +230,20 @@ void Simulation::substep(float dt) {
   b.run([&] {
     b.viscosity_and_predict(dt);
     if (params_.springs) b.springs(dt);
-    // Double density relaxation in relaxation_passes passes of strengths
-    // κ_m Δt² (Σ κ_m = 1; Chebyshev's weights, README "Time step"): pass m
-    // is the relaxation of a substep of √κ_m Δt.
-    for (float kappa : relaxation_weights_) {
+    // Double density relaxation in relaxation_passes (≥ 1) passes of
+    // strengths κ_m Δt² (Σ κ_m = 1; Chebyshev's weights, README "Time step"):
+    // pass m is the relaxation of a substep of √κ_m Δt; the last comes with
+    // the velocities and contacts (one pass over the particles on the GPU).
+    const size_t passes = relaxation_weights_.size();
+    for (size_t m = 0; m < passes; ++m) {
       b.densities();
-      b.relaxation_displacements(std::sqrt(kappa) * dt);
+      const float relaxation_dt = std::sqrt(relaxation_weights_[m]) * dt;
+      if (m + 1 < passes) {
+        b.relaxation_displacements(relaxation_dt);
+      } else {
+        b.relaxation_and_contacts(relaxation_dt, dt);
+      }
     }
-    b.velocities_and_contacts(dt);
   });
   host_stale_ = true;
 }

@@ -17,6 +17,7 @@
 // the card's device-to-device copy rate, measured here first.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -106,6 +107,22 @@ PairCounts count_pairs(const Simulation& sim) {
   return {static_cast<double>(candidates) / n, static_cast<double>(within) / n};
 }
 
+// FNV-1a over the bits of every particle's position and velocity (in id order):
+// two builds that give the same bits print the same value.
+uint64_t state_fingerprint(const Simulation& sim) {
+  uint64_t h = 14695981039346656037ull;
+  auto add = [&](const void* data, size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t k = 0; k < bytes; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  for (size_t id = 0; id < sim.particle_count(); ++id) {
+    const uint32_t i = sim.index_of_id(static_cast<uint32_t>(id));
+    add(sim.positions()[i].data(), 3 * sizeof(float));
+    add(sim.velocities()[i].data(), 3 * sizeof(float));
+  }
+  return h;
+}
+
 void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
            const arfluid::cuda::sim::CudaOptions& options) {
   const arfluid::sim::SceneDesc scene = arfluid::sim::bench_scene(count);
@@ -117,6 +134,8 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
   for (int k = 0; k < warm_steps; ++k) sim.step();
   const int substeps = sim.last_step().substeps;
   const PairCounts pairs = count_pairs(sim);
+  std::printf("%10zu state after the warm-up (%d steps): FNV-1a of x, v 0x%016llx\n", sim.particle_count(), warm_steps,
+              static_cast<unsigned long long>(state_fingerprint(sim)));
   const float dt = static_cast<float>(1.0 / scene.rate / substeps);
   auto& backend = const_cast<arfluid::cuda::sim::CudaBackend&>(dynamic_cast<const arfluid::cuda::sim::CudaBackend&>(sim.backend()));
   const arfluid::cuda::sim::CudaBackend::ListState lists_before = backend.list_state();
@@ -154,10 +173,11 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
   // Where a substep's time goes: events between its launch groups, in the
   // order Simulation::substep enqueues them (viscosity + prediction, sort,
   // `relaxation_passes` × (densities, relaxation at its strength √κ_m Δt),
-  // velocities + contacts), waited for once at the end; medians over 50 substeps.
+  // the last relaxation with the velocities + contacts), waited for once at
+  // the end; medians over 50 substeps.
   const int passes = sim.parameters().relaxation_passes;
   const std::vector<float> kappa = arfluid::sim::relaxation_weights(passes);
-  const int marks = 4 + 2 * passes;
+  const int marks = 3 + 2 * passes;
   std::vector<cudaEvent_t> events(static_cast<size_t>(marks));
   for (cudaEvent_t& e : events) ARFLUID_CUDA_CHECK(cudaEventCreate(&e));
   std::vector<std::vector<double>> part_ms(static_cast<size_t>(marks - 1));
@@ -172,11 +192,14 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
     for (int pass = 0; pass < passes; ++pass) {
       backend.densities();
       mark();
-      backend.relaxation_displacements(std::sqrt(kappa[static_cast<size_t>(pass)]) * dt);
+      const float relaxation_dt = std::sqrt(kappa[static_cast<size_t>(pass)]) * dt;
+      if (pass + 1 < passes) {
+        backend.relaxation_displacements(relaxation_dt);
+      } else {
+        backend.relaxation_and_contacts(relaxation_dt, dt);
+      }
       mark();
     }
-    backend.velocities_and_contacts(dt);
-    mark();
     ARFLUID_CUDA_CHECK(cudaEventSynchronize(events.back()));
     for (int a = 0; a + 1 < marks; ++a) {
       float t = 0;
@@ -188,10 +211,11 @@ void bench(size_t count, double seconds, double warmup, double copy_bytes_per_s,
   std::printf("%10zu passes of one substep (ms, median of 50): viscosity+predict %.4f, sort %.4f", sim.particle_count(),
               median(part_ms[0]), median(part_ms[1]));
   for (int pass = 0; pass < passes; ++pass) {
-    std::printf(", densities %.4f, relaxation %.4f", median(part_ms[static_cast<size_t>(2 + 2 * pass)]),
+    std::printf(", densities %.4f, %s %.4f", median(part_ms[static_cast<size_t>(2 + 2 * pass)]),
+                pass + 1 < passes ? "relaxation" : "relaxation+velocities+contacts",
                 median(part_ms[static_cast<size_t>(3 + 2 * pass)]));
   }
-  std::printf(", velocities+contacts %.4f\n", median(part_ms.back()));
+  std::printf("\n");
   const double ms = median(substep_ms);
   const int pair_passes = 1 + 2 * passes;  // viscosity, then densities and displacements per relaxation pass
   const double n = static_cast<double>(sim.particle_count());
@@ -230,6 +254,11 @@ int main(int argc, char** argv) {
     if (const char* x = std::getenv("ARFLUID_CUDA_X_SPLITS")) {
       options.x_splits = std::atoi(x);
       std::printf("bench cuda sim: cells split in %d along x\n", options.x_splits);
+    }
+    // ARFLUID_CUDA_FUSED_CONTACTS=0: the last relaxation and the contacts as two kernels (CudaOptions::fused_contacts).
+    if (const char* f = std::getenv("ARFLUID_CUDA_FUSED_CONTACTS"); f && std::string(f) == "0") {
+      options.fused_contacts = false;
+      std::printf("bench cuda sim: the last relaxation and the contacts as two kernels\n");
     }
     for (size_t n : counts) bench(n, seconds, args.warmup, rate, options);
     // The same on a grid of cells of h (CudaOptions), with ARFLUID_CUDA_LAYOUTS=1.

@@ -275,6 +275,48 @@ TEST(CudaSim, WideKernelsGiveTheSameBits) {
   }
 }
 
+// The last relaxation pass with the velocities and contacts in one kernel
+// (CudaOptions::fused_contacts) gives the bits of the two kernels, on a
+// scene whose turning box the particles meet, on both kernel builds; and the
+// step's totals (contacts, top speed) are the same.
+TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
+  REQUIRE_GPU();
+  struct Run {
+    ById state;
+    uint64_t contacts = 0;
+    float max_speed = 0;
+  };
+  for (int wide_particles : {arfluid::cuda::sim::CudaOptions{}.wide_particles, 0}) {
+    auto run = [=](bool fused) {
+      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
+        arfluid::cuda::sim::CudaOptions options;
+        options.wide_particles = wide_particles;
+        options.fused_contacts = fused;
+        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
+      });
+      Run out;
+      for (int k = 0; k < 40; ++k) {
+        gpu.drive_solids_by_path();
+        EXPECT_TRUE(gpu.step()) << "NaN at step " << k + 1 << (fused ? ", fused" : ", two kernels");
+        out.contacts += gpu.last_step().contacts;
+        out.max_speed = gpu.last_step().max_speed;
+      }
+      out.state = by_id(gpu);
+      return out;
+    };
+    const Run a = run(true), b = run(false);
+    const std::string kernels = wide_particles == 0 ? "wide kernels" : "kernels without bounds";
+    ASSERT_EQ(a.state.x.size(), b.state.x.size());
+    EXPECT_GT(a.contacts, 0u) << "no particle met a solid or wall: the contacts are not exercised";
+    EXPECT_EQ(a.contacts, b.contacts) << kernels;
+    EXPECT_EQ(a.max_speed, b.max_speed) << kernels;
+    EXPECT_EQ(std::memcmp(a.state.x.data(), b.state.x.data(), a.state.x.size() * sizeof(Vector3f)), 0)
+        << "positions, " << kernels;
+    EXPECT_EQ(std::memcmp(a.state.v.data(), b.state.v.data(), a.state.v.size() * sizeof(Vector3f)), 0)
+        << "velocities, " << kernels;
+  }
+}
+
 // --backend: auto takes the GPU where there is one; without, auto says why
 // and takes the CPU, and cuda is refused naming the option.
 TEST(CudaSim, BackendChoiceFollowsTheDevice) {
