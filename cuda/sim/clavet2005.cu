@@ -64,9 +64,22 @@ __device__ inline bool beyond(float3 d, float r_max) {
 struct Separation {
   float r, inv_r;
 };
+// The approximation itself (MUFU.RSQ), without the scaling rsqrtf wraps it
+// in for a denormal d²: the same bits for every other d², six instructions
+// a pair fewer (at 1 M particles 0.03 ms a substep in the list-making pass,
+// a few µs in each other pair pass; profiling/cuda.md, session 22). A
+// denormal d² (below 1.2e-38 m²) would take two particles within 1e-19 m of
+// each other; any d² below kTinySeparation2 is taken as two particles at one
+// point (r = 0), as d² = 0 is.
+constexpr float kTinySeparation2 = 1e-30f;
+__device__ inline float rsqrt_normal(float d2) {
+  float inv;
+  asm("rsqrt.approx.ftz.f32 %0, %1;" : "=f"(inv) : "f"(d2));
+  return inv;
+}
 __device__ inline Separation separation(float3 d) {
   const float d2 = dot(d, d);
-  const float inv_r = d2 > 0.0f ? rsqrtf(d2) : 0.0f;
+  const float inv_r = d2 > kTinySeparation2 ? rsqrt_normal(d2) : 0.0f;
   return {d2 * inv_r, inv_r};
 }
 
@@ -139,9 +152,13 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   float3 G = make_float3(0.0f, 0.0f, 0.0f);
   const float counted = make_lists ? list_radius : c.h;  // past it a candidate adds nothing
   const float reach = counted + list_drift(totals);
-  for_each_close(p, g, i, xi, reach, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
+  const auto pair = [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
     if (beyond(d, counted)) return;
+    // The grid search (make_lists) meets i itself too, within reach (d = 0):
+    // tested here, after the distance, the ~4/5 of candidates beyond reach
+    // skip the test (at 1 M particles 0.425 against 0.433 ms).
+    if (make_lists && j == static_cast<uint32_t>(i)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
     if (make_lists && r < list_radius) {
@@ -160,7 +177,12 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
       const float u = w * (2.0f - w);
       G += (u * u) * d;
     }
-  });
+  };
+  if (make_lists) {
+    for_each_candidate_at(g, xi, reach, p.x_pred, pair);
+  } else {
+    for_each_close(p, g, i, xi, reach, fresh, p.x_pred, pair);
+  }
   if (tension) {
     G = c.inv_h * G;
     const float gn = norm(G);

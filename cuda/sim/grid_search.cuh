@@ -81,25 +81,14 @@ __device__ inline void visit_four(const uint32_t (&j)[4], const float4* x, F&& f
   for (int u = 0; u < 4; ++u) f(j[u], xj[u]);
 }
 
-// f(j, x_j) for j = index(begin), ..., index(end − 1), in that order, four
-// at a time (visit_four) and the rest one by one.
-template <class Index, class F>
-__device__ inline void visit_by_fours(uint32_t begin, uint32_t end, Index&& index, const float4* x, F&& f) {
-  uint32_t k = begin;
-  for (; k + 4 <= end; k += 4) visit_four({index(k), index(k + 1), index(k + 2), index(k + 3)}, x, f);
-  for (; k < end; ++k) {
-    const uint32_t j = index(k);
-    f(j, xyz(load(&x[j])));
-  }
-}
-
-// visit_by_fours(0, count, index, x, f) over a list whose entries index(k)
-// are loads themselves: the next four entries are read before the current
-// four's positions are waited on, so that a group of four waits on one round
-// trip instead of two. Four more registers: at 1 M particles the viscosity
-// and densities passes gain 0.006–0.009 ms at their 48; the relaxation, which
-// spills at 48, only with more registers (kRelaxationWideBlocks,
-// clavet2005.cu; profiling/cuda.md, session 21). The same j in the same order.
+// f(j, x_j) for j = index(0), ..., index(count − 1), in that order, over a
+// list whose entries index(k) are loads themselves: four at a time
+// (visit_four), the next four entries read before the current four's
+// positions are waited on, so that a group of four waits on one round trip
+// instead of two, and the rest one by one. Four more registers: at 1 M
+// particles the viscosity and densities passes gain 0.006–0.009 ms at their
+// 48; the relaxation, which spills at 48, only with more registers
+// (kRelaxationWideBlocks, clavet2005.cu; profiling/cuda.md, session 21).
 template <class Index, class F>
 __device__ inline void visit_list_by_fours_ahead(uint32_t count, Index&& index, const float4* x, F&& f) {
   uint32_t k = 0;
@@ -119,13 +108,30 @@ __device__ inline void visit_list_by_fours_ahead(uint32_t count, Index&& index, 
   }
 }
 
+// f(j, x_j) for the run of indices begin ≤ j < end, in that order, four
+// loads at a time from one address and its offsets (as four 32-bit indices,
+// visit_four, each load took an address computation of its own: at 1 M
+// particles the list-making pass 0.433 against 0.471 ms, profiling/cuda.md,
+// session 22), the rest one by one.
+template <class F>
+__device__ inline void visit_run(uint32_t begin, uint32_t end, const float4* x, F&& f) {
+  uint32_t k = begin;
+  for (; k + 4 <= end; k += 4) {
+    const float4* run = x + k;
+    float3 xj[4];
+#pragma unroll
+    for (int u = 0; u < 4; ++u) xj[u] = xyz(load(run + u));
+#pragma unroll
+    for (int u = 0; u < 4; ++u) f(k + u, xj[u]);
+  }
+  for (; k < end; ++k) f(k, xyz(load(x + k)));
+}
+
 // f(j, x_j) for every candidate j of for_each_candidate, in its order, the
 // positions read four ahead.
 template <class F>
 __device__ inline void for_each_candidate_at(const DeviceGrid& g, float3 p, float reach, const float4* x, F&& f) {
-  for_each_candidate_row(g, p, reach, [&](uint32_t begin, uint32_t end) {
-    visit_by_fours(begin, end, [](uint32_t s) { return s; }, x, f);
-  });
+  for_each_candidate_row(g, p, reach, [&](uint32_t begin, uint32_t end) { visit_run(begin, end, x, f); });
 }
 
 }  // namespace arfluid::cuda::sim
