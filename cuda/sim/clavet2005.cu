@@ -57,6 +57,13 @@ __device__ inline bool beyond(float3 d, float r_max) {
   return dot(d, d) > bound * bound;
 }
 
+// Zero-weight pairs: past beyond()'s bound a candidate is skipped; between
+// h and that bound (a listed pair within the lists' margin, or the bound's
+// 1e-5 slack) w = 0 and every term it adds is an exact zero, so the passes
+// no longer test w = 0 before their sums (a compare and a branch a pair: at
+// 1 M particles 0.014 ms a substep, the same bits; profiling/cuda.md,
+// session 22).
+//
 // A pair's distance r and 1/r from one reciprocal square root of |d|² (a
 // hardware approximation, within 2 ulp) in place of an IEEE square root and
 // division, about a fifth of a pair's instructions; the CPU takes the
@@ -105,8 +112,8 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
         const float r = sep.r;
+        // A listed pair past h (w = 0) adds exact zeros: no test for it (zero-weight pairs, below).
         const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
-        if (w == 0.0f) return;
         const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
         // Inward-only: separating pairs (u < 0) feel no viscosity.
         const float u = fmaxf(dot(vi - xyz(__ldg(&p.v[j])), e), 0.0f);
@@ -224,8 +231,7 @@ __device__ __forceinline__ float3 relaxed_position(const DeviceParticles& p, con
     if (beyond(d, c.h)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
-    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
-    if (w == 0.0f) return;
+    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 past h: zeros, as beyond() says
     const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
     const float2 Pj = __ldg(&p.pressures[j]);
     const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);

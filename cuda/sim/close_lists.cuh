@@ -29,13 +29,14 @@
 // bits do not depend on which particles took which. Stamps: a relaxation
 // marks with marks_stamp + 1 (it reads the marks of marks_stamp), which
 // fold_relaxed_drift and start_contacts then make current; the contacts pass
-// marks with the stamp start_contacts set, which the next substep's
-// viscosity reads. A cell counts as marked when its stamp is the current one
+// marks with the stamp start_contacts set, and the last relaxation that runs
+// the contacts itself (relaxation_and_contacts) with marks_stamp + 1, which
+// the fold after it makes current: the next substep's viscosity reads those. A cell counts as marked when its stamp is the current one
 // or later: a later relaxation pass overwrites, while it runs, marks that its
 // own reads need, and the later stamp keeps those cells marked (it only sends
 // more particles to the grid). Older stamps are stale and ignored.
 //
-// The margin m is fixed, `list_margin` h (CudaOptions, 0.02 by default):
+// The margin m is fixed, `list_margin` h (CudaOptions, 0.015 by default):
 // thicker, every pass reads more entries (∝ (1 + m/h)³); thinner, more
 // particles are movers. It used to follow the liquid (2.5 times the last
 // substep's farthest motion, up to 0.3 h), so that one splashing particle

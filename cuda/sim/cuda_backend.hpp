@@ -45,7 +45,9 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // 100 k 0.38 against 0.36 (profiling/cuda.md, session 17).
 // list_margin: the close lists' margin, in h (close_lists.cuh): every pair
 // within h + m is listed, and a particle that moved m/2 from its list is a
-// mover, whose neighbours search the grid.
+// mover, whose neighbours search the grid. 0.015 (at 1 M particles 1.196
+// against 1.209 ms a substep for 0.02, 1.294 against 1.305 in the splash,
+// 100 k the same; profiling/cuda.md, session 22).
 // wide_particles: from this many particles on, the pair passes run kernels
 // built for more blocks an SM (fewer registers; clavet2005.cu): faster at
 // 1 M particles, slower at 100 k (profiling/cuda.md, session 17).
@@ -60,7 +62,7 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // the same bits (a test compares them).
 struct CudaOptions {
   int cells_per_h = 0;
-  float list_margin = 0.02f;
+  float list_margin = 0.015f;
   int wide_particles = 1 << 18;
   int x_splits = 0;
   bool fused_contacts = true;
