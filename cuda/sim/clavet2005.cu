@@ -112,7 +112,7 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
         const float r = sep.r;
-        // A listed pair past h (w = 0) adds exact zeros: no test for it (zero-weight pairs, below).
+        // A listed pair past h (w = 0) adds exact zeros: no test for it (zero-weight pairs, above).
         const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
         const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
         // Inward-only: separating pairs (u < 0) feel no viscosity.
