@@ -57,10 +57,10 @@ __device__ inline bool beyond(float3 d, float r_max) {
   return dot(d, d) > bound * bound;
 }
 
-// Zero-weight pairs: past beyond()'s bound a candidate is skipped; between
-// h and that bound (a listed pair within the lists' margin, or the bound's
-// 1e-5 slack) w = 0 and every term it adds is an exact zero, so the passes
-// no longer test w = 0 before their sums (a compare and a branch a pair: at
+// Zero-weight pairs: past beyond()'s bound (h widened by 1e-5) a candidate
+// is skipped; within that slack past h, w = 0 and every term the pair adds
+// is an exact zero for finite pressures, so the viscosity and relaxation no
+// longer test w = 0 before their sums (a compare and a branch a pair: at
 // 1 M particles 0.014 ms a substep, the same bits; profiling/cuda.md,
 // session 22).
 //
@@ -112,7 +112,7 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
         if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
         const float r = sep.r;
-        // A listed pair past h (w = 0) adds exact zeros: no test for it (zero-weight pairs, above).
+        // A pair in beyond()'s slack past h (w = 0) adds exact zeros (zero-weight pairs, above).
         const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
         const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
         // Inward-only: separating pairs (u < 0) feel no viscosity.
@@ -231,7 +231,7 @@ __device__ __forceinline__ float3 relaxed_position(const DeviceParticles& p, con
     if (beyond(d, c.h)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
-    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 past h: zeros, as beyond() says
+    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 in beyond()'s slack: zeros (above)
     const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
     const float2 Pj = __ldg(&p.pressures[j]);
     const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);

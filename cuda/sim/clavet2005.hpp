@@ -39,15 +39,17 @@ void relaxation_displacements(const DeviceParticles& p, const DeviceGrid& g, con
 
 // The substep's last relaxation pass (of strength relaxation_dt) and then
 // velocities_and_contacts (contacts.hpp, substep dt) in the same thread, one
-// launch where there were two; drift2, the marks and the top speed end as
-// velocities_and_contacts leaves them.
+// launch where there were two; drift2, the counts and the top speed end as
+// velocities_and_contacts leaves them, and the current marks are those of
+// the particles the final positions make movers (the two kernels also leave
+// the relaxation's, which nothing after it needs). x_relaxed is not written.
 void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, const DeviceParams& c,
                              const DeviceBoundaries& b, float relaxation_dt, float dt, DeviceTotals* totals,
                              cudaStream_t stream);
 
 // After the sort, before the pass that makes the lists: list_margin ← the
-// margin of the lists about to be made, from drift2 (how far the last
-// substep took the particles from the last lists), and the drifts zeroed.
+// margin of the lists about to be made, the drifts and the top speed
+// (relaxation_and_contacts takes its maximum) zeroed.
 void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream);
 
 // Before a further relaxation pass of the substep (which reads x_pred, the

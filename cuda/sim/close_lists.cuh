@@ -31,7 +31,8 @@
 // fold_relaxed_drift and start_contacts then make current; the contacts pass
 // marks with the stamp start_contacts set, and the last relaxation that runs
 // the contacts itself (relaxation_and_contacts) with marks_stamp + 1, which
-// the fold after it makes current: the next substep's viscosity reads those. A cell counts as marked when its stamp is the current one
+// the fold after it makes current: the next substep's viscosity reads
+// those. A cell counts as marked when its stamp is the current one
 // or later: a later relaxation pass overwrites, while it runs, marks that its
 // own reads need, and the later stamp keeps those cells marked (it only sends
 // more particles to the grid). Older stamps are stale and ignored.
@@ -136,8 +137,9 @@ __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t 
 
 // Calls f(j, x_j) for particle i's neighbours j ≠ i, x_j their positions in
 // x: its list where `fresh` and it has one, else the grid's candidates within
-// `reach`. Both read four neighbours ahead (visit_four, grid_search.cuh); a
-// list its next four entries too (visit_list_by_fours_ahead).
+// `reach`. Both read four positions at a time (grid_search.cuh): a list its
+// next four entries ahead too (visit_list_by_fours_ahead), the grid a row's
+// run from one address (visit_run).
 template <class F>
 __device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
                                       bool fresh, const float4* x, F&& f) {

@@ -123,6 +123,8 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   cudaStream_t stream() const { return stream_; }
   // viscosity_and_predict(dt) is predict(dt) then sort_by_cell():
   // apart, for benchmarks that time each pass and the grid rebuild alone.
+  // sort_by_cell() sorts by the keys predict() wrote and leaves v (written
+  // again by the velocities pass): call it right after predict().
   void predict(float dt);
   void sort_by_cell();
   // The particles' positions on the device (x, y, z of float4 records, in the
@@ -161,7 +163,10 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   uint32_t* id_host_ = nullptr;
   float* density_host_ = nullptr;
   uint64_t grid_builds_ = 0;
-  bool relaxed_ = false;  // a relaxation pass has run in this substep (x_relaxed holds its result)
+  // A relaxation pass has run in this substep: x_relaxed holds its result,
+  // but for the last one when fused with the contacts (the next densities()
+  // comes after a sort).
+  bool relaxed_ = false;
   bool fused_contacts_ = true;
   bool constructed_ = false;  // past the constructor's sort (sort_by_cell)
 };

@@ -100,11 +100,12 @@ struct DeviceTotals {
   unsigned long long grid_particles;  // particles of such passes that searched the grid (since the start)
 };
 
-// The particle arrays (device pointers), in sorted order.
+// The particle arrays (device pointers), in sorted order (but v between a
+// substep's sort and its velocities pass: neighbour_grid.hpp).
 struct DeviceParticles {
   int n = 0;
   float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next
-  float4* v = nullptr;     // velocities at the substep's start; the contacts pass writes the next
+  float4* v = nullptr;     // velocities at the substep's start (read before its sort); the contacts pass writes the next
   float4* x_pred = nullptr;   // predicted positions (viscosity + prediction)
   float4* x_relaxed = nullptr;  // after the relaxation displacement
   uint32_t* id = nullptr;

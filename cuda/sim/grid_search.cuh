@@ -128,7 +128,7 @@ __device__ inline void visit_run(uint32_t begin, uint32_t end, const float4* x, 
 }
 
 // f(j, x_j) for every candidate j of for_each_candidate, in its order, the
-// positions read four ahead.
+// positions read four at a time (visit_run).
 template <class F>
 __device__ inline void for_each_candidate_at(const DeviceGrid& g, float3 p, float reach, const float4* x, F&& f) {
   for_each_candidate_row(g, p, reach, [&](uint32_t begin, uint32_t end) { visit_run(begin, end, x, f); });

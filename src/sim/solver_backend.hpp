@@ -15,9 +15,9 @@
 //     relaxation_displacements(dt) Alg. 2, second loop
 //     velocities_and_contacts(dt)  Alg. 1 line 11, contact projection, NaN check
 //   })
-// where the substep's last relaxation pass and the velocities come as one
-// call, relaxation_and_contacts(dt_m, dt), which a backend may run as one
-// pass over the particles (the GPU does; by default it is the two calls).
+// (the substep's last relaxation pass and the velocities come as one call,
+// relaxation_and_contacts(dt_m, dt), which a backend may run as one pass
+// over the particles: the GPU does; by default it is the two calls),
 // and per scene step begin_step() before its substeps and end_step() after,
 // which is where the step's totals come back to the host (a GPU is waited
 // for once per scene step, not per substep). `failed_mid_step()` lets a

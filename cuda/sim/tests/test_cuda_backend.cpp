@@ -306,8 +306,9 @@ TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
     };
     const Run a = run(true), b = run(false);
     const std::string kernels = wide_particles == 0 ? "wide kernels" : "kernels without bounds";
+    ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.state.x.size()));
     ASSERT_EQ(a.state.x.size(), b.state.x.size());
-    EXPECT_GT(a.contacts, 0u) << "no particle met a solid or wall: the contacts are not exercised";
+    EXPECT_GT(a.contacts, 0u) << "no particle met the box or a wall: the contacts are not exercised";
     EXPECT_EQ(a.contacts, b.contacts) << kernels;
     EXPECT_EQ(a.max_speed, b.max_speed) << kernels;
     EXPECT_EQ(std::memcmp(a.state.x.data(), b.state.x.data(), a.state.x.size() * sizeof(Vector3f)), 0)
