@@ -262,11 +262,8 @@ void CudaBackend::predict(float dt) {
 }
 
 void CudaBackend::sort_by_cell() {
-  // The constructor's sort bins x_pred itself and carries the velocities the
-  // host gave; a substep's comes after its prediction, which wrote the keys,
-  // and before its velocities pass, which writes every v before anything
-  // reads one.
-  sort_particles_by_cell(particles_, grid_, grid_buffers_, constructed_, !constructed_, stream_);
+  // Every sort but the constructor's comes between a prediction and a velocities pass.
+  sort_particles_by_cell(particles_, grid_, grid_buffers_, constructed_, stream_);
   start_lists(totals_, params_, stream_);
   relaxed_ = false;
   ++grid_builds_;

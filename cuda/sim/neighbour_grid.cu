@@ -46,10 +46,10 @@ size_t sort_temp_bytes(int n, int key_bits) {
   return bytes;
 }
 
-void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool keys_made,
-                            bool velocities, cudaStream_t stream) {
+void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool in_substep,
+                            cudaStream_t stream) {
   const int n = p.n;
-  if (!keys_made) {
+  if (!in_substep) {
     cell_index_kernel<<<blocks(n), kBlock, 0, stream>>>(p.x_pred, n, grid, b.keys, b.order);
     ARFLUID_CUDA_CHECK(cudaGetLastError());
   }
@@ -58,7 +58,7 @@ void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuff
                                                      b.order_sorted, n, 0, b.key_bits, stream));
   cell_start_from_last_kernel<<<blocks(b.cells + 1), kBlock, 0, stream>>>(b.keys_sorted, n, b.cells, b.cell_start);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
-  if (velocities) {
+  if (!in_substep) {
     reorder_kernel<true><<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
     std::swap(p.v, b.v_alt);
   } else {

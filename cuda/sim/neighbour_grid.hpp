@@ -46,13 +46,14 @@ struct SortKeys {
 // Bytes of CUB scratch the sort of n keys of `key_bits` bits needs.
 size_t sort_temp_bytes(int n, int key_bits);
 
-// Bins p.x_pred into the grid's cells (unless `keys_made`: the prediction
-// wrote b's keys, clavet2005.hpp), sorts by cell and re-orders x, x_pred,
-// id and, where `velocities`, v (p's pointers trade places with the buffers'
-// alternates). A substep's sort leaves v: after the prediction nothing reads
-// it until the velocities pass has written every particle's (contacts.hpp);
-// at 1 M particles 32 MB of the re-order's 89. Enqueued on `stream`.
-void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool keys_made,
-                            bool velocities, cudaStream_t stream);
+// Sorts the particles by the cells of p.x_pred and re-orders x, x_pred, id
+// and v (p's pointers trade places with the buffers' alternates). A sort
+// `in_substep`, between a prediction and a velocities pass, takes the keys
+// the prediction wrote into b (clavet2005.hpp) instead of binning x_pred
+// itself, and leaves v: nothing reads it until the velocities pass has
+// written every particle's (contacts.hpp; at 1 M particles 32 MB of the
+// re-order's 89). Enqueued on `stream`.
+void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool in_substep,
+                            cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim
