@@ -51,6 +51,18 @@ ById by_id(const Simulation& sim) {
   return out;
 }
 
+// Two runs' positions and velocities (and, with `densities`, densities) bit
+// for bit; `what` names the comparison in the failure messages.
+void expect_same_bits(const ById& a, const ById& b, const std::string& what, bool densities) {
+  const std::string of = what.empty() ? "" : ", " + what;
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions" << of;
+  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities" << of;
+  if (densities) {
+    EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0)
+        << "densities" << of;
+  }
+}
+
 struct Bulk {
   double mean_density = 0, kinetic_energy = 0, front = 0;
   Vector3f centre = Vector3f::Zero();
@@ -200,9 +212,7 @@ TEST(CudaSim, SameSceneTwiceIsBitIdentical) {
   };
   const ById a = run(), b = run();
   ASSERT_EQ(a.x.size(), b.x.size());
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions";
-  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities";
-  EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0) << "densities";
+  expect_same_bits(a, b, "", true);
 }
 
 // The close lists (cuda/sim/close_lists.cuh) hold every pair within h, in
@@ -241,8 +251,7 @@ TEST(CudaSim, CloseListsGiveTheGridSearchesBits) {
     EXPECT_GT(state.grid_passes, 0u) << "no pass found the lists stale: the movers' path is not exercised";
     EXPECT_LT(state.grid_particles, uint64_t{state.grid_passes} * a.x.size() / 2)
         << "in the stale passes most particles searched the grid";
-    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, " << name;
-    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, " << name;
+    expect_same_bits(a, b, name, false);
   }
 }
 
@@ -268,10 +277,7 @@ TEST(CudaSim, WideKernelsGiveTheSameBits) {
     ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.x.size()));
     ASSERT_EQ(a.x.size(), b.x.size());
     const std::string layout = "cells of h/" + std::to_string(cells_per_h);
-    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vector3f)), 0) << "positions, " << layout;
-    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vector3f)), 0) << "velocities, " << layout;
-    EXPECT_EQ(std::memcmp(a.density.data(), b.density.data(), a.density.size() * sizeof(float)), 0)
-        << "densities, " << layout;
+    expect_same_bits(a, b, layout, true);
   }
 }
 
@@ -311,10 +317,7 @@ TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
     EXPECT_GT(a.contacts, 0u) << "no particle met the box or a wall: the contacts are not exercised";
     EXPECT_EQ(a.contacts, b.contacts) << kernels;
     EXPECT_EQ(a.max_speed, b.max_speed) << kernels;
-    EXPECT_EQ(std::memcmp(a.state.x.data(), b.state.x.data(), a.state.x.size() * sizeof(Vector3f)), 0)
-        << "positions, " << kernels;
-    EXPECT_EQ(std::memcmp(a.state.v.data(), b.state.v.data(), a.state.v.size() * sizeof(Vector3f)), 0)
-        << "velocities, " << kernels;
+    expect_same_bits(a.state, b.state, kernels, false);
   }
 }
 
