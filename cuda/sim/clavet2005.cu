@@ -2,6 +2,7 @@
 #include "cuda/sim/clavet2005.hpp"
 
 #include "cuda/cuda_check.hpp"
+#include "cuda/launch.cuh"
 #include "cuda/sim/close_lists.cuh"
 #include "cuda/sim/grid_search.cuh"
 #include "cuda/sim/totals.cuh"
@@ -19,6 +20,10 @@ constexpr int kBlock = 128;
 constexpr float kMinSeparation = 1e-5f;
 
 int blocks(int n) { return (n + kBlock - 1) / kBlock; }
+
+// Whether the one-thread kernels between the passes are launched to overlap
+// the pass before them (cuda/launch.cuh, CudaOptions::programmatic_launch).
+bool programmatic(const DeviceParams& c) { return c.programmatic_launch != 0; }
 
 // Each pair pass has two kernels over one body. As compiled without bounds
 // they take 51–61 registers a thread, so an SM holds 8–9 blocks of them
@@ -50,19 +55,22 @@ __device__ inline float surface_weight(float g) {
 // root): one whose every term is exactly zero (w = 1 − r/h ≤ 0 past h, and not
 // listed past the lists' radius), skipped so that the ~3/4 of a grid search's
 // candidates beyond reach cost a load and a dot product. The bound is widened
-// by 1e-5 so that no candidate a term would count is skipped: the sums, and
-// the lists, are the same bits as without the test.
-__device__ inline bool beyond(float3 d, float r_max) {
-  const float bound = r_max * (1.0f + 1e-5f);
-  return dot(d, d) > bound * bound;
-}
+// by 1e-5 (reach_bound2, grid_search.cuh) so that no candidate a term would
+// count is skipped: the sums, and the lists, are the same bits as without
+// the test.
+__device__ inline bool beyond(float3 d, float r_max) { return dot(d, d) > reach_bound2(r_max); }
 
-// Zero-weight pairs: past beyond()'s bound (h widened by 1e-5) a candidate
-// is skipped; within that slack past h, w = 0 and every term the pair adds
-// is an exact zero for finite pressures, so the viscosity and relaxation no
-// longer test w = 0 before their sums (a compare and a branch a pair: at
-// 1 M particles 0.014 ms a substep, the same bits; profiling/cuda.md,
-// session 22).
+// Zero-weight pairs: past h, w = max(1 − r/h, 0) = 0 and every term a pair
+// adds is an exact zero for finite pressures. So the passes that read the
+// close lists (whose entries lie within h plus the lists' margin and the
+// motion since) run each entry's body without a distance test or a w = 0
+// test: the same terms, and exact zeros for the few entries past h, so the
+// same bits, where a branch in every entry kept the compiler from
+// overlapping one entry's arithmetic with the next's (at 1 M particles the
+// relaxation 0.162 against 0.170 ms, the densities 0.103 against 0.108, the
+// last relaxation with the contacts 0.203 against 0.210; profiling/cuda.md,
+// session 23). Where such a pass searches the grid instead,
+// for_each_close passes on only the candidates within h (close_lists.cuh).
 //
 // A pair's distance r and 1/r from one reciprocal square root of |d|² (a
 // hardware approximation, within 2 ulp) in place of an IEEE square root and
@@ -107,12 +115,11 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x, [&](uint32_t j, float3 xj) {
+      for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x, [&](uint32_t j, float3 xj) {
         const float3 d = xj - xi;
-        if (beyond(d, c.h)) return;
         const Separation sep = separation(d);
         const float r = sep.r;
-        // A pair in beyond()'s slack past h (w = 0) adds exact zeros (zero-weight pairs, above).
+        // A pair past h (w = 0) adds exact zeros (zero-weight pairs, above).
         const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
         const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
         // Inward-only: separating pairs (u < 0) feel no viscosity.
@@ -161,7 +168,9 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   const float reach = counted + list_drift(totals);
   const auto pair = [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
-    if (beyond(d, counted)) return;
+    // Making the lists, the grid's candidates, most beyond reach; reading
+    // them, no test (zero-weight pairs, above).
+    if (make_lists && beyond(d, counted)) return;
     // The grid search (make_lists) meets i itself too, within reach (d = 0):
     // tested here, after the distance, the ~4/5 of candidates beyond reach
     // skip the test (at 1 M particles 0.425 against 0.433 ms).
@@ -188,7 +197,7 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   if (make_lists) {
     for_each_candidate_at(g, xi, reach, p.x_pred, pair);
   } else {
-    for_each_close(p, g, i, xi, reach, fresh, p.x_pred, pair);
+    for_each_close(p, g, i, xi, reach, counted, fresh, p.x_pred, pair);
   }
   if (tension) {
     G = c.inv_h * G;
@@ -225,13 +234,12 @@ __device__ __forceinline__ float3 relaxed_position(const DeviceParticles& p, con
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, g, i, xi, c.h + list_drift(totals), fresh, p.x_pred,
+  for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x_pred,
                  [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
-    if (beyond(d, c.h)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
-    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 in beyond()'s slack: zeros (above)
+    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 past h: zeros (zero-weight pairs, above)
     const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
     const float2 Pj = __ldg(&p.pressures[j]);
     const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);
@@ -297,44 +305,53 @@ __device__ __forceinline__ void relaxation_and_contacts_body(DeviceParticles p, 
 // The kernels, each body without bounds and as the wide build.
 __global__ void viscosity_and_predict_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
                                              DeviceTotals* totals, SortKeys keys) {
+  begin_pass();
   viscosity_and_predict_body(p, g, c, dt, totals, keys);
 }
 __global__ void __launch_bounds__(kBlock, kWideBlocks)
     viscosity_and_predict_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt, DeviceTotals* totals,
                                       SortKeys keys) {
+  begin_pass();
   viscosity_and_predict_body(p, g, c, dt, totals, keys);
 }
 template <bool MakeLists>
 __global__ void densities_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                  DeviceTotals* totals) {
+  begin_pass();
   densities_body<MakeLists, kStagedSlots>(p, g, c, b, totals);
 }
 template <bool MakeLists>
 __global__ void __launch_bounds__(kBlock, kWideBlocks)
     densities_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b, DeviceTotals* totals) {
+  begin_pass();
   densities_body<MakeLists, kWideStagedSlots>(p, g, c, b, totals);
 }
 __global__ void relaxation_displacements_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                                 float dt, DeviceTotals* totals) {
+  begin_pass();
   relaxation_displacements_body(p, g, c, b, dt, totals);
 }
 __global__ void __launch_bounds__(kBlock, kRelaxationWideBlocks)
     relaxation_displacements_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b, float dt,
                                          DeviceTotals* totals) {
+  begin_pass();
   relaxation_displacements_body(p, g, c, b, dt, totals);
 }
 
 __global__ void relaxation_and_contacts_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                               float relaxation_dt, float dt, DeviceTotals* totals) {
+  begin_pass();
   relaxation_and_contacts_body(p, g, c, b, relaxation_dt, dt, totals);
 }
 __global__ void __launch_bounds__(kBlock, kRelaxationWideBlocks)
     relaxation_and_contacts_wide_kernel(DeviceParticles p, DeviceGrid g, DeviceParams c, DeviceBoundaries b,
                                         float relaxation_dt, float dt, DeviceTotals* totals) {
+  begin_pass();
   relaxation_and_contacts_body(p, g, c, b, relaxation_dt, dt, totals);
 }
 
 __global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
+  begin_pass();
   // drift2 is still how far the last substep took the particles from the last lists.
   totals->list_margin = c.list_margin;
   totals->speed2_bits = 0;  // relaxation_and_contacts takes the substep's top speed
@@ -343,6 +360,7 @@ __global__ void start_lists_kernel(DeviceTotals* totals, DeviceParams c) {
 }
 
 __global__ void fold_relaxed_drift_kernel(DeviceTotals* totals) {
+  begin_pass();
   // The lists are judged by where the particles are now: the last pass's motion from them, and its marks.
   totals->drift2_bits = totals->relaxed_drift2_bits;
   totals->relaxed_drift2_bits = 0;
@@ -395,16 +413,16 @@ void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, cons
     relaxation_and_contacts_kernel<<<blocks(p.n), kBlock, 0, stream>>>(p, g, c, b, relaxation_dt, dt, totals);
   }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
-  fold_relaxed_drift(totals, stream);
+  fold_relaxed_drift(totals, c, stream);
 }
 
 void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
-  start_lists_kernel<<<1, 1, 0, stream>>>(totals, c);
+  launch_pass(programmatic(c), start_lists_kernel, 1, 1, stream, totals, c);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
-void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream) {
-  fold_relaxed_drift_kernel<<<1, 1, 0, stream>>>(totals);
+void fold_relaxed_drift(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
+  launch_pass(programmatic(c), fold_relaxed_drift_kernel, 1, 1, stream, totals);
   ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 

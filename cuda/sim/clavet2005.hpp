@@ -55,6 +55,6 @@ void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t strea
 // Before a further relaxation pass of the substep (which reads x_pred, the
 // caller having swapped in the last pass's x_relaxed): drift2 ← relaxed_drift2,
 // which says whether the lists still hold and how far a grid search must reach.
-void fold_relaxed_drift(DeviceTotals* totals, cudaStream_t stream);
+void fold_relaxed_drift(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream);
 
 }  // namespace arfluid::cuda::sim

@@ -136,19 +136,25 @@ __device__ inline uint32_t close_slot(const DeviceParticles& p, int i, uint32_t 
 }
 
 // Calls f(j, x_j) for particle i's neighbours j ≠ i, x_j their positions in
-// x: its list where `fresh` and it has one, else the grid's candidates within
-// `reach`. Both read four positions at a time (grid_search.cuh): a list its
-// next four entries ahead too (visit_list_by_fours_ahead), the grid a row's
-// run from one address (visit_run).
+// x: its list where `fresh` and it has one, else the grid's candidates
+// within `reach` (the grid as the lists were made, the reach widened by the
+// motion since) whose distance now is r_max or less (reach_bound2). So f
+// meets every neighbour within r_max, and list entries a little beyond it
+// (within the lists' margin and the motion since): f must add nothing for
+// a pair past r_max (its weight 1 − r/h clamped at 0 does that), and does
+// not test the distance itself (pair passes' bodies without a branch,
+// clavet2005.cu). Both read four positions at a time (grid_search.cuh): a
+// list its next four entries ahead too (visit_list_by_fours_ahead), the
+// grid a row's run from one address (visit_run).
 template <class F>
 __device__ inline void for_each_close(const DeviceParticles& p, const DeviceGrid& g, int i, float3 xi, float reach,
-                                      bool fresh, const float4* x, F&& f) {
+                                      float r_max, bool fresh, const float4* x, F&& f) {
   const uint32_t count = fresh ? p.close_count[i] : kNoList;
   if (count != kNoList) {
     visit_list_by_fours_ahead(count, [&](uint32_t k) { return load(&p.close[close_slot(p, i, k)]); }, x, f);
     return;
   }
-  for_each_candidate_at(g, xi, reach, x, [&](uint32_t j, float3 xj) {
+  for_each_candidate_within(g, xi, reach, r_max, x, [&](uint32_t j, float3 xj) {
     if (j != static_cast<uint32_t>(i)) f(j, xj);
   });
 }

@@ -134,6 +134,9 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.close_lists = 1;
   params_.list_margin = options.list_margin * sp.h;
   params_.wide_particles = options.wide_particles;
+  int major = 0;
+  ARFLUID_CUDA_CHECK(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, 0));
+  params_.programmatic_launch = options.programmatic_launch && major >= 9 ? 1 : 0;
   fused_contacts_ = options.fused_contacts;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
@@ -278,7 +281,7 @@ void CudaBackend::densities() {
   // the particles; the first makes the substep's close lists.
   if (relaxed_) {
     std::swap(particles_.x_pred, particles_.x_relaxed);
-    fold_relaxed_drift(totals_, stream_);
+    fold_relaxed_drift(totals_, params_, stream_);
   }
   sim::densities(particles_, grid_, params_, boundaries_, totals_, !relaxed_, stream_);
 }

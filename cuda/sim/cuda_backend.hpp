@@ -60,12 +60,17 @@ std::string unsupported_reason(const arfluid::sim::SceneDesc& scene);
 // fused_contacts: the substep's last relaxation pass and the velocities and
 // contacts run as one kernel (relaxation_and_contacts); off, as two, with
 // the same bits (a test compares them).
+// programmatic_launch: on a GPU that has it (compute capability 9.0), the
+// one-thread kernels between the passes are launched so that they are
+// scheduled while the pass before them finishes (cuda/launch.cuh); the same
+// work in the same order, so the same bits (a test compares them).
 struct CudaOptions {
   int cells_per_h = 0;
   float list_margin = 0.015f;
   int wide_particles = 1 << 18;
   int x_splits = 0;
   bool fused_contacts = true;
+  bool programmatic_launch = true;
 };
 
 class CudaBackend final : public arfluid::sim::SolverBackend {

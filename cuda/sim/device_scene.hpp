@@ -75,6 +75,7 @@ struct DeviceParams {
   int close_lists;  // 0: every pass searches the grid (CudaBackend::use_close_lists)
   float list_margin;         // the close lists' margin m (a length, CudaOptions::list_margin h)
   int wide_particles;        // from this many particles on, the pair passes run their wide kernels (CudaOptions)
+  int programmatic_launch;   // 1: the one-thread kernels are launched to overlap the pass before (CudaOptions)
 };
 
 // Whether a scene of n particles is wide: it runs the pair passes' wide

@@ -29,6 +29,22 @@ __host__ __device__ inline float gap_to_cell(float x, float origin, float cell, 
   return fmaxf(fmaxf(lo - x, x - hi), 0.0f);
 }
 
+// √across2, the half-width of a row's search. On the device the hardware
+// approximation (within 2 ulp): the slack of 1e-4 cell in the reach covers
+// it, and a cell it adds or drops at a row's end holds no point within
+// reach, so every pass sees the same pairs in the same order (the same
+// bits); IEEE sqrtf was about eight instructions a row (at 1 M particles the
+// list-making pass 0.412 against 0.415 ms, profiling/cuda.md, session 23).
+__host__ __device__ inline float row_half_width(float across2) {
+#ifdef __CUDA_ARCH__
+  float half;
+  asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(half) : "f"(across2));
+  return half;
+#else
+  return sqrtf(across2);
+#endif
+}
+
 // Calls f(begin, end) for every row of cells that may hold a point within
 // `reach` of p, its candidates being the sorted indices begin ≤ j < end: rows
 // by increasing k, j, each row of cells one contiguous index range. A row
@@ -50,7 +66,7 @@ __host__ __device__ inline void for_each_candidate_row(const DeviceGrid& g, floa
       const float dy = gap_to_cell(p.y, g.origin[1], cell, j, g.dims[1]);
       const float across2 = reach2 - dy * dy - dz * dz;
       if (across2 < 0.0f) continue;
-      const float half = sqrtf(across2);
+      const float half = row_half_width(across2);
       const int i0 = cell_along(p.x - half, g.origin[0], g.inv_cell_x, g.dims[0]);
       const int i1 = cell_along(p.x + half, g.origin[0], g.inv_cell_x, g.dims[0]);
       const int row = g.dims[0] * (j + g.dims[1] * k);
@@ -132,6 +148,25 @@ __device__ inline void visit_run(uint32_t begin, uint32_t end, const float4* x, 
 template <class F>
 __device__ inline void for_each_candidate_at(const DeviceGrid& g, float3 p, float reach, const float4* x, F&& f) {
   for_each_candidate_row(g, p, reach, [&](uint32_t begin, uint32_t end) { visit_run(begin, end, x, f); });
+}
+
+// The squared bound past which a pair adds nothing to any pass: r_max
+// widened by 1e-5, so that no pair a term would count lies past it
+// (beyond(), clavet2005.cu).
+__host__ __device__ inline float reach_bound2(float r_max) {
+  const float bound = r_max * (1.0f + 1e-5f);
+  return bound * bound;
+}
+
+// for_each_candidate_at's candidates within r_max of p (|x_j − p|² ≤ reach_bound2), in its order.
+template <class F>
+__device__ inline void for_each_candidate_within(const DeviceGrid& g, float3 p, float reach, float r_max,
+                                                 const float4* x, F&& f) {
+  const float bound2 = reach_bound2(r_max);
+  for_each_candidate_at(g, p, reach, x, [&](uint32_t j, float3 xj) {
+    const float3 d = xj - p;
+    if (!(dot(d, d) > bound2)) f(j, xj);
+  });
 }
 
 }  // namespace arfluid::cuda::sim

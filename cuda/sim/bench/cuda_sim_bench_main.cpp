@@ -255,6 +255,11 @@ int main(int argc, char** argv) {
       options.x_splits = std::atoi(x);
       std::printf("bench cuda sim: cells split in %d along x\n", options.x_splits);
     }
+    // ARFLUID_CUDA_PDL=0: the one-thread kernels launched the ordinary way (CudaOptions::programmatic_launch).
+    if (const char* f = std::getenv("ARFLUID_CUDA_PDL"); f && std::string(f) == "0") {
+      options.programmatic_launch = false;
+      std::printf("bench cuda sim: no programmatic launches\n");
+    }
     // ARFLUID_CUDA_FUSED_CONTACTS=0: the last relaxation and the contacts as two kernels (CudaOptions::fused_contacts).
     if (const char* f = std::getenv("ARFLUID_CUDA_FUSED_CONTACTS"); f && std::string(f) == "0") {
       options.fused_contacts = false;

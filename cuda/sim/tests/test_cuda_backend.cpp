@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cuda/tests/require_gpu.hpp"
@@ -318,6 +320,37 @@ TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
     EXPECT_EQ(a.contacts, b.contacts) << kernels;
     EXPECT_EQ(a.max_speed, b.max_speed) << kernels;
     expect_same_bits(a.state, b.state, kernels, false);
+  }
+}
+
+// The one-thread kernels launched to overlap the pass before them
+// (CudaOptions::programmatic_launch, cuda/launch.cuh) give the bits of
+// ordinary launches: none reads the totals before that pass has finished.
+// One that did would race, and on a scene this small it is scheduled while
+// the pass still runs.
+TEST(CudaSim, ProgrammaticLaunchGivesTheSameBits) {
+  REQUIRE_GPU();
+  for (int wide_particles : {arfluid::cuda::sim::CudaOptions{}.wide_particles, 0}) {
+    auto run = [=](bool programmatic) {
+      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
+        arfluid::cuda::sim::CudaOptions options;
+        options.wide_particles = wide_particles;
+        options.programmatic_launch = programmatic;
+        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
+      });
+      uint64_t contacts = 0;
+      for (int k = 0; k < 40; ++k) {
+        gpu.drive_solids_by_path();
+        EXPECT_TRUE(gpu.step()) << "NaN at step " << k + 1;
+        contacts += gpu.last_step().contacts;
+      }
+      return std::make_pair(by_id(gpu), contacts);
+    };
+    const auto [a, contacts_a] = run(true);
+    const auto [b, contacts_b] = run(false);
+    ASSERT_EQ(a.x.size(), b.x.size());
+    EXPECT_EQ(contacts_a, contacts_b);
+    expect_same_bits(a, b, wide_particles == 0 ? "wide kernels" : "kernels without bounds", true);
   }
 }
 
