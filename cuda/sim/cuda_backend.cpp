@@ -293,6 +293,7 @@ void CudaBackend::relaxation_displacements(float dt) {
 
 void CudaBackend::velocities_and_contacts(float dt) {
   sim::velocities_and_contacts(particles_, grid_, params_, boundaries_, dt, totals_, stream_);
+  end_sorted_stretch(particles_, grid_buffers_);
 }
 
 void CudaBackend::relaxation_and_contacts(float relaxation_dt, float dt) {
@@ -302,6 +303,7 @@ void CudaBackend::relaxation_and_contacts(float relaxation_dt, float dt) {
     return;
   }
   sim::relaxation_and_contacts(particles_, grid_, params_, boundaries_, relaxation_dt, dt, totals_, stream_);
+  end_sorted_stretch(particles_, grid_buffers_);
   relaxed_ = true;  // as after the two calls; only a sort makes the next densities() make lists
 }
 

@@ -101,8 +101,8 @@ struct DeviceTotals {
   unsigned long long grid_particles;  // particles of such passes that searched the grid (since the start)
 };
 
-// The particle arrays (device pointers), in sorted order (but v between a
-// substep's sort and its velocities pass: neighbour_grid.hpp).
+// The particle arrays (device pointers), in sorted order (but v, x and id
+// between a substep's sort and its velocities pass: neighbour_grid.hpp).
 struct DeviceParticles {
   int n = 0;
   float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next
@@ -122,6 +122,14 @@ struct DeviceParticles {
   uint32_t* close = nullptr;
   uint32_t* close_count = nullptr;
   float4* x_list = nullptr;
+  // From a substep's sort to its velocities pass, x and id keep the order
+  // they had before the sort: particle i's are x[from[i]] and id[from[i]],
+  // and the velocities pass writes them, sorted, into x_next and id_next,
+  // which then trade places with x and id (neighbour_grid.hpp). Null outside
+  // that stretch.
+  const uint32_t* from = nullptr;
+  float4* x_next = nullptr;
+  uint32_t* id_next = nullptr;
 };
 
 }  // namespace arfluid::cuda::sim

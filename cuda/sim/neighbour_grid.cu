@@ -24,16 +24,19 @@ __global__ void cell_index_kernel(const float4* x, int n, DeviceGrid g, uint32_t
   order[i] = static_cast<uint32_t>(i);
 }
 
-template <bool Velocities>
+// Every array (the first sort), or x_pred alone (a substep's: in_substep).
+template <bool All>
 __global__ void reorder_kernel(const uint32_t* order, DeviceParticles p, float4* x_out, float4* x_pred_out,
                                float4* v_out, uint32_t* id_out) {
   const int k = blockIdx.x * blockDim.x + threadIdx.x;
   if (k >= p.n) return;
   const uint32_t from = order[k];
-  x_out[k] = p.x[from];
   x_pred_out[k] = p.x_pred[from];
-  if (Velocities) v_out[k] = p.v[from];
-  id_out[k] = p.id[from];
+  if (All) {
+    x_out[k] = p.x[from];
+    v_out[k] = p.v[from];
+    id_out[k] = p.id[from];
+  }
 }
 
 }  // namespace
@@ -61,13 +64,25 @@ void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuff
   if (!in_substep) {
     reorder_kernel<true><<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
     std::swap(p.v, b.v_alt);
+    std::swap(p.x, b.x_alt);
+    std::swap(p.id, b.id_alt);
   } else {
     reorder_kernel<false><<<blocks(n), kBlock, 0, stream>>>(b.order_sorted, p, b.x_alt, b.x_pred_alt, b.v_alt, b.id_alt);
+    p.from = b.order_sorted;
+    p.x_next = b.x_alt;
+    p.id_next = b.id_alt;
   }
   ARFLUID_CUDA_CHECK(cudaGetLastError());
-  std::swap(p.x, b.x_alt);
   std::swap(p.x_pred, b.x_pred_alt);
+}
+
+void end_sorted_stretch(DeviceParticles& p, GridBuffers& b) {
+  if (p.from == nullptr) return;
+  std::swap(p.x, b.x_alt);
   std::swap(p.id, b.id_alt);
+  p.from = nullptr;
+  p.x_next = nullptr;
+  p.id_next = nullptr;
 }
 
 }  // namespace arfluid::cuda::sim

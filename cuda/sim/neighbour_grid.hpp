@@ -50,10 +50,17 @@ size_t sort_temp_bytes(int n, int key_bits);
 // and v (p's pointers trade places with the buffers' alternates). A sort
 // `in_substep`, between a prediction and a velocities pass, takes the keys
 // the prediction wrote into b (clavet2005.hpp) instead of binning x_pred
-// itself, and leaves v: nothing reads it until the velocities pass has
-// written every particle's (contacts.hpp; at 1 M particles 32 MB of the
-// re-order's 89). Enqueued on `stream`.
+// itself, and re-orders x_pred alone: nothing reads v until the velocities
+// pass has written every particle's (contacts.hpp), and that pass is the
+// only one to read x and id, which it takes through p.from and writes sorted
+// into p.x_next and p.id_next (at 1 M particles the re-order moves 36 MB of
+// the 89 it moved with every array). Enqueued on `stream`.
 void sort_particles_by_cell(DeviceParticles& p, const DeviceGrid& grid, GridBuffers& b, bool in_substep,
                             cudaStream_t stream);
+
+// After the velocities pass of a substep is enqueued: x and id become the
+// sorted arrays it wrote (p.from and the targets cleared). Nothing where
+// there was no sort in a substep since the last call.
+void end_sorted_stretch(DeviceParticles& p, GridBuffers& b);
 
 }  // namespace arfluid::cuda::sim

@@ -1,9 +1,10 @@
 // One particle's end of a substep (contacts.hpp), for the contacts kernel and
 // for the last relaxation pass that runs it in the same thread
 // (relaxation_and_contacts, clavet2005.hpp): v = (x_relaxed − x)/Δt capped
-// at max_speed, the contact projection, x and v written as the next
-// substep's, the particle's marks if it moved far from its list
-// (close_lists.cuh), and what the totals take from it.
+// at max_speed, the contact projection, x, v and id written as the next
+// substep's (x and id into p.x_next and p.id_next, neighbour_grid.hpp), the
+// particle's marks if it moved far from its list (close_lists.cuh), and what
+// the totals take from it.
 #pragma once
 
 #include <cstdint>
@@ -27,14 +28,21 @@ __device__ inline ContactTally velocity_and_contact(const DeviceParticles& p, co
                                                     const DeviceBoundaries& b, float dt, const DeviceTotals* totals,
                                                     int i, float3 x, uint32_t stamp) {
   ContactTally t;
-  float3 v = (1.0f / dt) * (x - xyz(p.x[i]));
+  // x and id in their order before the substep's sort (DeviceParticles::from;
+  // without a sort since the last velocities pass, sorted, written in place).
+  const uint32_t before = p.from != nullptr ? p.from[i] : static_cast<uint32_t>(i);
+  float4* const x_out = p.x_next != nullptr ? p.x_next : p.x;
+  uint32_t* const id_out = p.id_next != nullptr ? p.id_next : p.id;
+  float3 v = (1.0f / dt) * (x - xyz(p.x[before]));
   const float v2 = dot(v, v);
   if (v2 > c.max_speed * c.max_speed) v = (c.max_speed / sqrtf(v2)) * v;
   t.touched = resolve_contact(x, v, b, c) ? 1 : 0;
   t.inside = penetrates(x, b) ? 1 : 0;
   t.speed2 = dot(v, v);
-  if (!finite3(x) || !finite3(v)) t.bad_id = p.id[i];
-  p.x[i] = record(x);
+  const uint32_t id = p.id[before];
+  if (!finite3(x) || !finite3(v)) t.bad_id = id;
+  x_out[i] = record(x);
+  id_out[i] = id;
   p.v[i] = record(v);
   const float3 off_list = x - xyz(p.x_list[i]);
   t.drift2 = dot(off_list, off_list);
