@@ -7,9 +7,13 @@
 // launched this way, so that each is waiting on an SM when the pass before
 // it ends instead of being launched after it (at 1 M particles 0.007 ms a
 // substep; the passes themselves launched so lost, profiling/cuda.md,
-// session 23). Every kernel that may come before or be launched so calls
-// begin_pass() first; in a kernel launched the ordinary way its wait
-// returns at once.
+// session 23). A kernel launched so must call begin_pass() before it touches
+// memory; the kernel before it calls it too if it is to let the next one be
+// scheduled early (one that does not lets it start at its end, as CUB's and
+// the sort's kernels do). In a kernel launched the ordinary way the wait
+// returns at once. The instructions exist from compute capability 9.0 on,
+// and only in code compiled for it: programmatic_launch_available()
+// (clavet2005.hpp) asks the kernels themselves.
 #pragma once
 
 #include <utility>

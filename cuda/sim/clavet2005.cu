@@ -416,6 +416,12 @@ void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, cons
   fold_relaxed_drift(totals, c, stream);
 }
 
+bool programmatic_launch_available() {
+  cudaFuncAttributes attributes{};
+  ARFLUID_CUDA_CHECK(cudaFuncGetAttributes(&attributes, fold_relaxed_drift_kernel));
+  return attributes.ptxVersion >= 90;  // begin_pass()'s wait is in the code only from sm_90 on
+}
+
 void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
   launch_pass(programmatic(c), start_lists_kernel, 1, 1, stream, totals, c);
   ARFLUID_CUDA_CHECK(cudaGetLastError());

@@ -47,6 +47,11 @@ void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, cons
                              const DeviceBoundaries& b, float relaxation_dt, float dt, DeviceTotals* totals,
                              cudaStream_t stream);
 
+// Whether this build's solver kernels were compiled for compute capability
+// 9.0 or later, where the waits of programmatic launches exist
+// (cuda/launch.cuh); the device must be such a GPU too.
+bool programmatic_launch_available();
+
 // After the sort, before the pass that makes the lists: list_margin ← the
 // margin of the lists about to be made, the drifts and the top speed
 // (relaxation_and_contacts takes its maximum) zeroed.

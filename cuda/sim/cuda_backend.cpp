@@ -136,7 +136,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.wide_particles = options.wide_particles;
   int major = 0;
   ARFLUID_CUDA_CHECK(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, 0));
-  params_.programmatic_launch = options.programmatic_launch && major >= 9 ? 1 : 0;
+  params_.programmatic_launch = options.programmatic_launch && major >= 9 && programmatic_launch_available() ? 1 : 0;
   fused_contacts_ = options.fused_contacts;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.

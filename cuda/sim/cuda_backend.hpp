@@ -128,13 +128,15 @@ class CudaBackend final : public arfluid::sim::SolverBackend {
   cudaStream_t stream() const { return stream_; }
   // viscosity_and_predict(dt) is predict(dt) then sort_by_cell():
   // apart, for benchmarks that time each pass and the grid rebuild alone.
-  // sort_by_cell() sorts by the keys predict() wrote and leaves v (written
-  // again by the velocities pass): call it right after predict().
+  // sort_by_cell() sorts by the keys predict() wrote and leaves v, x and id
+  // in their order before it until the velocities pass writes them sorted
+  // (neighbour_grid.hpp): call it right after predict().
   void predict(float dt);
   void sort_by_cell();
   // The particles' positions on the device (x, y, z of float4 records, in the
   // grid's order, which is also the host state's), for the GPU mesher; current
-  // once wait() or end_step() has returned.
+  // once wait() or end_step() has returned (between steps: within a substep,
+  // from its sort to its velocities pass, x is in the order before the sort).
   const float4* device_positions() const { return particles_.x; }
 
  private:

@@ -105,11 +105,11 @@ struct DeviceTotals {
 // between a substep's sort and its velocities pass: neighbour_grid.hpp).
 struct DeviceParticles {
   int n = 0;
-  float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next
+  float4* x = nullptr;     // positions at the substep's start; the contacts pass writes the next into x_next
   float4* v = nullptr;     // velocities at the substep's start (read before its sort); the contacts pass writes the next
   float4* x_pred = nullptr;   // predicted positions (viscosity + prediction)
   float4* x_relaxed = nullptr;  // after the relaxation displacement
-  uint32_t* id = nullptr;
+  uint32_t* id = nullptr;  // each particle's id; the contacts pass writes them again, sorted, into id_next
   float* density = nullptr;
   // (P, P_near) of the density pass: one 8-byte read per neighbour in the relaxation.
   float2* pressures = nullptr;

@@ -30,6 +30,7 @@
 #include "cuda/bench_args.hpp"
 #include "cuda/cuda_check.hpp"
 #include "cuda/device_info.hpp"
+#include "cuda/sim/clavet2005.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 #include "sim/bench_scene.hpp"
 #include "sim/neighbour_grid.hpp"
@@ -241,6 +242,8 @@ int main(int argc, char** argv) {
     std::printf("bench cuda sim: device-to-device copy %.2f TB/s (read + write, 1 GiB, median of 10); roofline = %.0f B a "
                 "particle at that rate\n",
                 1e-12 * rate, kFloorBytesPerParticle);
+    std::printf("bench cuda sim: the kernels %s programmatic launches (cuda/launch.cuh)\n",
+                arfluid::cuda::sim::programmatic_launch_available() ? "have" : "were not compiled for");
     std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
                 "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
                 "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");

@@ -12,10 +12,12 @@
 #include <cstring>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
+#include <cuda_runtime_api.h>
+
 #include "cuda/tests/require_gpu.hpp"
+#include "cuda/sim/clavet2005.hpp"
 #include "cuda/sim/cuda_backend.hpp"
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
@@ -283,43 +285,61 @@ TEST(CudaSim, WideKernelsGiveTheSameBits) {
   }
 }
 
+namespace {
+
+// 40 steps of the dam break whose box turns through the liquid (contacts
+// and movers), on a CUDA backend of `options`: the state, the contacts over
+// the steps and the last step's top speed.
+struct DrivenRun {
+  ById state;
+  uint64_t contacts = 0;
+  float max_speed = 0;
+};
+DrivenRun run_driven(const arfluid::cuda::sim::CudaOptions& options, const std::string& what) {
+  Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
+    return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
+  });
+  DrivenRun out;
+  for (int k = 0; k < 40; ++k) {
+    gpu.drive_solids_by_path();
+    EXPECT_TRUE(gpu.step()) << "NaN at step " << k + 1 << ", " << what;
+    out.contacts += gpu.last_step().contacts;
+    out.max_speed = gpu.last_step().max_speed;
+  }
+  out.state = by_id(gpu);
+  return out;
+}
+
+// Two driven runs give the same bits and the same step totals, and the
+// contacts were exercised.
+void expect_same_driven_runs(const DrivenRun& a, const DrivenRun& b, const std::string& what, bool densities) {
+  ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.state.x.size()));
+  ASSERT_EQ(a.state.x.size(), b.state.x.size());
+  EXPECT_GT(a.contacts, 0u) << "no particle met the box or a wall: the contacts are not exercised";
+  EXPECT_EQ(a.contacts, b.contacts) << what;
+  EXPECT_EQ(a.max_speed, b.max_speed) << what;
+  expect_same_bits(a.state, b.state, what, densities);
+}
+
+// The kernels of scenes below and above CudaOptions::wide_particles.
+const char* kernels_of(int wide_particles) { return wide_particles == 0 ? "wide kernels" : "kernels without bounds"; }
+
+}  // namespace
+
 // The last relaxation pass with the velocities and contacts in one kernel
 // (CudaOptions::fused_contacts) gives the bits of the two kernels, on a
 // scene whose turning box the particles meet, on both kernel builds; and the
 // step's totals (contacts, top speed) are the same.
 TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
   REQUIRE_GPU();
-  struct Run {
-    ById state;
-    uint64_t contacts = 0;
-    float max_speed = 0;
-  };
   for (int wide_particles : {arfluid::cuda::sim::CudaOptions{}.wide_particles, 0}) {
     auto run = [=](bool fused) {
-      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-        arfluid::cuda::sim::CudaOptions options;
-        options.wide_particles = wide_particles;
-        options.fused_contacts = fused;
-        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
-      });
-      Run out;
-      for (int k = 0; k < 40; ++k) {
-        gpu.drive_solids_by_path();
-        EXPECT_TRUE(gpu.step()) << "NaN at step " << k + 1 << (fused ? ", fused" : ", two kernels");
-        out.contacts += gpu.last_step().contacts;
-        out.max_speed = gpu.last_step().max_speed;
-      }
-      out.state = by_id(gpu);
-      return out;
+      arfluid::cuda::sim::CudaOptions options;
+      options.wide_particles = wide_particles;
+      options.fused_contacts = fused;
+      return run_driven(options, fused ? "fused" : "two kernels");
     };
-    const Run a = run(true), b = run(false);
-    const std::string kernels = wide_particles == 0 ? "wide kernels" : "kernels without bounds";
-    ASSERT_GT(arfluid::cuda::sim::CudaOptions{}.wide_particles, static_cast<int>(a.state.x.size()));
-    ASSERT_EQ(a.state.x.size(), b.state.x.size());
-    EXPECT_GT(a.contacts, 0u) << "no particle met the box or a wall: the contacts are not exercised";
-    EXPECT_EQ(a.contacts, b.contacts) << kernels;
-    EXPECT_EQ(a.max_speed, b.max_speed) << kernels;
-    expect_same_bits(a.state, b.state, kernels, false);
+    expect_same_driven_runs(run(true), run(false), kernels_of(wide_particles), false);
   }
 }
 
@@ -330,27 +350,20 @@ TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
 // the pass still runs.
 TEST(CudaSim, ProgrammaticLaunchGivesTheSameBits) {
   REQUIRE_GPU();
+  int major = 0;
+  ASSERT_EQ(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, 0), cudaSuccess);
+  if (major < 9 || !arfluid::cuda::sim::programmatic_launch_available()) {
+    GTEST_SKIP() << "programmatic launches need a GPU and kernels of compute capability 9.0 or later: both runs "
+                    "would launch the ordinary way";
+  }
   for (int wide_particles : {arfluid::cuda::sim::CudaOptions{}.wide_particles, 0}) {
     auto run = [=](bool programmatic) {
-      Simulation gpu(dam_break_with_turning_box(), "gpu", [=](const arfluid::sim::SolverSetup& setup) {
-        arfluid::cuda::sim::CudaOptions options;
-        options.wide_particles = wide_particles;
-        options.programmatic_launch = programmatic;
-        return std::make_unique<arfluid::cuda::sim::CudaBackend>(setup, options);
-      });
-      uint64_t contacts = 0;
-      for (int k = 0; k < 40; ++k) {
-        gpu.drive_solids_by_path();
-        EXPECT_TRUE(gpu.step()) << "NaN at step " << k + 1;
-        contacts += gpu.last_step().contacts;
-      }
-      return std::make_pair(by_id(gpu), contacts);
+      arfluid::cuda::sim::CudaOptions options;
+      options.wide_particles = wide_particles;
+      options.programmatic_launch = programmatic;
+      return run_driven(options, programmatic ? "programmatic launches" : "ordinary launches");
     };
-    const auto [a, contacts_a] = run(true);
-    const auto [b, contacts_b] = run(false);
-    ASSERT_EQ(a.x.size(), b.x.size());
-    EXPECT_EQ(contacts_a, contacts_b);
-    expect_same_bits(a, b, wide_particles == 0 ? "wide kernels" : "kernels without bounds", true);
+    expect_same_driven_runs(run(true), run(false), kernels_of(wide_particles), true);
   }
 }
 
