@@ -417,19 +417,20 @@ void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, cons
 }
 
 bool programmatic_launch_available() {
+  int device = 0, major = 0;
+  ARFLUID_CUDA_CHECK(cudaGetDevice(&device));
+  ARFLUID_CUDA_CHECK(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, device));
   cudaFuncAttributes attributes{};
   ARFLUID_CUDA_CHECK(cudaFuncGetAttributes(&attributes, fold_relaxed_drift_kernel));
-  return attributes.ptxVersion >= 90;  // begin_pass()'s wait is in the code only from sm_90 on
+  return major >= 9 && attributes.ptxVersion >= 90;  // begin_pass()'s wait is in the code only from sm_90 on
 }
 
 void start_lists(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
   launch_pass(programmatic(c), start_lists_kernel, 1, 1, stream, totals, c);
-  ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
 void fold_relaxed_drift(DeviceTotals* totals, const DeviceParams& c, cudaStream_t stream) {
   launch_pass(programmatic(c), fold_relaxed_drift_kernel, 1, 1, stream, totals);
-  ARFLUID_CUDA_CHECK(cudaGetLastError());
 }
 
 }  // namespace arfluid::cuda::sim

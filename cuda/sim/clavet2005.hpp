@@ -47,9 +47,9 @@ void relaxation_and_contacts(const DeviceParticles& p, const DeviceGrid& g, cons
                              const DeviceBoundaries& b, float relaxation_dt, float dt, DeviceTotals* totals,
                              cudaStream_t stream);
 
-// Whether this build's solver kernels were compiled for compute capability
-// 9.0 or later, where the waits of programmatic launches exist
-// (cuda/launch.cuh); the device must be such a GPU too.
+// Whether the current device and this build's solver kernels are both of
+// compute capability 9.0 or later, where the waits of programmatic launches
+// exist (cuda/launch.cuh).
 bool programmatic_launch_available();
 
 // After the sort, before the pass that makes the lists: list_margin ← the

@@ -134,9 +134,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
   params_.close_lists = 1;
   params_.list_margin = options.list_margin * sp.h;
   params_.wide_particles = options.wide_particles;
-  int major = 0;
-  ARFLUID_CUDA_CHECK(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, 0));
-  params_.programmatic_launch = options.programmatic_launch && major >= 9 && programmatic_launch_available() ? 1 : 0;
+  params_.programmatic_launch = options.programmatic_launch && programmatic_launch_available() ? 1 : 0;
   fused_contacts_ = options.fused_contacts;
 
   // Cells of h / cells_per_h over the container and a margin of h around it.
@@ -298,8 +296,7 @@ void CudaBackend::velocities_and_contacts(float dt) {
 
 void CudaBackend::relaxation_and_contacts(float relaxation_dt, float dt) {
   if (!fused_contacts_) {
-    relaxation_displacements(relaxation_dt);
-    velocities_and_contacts(dt);
+    SolverBackend::relaxation_and_contacts(relaxation_dt, dt);  // the two calls
     return;
   }
   sim::relaxation_and_contacts(particles_, grid_, params_, boundaries_, relaxation_dt, dt, totals_, stream_);

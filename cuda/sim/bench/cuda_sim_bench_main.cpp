@@ -242,8 +242,8 @@ int main(int argc, char** argv) {
     std::printf("bench cuda sim: device-to-device copy %.2f TB/s (read + write, 1 GiB, median of 10); roofline = %.0f B a "
                 "particle at that rate\n",
                 1e-12 * rate, kFloorBytesPerParticle);
-    std::printf("bench cuda sim: the kernels %s programmatic launches (cuda/launch.cuh)\n",
-                arfluid::cuda::sim::programmatic_launch_available() ? "have" : "were not compiled for");
+    std::printf("bench cuda sim: programmatic launches (cuda/launch.cuh) %s\n",
+                arfluid::cuda::sim::programmatic_launch_available() ? "available" : "not available on this GPU or build");
     std::printf("%10s %12s %12s %16s %10s %14s %15s %8s %11s %9s %12s %12s %10s %8s\n", "particles", "ms/substep",
                 "substeps/s", "M particle-sub/s", "sub/scene", "ms/scene-step", "scene steps/s", "batches", "cand/part",
                 "nbr/part", "G cand/s", "G pairs/s", "floor ms", "floor/t");

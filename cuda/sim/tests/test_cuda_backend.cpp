@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <cuda_runtime_api.h>
-
 #include "cuda/tests/require_gpu.hpp"
 #include "cuda/sim/clavet2005.hpp"
 #include "cuda/sim/cuda_backend.hpp"
@@ -350,9 +348,7 @@ TEST(CudaSim, FusedLastPassGivesTheBitsOfTwoPasses) {
 // the pass still runs.
 TEST(CudaSim, ProgrammaticLaunchGivesTheSameBits) {
   REQUIRE_GPU();
-  int major = 0;
-  ASSERT_EQ(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, 0), cudaSuccess);
-  if (major < 9 || !arfluid::cuda::sim::programmatic_launch_available()) {
+  if (!arfluid::cuda::sim::programmatic_launch_available()) {
     GTEST_SKIP() << "programmatic launches need a GPU and kernels of compute capability 9.0 or later: both runs "
                     "would launch the ordinary way";
   }
