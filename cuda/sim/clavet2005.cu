@@ -51,14 +51,10 @@ __device__ inline float surface_weight(float g) {
   return fminf(fmaxf((g - g0) / g0, 0.0f), 1.0f);
 }
 
-// A candidate farther than r_max (by its squared distance, before any square
-// root): one whose every term is exactly zero (w = 1 − r/h ≤ 0 past h, and not
-// listed past the lists' radius), skipped so that the ~3/4 of a grid search's
-// candidates beyond reach cost a load and a dot product. The bound is widened
-// by 1e-5 (reach_bound2, grid_search.cuh) so that no candidate a term would
-// count is skipped: the sums, and the lists, are the same bits as without
-// the test.
-__device__ inline bool beyond(float3 d, float r_max) { return dot(d, d) > reach_bound2(r_max); }
+// The list-making pass skips a candidate beyond() the lists' radius (grid_search.cuh):
+// one whose every term is exactly zero (w = 1 − r/h ≤ 0 past h, and not
+// listed past the lists' radius), so that the ~3/4 of a grid search's
+// candidates beyond reach cost a load and a dot product.
 
 // Zero-weight pairs: past h, w = max(1 − r/h, 0) = 0 and every term a pair
 // adds is an exact zero for finite pressures. So the passes that read the

@@ -152,20 +152,24 @@ __device__ inline void for_each_candidate_at(const DeviceGrid& g, float3 p, floa
 
 // The squared bound past which a pair adds nothing to any pass: r_max
 // widened by 1e-5, so that no pair a term would count lies past it
-// (beyond(), clavet2005.cu).
+// (beyond(), below).
 __host__ __device__ inline float reach_bound2(float r_max) {
   const float bound = r_max * (1.0f + 1e-5f);
   return bound * bound;
 }
 
-// for_each_candidate_at's candidates within r_max of p (|x_j − p|² ≤ reach_bound2), in its order.
+// Whether a pair d = x_j − p lies farther than r_max, by its squared distance
+// before any square root, against reach_bound2: the bound is widened by 1e-5
+// so that no pair a term would count is taken as beyond, and the sums and the
+// lists are the same bits as without the test.
+__host__ __device__ inline bool beyond(float3 d, float r_max) { return dot(d, d) > reach_bound2(r_max); }
+
+// for_each_candidate_at's candidates within r_max of p (not beyond()), in its order.
 template <class F>
 __device__ inline void for_each_candidate_within(const DeviceGrid& g, float3 p, float reach, float r_max,
                                                  const float4* x, F&& f) {
-  const float bound2 = reach_bound2(r_max);
   for_each_candidate_at(g, p, reach, x, [&](uint32_t j, float3 xj) {
-    const float3 d = xj - p;
-    if (!(dot(d, d) > bound2)) f(j, xj);
+    if (!beyond(xj - p, r_max)) f(j, xj);
   });
 }
 
