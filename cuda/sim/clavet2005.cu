@@ -1,6 +1,8 @@
 // The Clavet 2005 passes as CUDA kernels (see clavet2005.hpp).
 #include "cuda/sim/clavet2005.hpp"
 
+#include <type_traits>
+
 #include "cuda/cuda_check.hpp"
 #include "cuda/launch.cuh"
 #include "cuda/sim/close_lists.cuh"
@@ -230,25 +232,41 @@ __device__ __forceinline__ float3 relaxed_position(const DeviceParticles& p, con
   const float3 n_i = xyz(ni);
   float3 dx = make_float3(0.0f, 0.0f, 0.0f);
   float knum = 0.0f, kden = 0.0f;
-  for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x_pred,
-                 [&](uint32_t j, float3 xj) {
-    const float3 d = xj - xi;
-    const Separation sep = separation(d);
-    const float r = sep.r;
-    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 past h: zeros (zero-weight pairs, above)
-    const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
-    const float2 Pj = __ldg(&p.pressures[j]);
-    const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);
-    dx -= push * e;
-    if (surface) {
-      // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
-      const float4 nj = __ldg(&p.normal[j]);
-      const float f = nj.w * w * w;
-      const float dn = dot(d, n_i);
-      knum += f * dot(xyz(nj) - n_i, d);
-      kden += f * (dot(d, d) - dn * dn);
-    }
-  });
+  // The pairs' loop in two forms, with the curvature's sums and without,
+  // chosen for the whole warp: with them where any of its particles is on
+  // the surface (the others' sums go unused), else without. As one loop
+  // with `if (surface)` inside, the compiler predicated the curvature's
+  // loads and arithmetic into every entry, so that the bulk still issued
+  // them (72 of the 238 instructions of four entries in the wide kernel's
+  // SASS); chosen a particle at a time, a warp holding both kinds ran both
+  // loops. At 1 M particles on an H100 a substep 1.127 against 1.156 ms,
+  // 1.226 against 1.247 in the splash (one a particle: 1.138 and 1.270;
+  // profiling/cuda.md, session 25).
+  const auto pairs = [&](auto with_curvature) {
+    for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x_pred, [&](uint32_t j, float3 xj) {
+      const float3 d = xj - xi;
+      const Separation sep = separation(d);
+      const float r = sep.r;
+      const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);  // w = 0 past h: zeros (zero-weight pairs, above)
+      const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
+      const float2 Pj = __ldg(&p.pressures[j]);
+      const float push = half_dt2 * ((Pi + Pj.x) * w + (Pni + Pj.y) * w * w);
+      dx -= push * e;
+      if constexpr (decltype(with_curvature)::value) {
+        // Curvature: ∇·n̂ = 2 Σ f (n̂_j − n̂_i)·d / Σ f (r² − (d·n̂_i)²), f = ω_j w², over surface neighbours.
+        const float4 nj = __ldg(&p.normal[j]);
+        const float f = nj.w * w * w;
+        const float dn = dot(d, n_i);
+        knum += f * dot(xyz(nj) - n_i, d);
+        kden += f * (dot(d, d) - dn * dn);
+      }
+    });
+  };
+  if (__any_sync(__activemask(), surface)) {
+    pairs(std::true_type{});
+  } else {
+    pairs(std::false_type{});
+  }
   if (surface) {
     // CSF (surface_tension.hpp): a = σ κ n̂ ω |G| / (S ρ_m s), κ = −∇·n̂.
     const float kappa =
