@@ -53,11 +53,6 @@ __device__ inline float surface_weight(float g) {
   return fminf(fmaxf((g - g0) / g0, 0.0f), 1.0f);
 }
 
-// The list-making pass skips a candidate beyond() the lists' radius (grid_search.cuh):
-// one whose every term is exactly zero (w = 1 − r/h ≤ 0 past h, and not
-// listed past the lists' radius), so that the ~3/4 of a grid search's
-// candidates beyond reach cost a load and a dot product.
-
 // Zero-weight pairs: past h, w = max(1 − r/h, 0) = 0 and every term a pair
 // adds is an exact zero for finite pressures. So the passes that read the
 // close lists (whose entries lie within h plus the lists' margin and the
@@ -166,8 +161,10 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   const float reach = counted + list_drift(totals);
   const auto pair = [&](uint32_t j, float3 xj) {
     const float3 d = xj - xi;
-    // Making the lists, the grid's candidates, most beyond reach; reading
-    // them, no test (zero-weight pairs, above).
+    // Making the lists, the grid's candidates: the ~3/4 beyond() the lists'
+    // radius (grid_search.cuh), whose every term is exactly zero (w = 1 − r/h
+    // ≤ 0 past h, and not listed past the radius), cost a load and a dot
+    // product. Reading them, no test (zero-weight pairs, above).
     if (make_lists && beyond(d, counted)) return;
     // The grid search (make_lists) meets i itself too, within reach (d = 0):
     // tested here, after the distance, the ~4/5 of candidates beyond reach
