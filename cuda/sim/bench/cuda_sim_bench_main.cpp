@@ -253,6 +253,11 @@ int main(int argc, char** argv) {
       options.list_margin = static_cast<float>(std::atof(m));
       std::printf("bench cuda sim: list margin %.3f h\n", options.list_margin);
     }
+    // ARFLUID_CUDA_CELLS=C: the grid's cells per h (CudaOptions::cells_per_h).
+    if (const char* cells = std::getenv("ARFLUID_CUDA_CELLS")) {
+      options.cells_per_h = std::atoi(cells);
+      std::printf("bench cuda sim: cells of h/%d\n", options.cells_per_h);
+    }
     // ARFLUID_CUDA_X_SPLITS=S: cells split into S slabs along x (CudaOptions::x_splits).
     if (const char* x = std::getenv("ARFLUID_CUDA_X_SPLITS")) {
       options.x_splits = std::atoi(x);
