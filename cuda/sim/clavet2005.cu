@@ -147,6 +147,7 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   constexpr bool make_lists = MakeLists;
   constexpr uint32_t kStagedSlots = StagedSlots;
   __shared__ uint32_t staged[MakeLists ? kStagedSlots : 1][kBlock];
+  uint32_t* const staged_slots = &staged[0][threadIdx.x];  // slot k at staged_slots[k * kBlock]
   const bool all_fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= p.n) return;
@@ -172,9 +173,15 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
     if (make_lists && j == static_cast<uint32_t>(i)) return;
     const Separation sep = separation(d);
     const float r = sep.r;
-    if (make_lists && r < list_radius) {
+    // Every candidate not beyond() the lists' radius is listed: those past
+    // it by less than beyond()'s 1e-5 widening too, which lie past h and add
+    // exact zeros in the passes that read the lists, so the same bits, where
+    // a test of r against the radius cost every listed pair a compare, a
+    // branch and its barrier (at 1 M particles on an H200 the pass 0.383
+    // against 0.407 ms; profiling/cuda.md, session 26).
+    if (make_lists) {
       if (listed < kStagedSlots) {
-        staged[listed][threadIdx.x] = j;
+        staged_slots[listed * kBlock] = j;
       } else if (listed < kCloseSlots) {
         p.close[close_slot(p, i, listed)] = j;
       }
