@@ -146,7 +146,11 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
                                                DeviceTotals* totals) {
   constexpr bool make_lists = MakeLists;
   constexpr uint32_t kStagedSlots = StagedSlots;
-  __shared__ uint32_t staged[MakeLists ? kStagedSlots : 1][kBlock];
+  // One row more than the staged slots: a list's entries past them are
+  // staged there too, and overwritten (they go to global memory as found),
+  // so that staging needs no branch (at 1 M particles on an H100 the pass
+  // 0.368 against 0.385 ms; profiling/cuda.md, session 26).
+  __shared__ uint32_t staged[MakeLists ? kStagedSlots + 1 : 1][kBlock];
   uint32_t* const staged_slots = &staged[0][threadIdx.x];  // slot k at staged_slots[k * kBlock]
   const bool all_fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -180,11 +184,8 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
     // branch and its barrier (at 1 M particles on an H200 the pass 0.383
     // against 0.407 ms; profiling/cuda.md, session 26).
     if (make_lists) {
-      if (listed < kStagedSlots) {
-        staged_slots[listed * kBlock] = j;
-      } else if (listed < kCloseSlots) {
-        p.close[close_slot(p, i, listed)] = j;
-      }
+      staged_slots[min(listed, kStagedSlots) * kBlock] = j;
+      if (listed >= kStagedSlots && listed < kCloseSlots) p.close[close_slot(p, i, listed)] = j;
       ++listed;
     }
     const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
