@@ -132,12 +132,13 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
 // The first kStagedSlots entries of a list being made are kept in shared
 // memory, one column a thread (bank = thread, whatever the entry), and
 // written out after the search slot by slot, where a warp's 32 stores are one
-// line (close_slot); written as found, each store went to its own line. 48
-// slots (24 KB a block) hold nearly every list; the wide kernel keeps 40
-// (20 KB), so that kWideBlocks blocks fit in an SM's shared memory (at 1 M
-// particles its pass takes 0.473 ms against 0.482 with 32 slots; 48 slots at
-// 8 or 9 blocks an SM 0.479 / 0.487; profiling/cuda.md, session 21).
-constexpr uint32_t kStagedSlots = 48, kWideStagedSlots = 40;
+// line (close_slot); written as found, each store went to its own line. 47
+// slots and the spare row (24 KB a block) hold nearly every list; the wide
+// kernel keeps 40 and the spare (20.5 KB), so that kWideBlocks blocks fit in
+// an SM's shared memory (at 1 M particles its pass takes 0.473 ms against
+// 0.482 with 32 slots; 48 slots at 8 or 9 blocks an SM 0.479 / 0.487;
+// profiling/cuda.md, session 21).
+constexpr uint32_t kStagedSlots = 47, kWideStagedSlots = 40;
 
 // MakeLists: the substep's first density pass, which searches the grid and
 // writes the close lists (close_lists.cuh); the others read them where fresh.
