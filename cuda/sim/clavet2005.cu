@@ -96,6 +96,25 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
   return make_float3(0.0f, 0.0f, j > i ? 1.0f : -1.0f);
 }
 
+// The viscosity's pairs run first with e = d / r alone, noting in `near`
+// whether any pair lay within min_r (where unit_or_z gives ±z instead); only
+// a particle with such a pair runs its pairs again through unit_or_z. The
+// same e for every other pair, so the same bits, where unit_or_z's selects
+// in every entry cost about six instructions (profiling/cuda.md, session 26).
+struct UnitNotingNear {
+  float min_r;
+  bool& near;
+  __device__ float3 operator()(float3 d, Separation s, uint32_t) const {
+    near |= !(s.r > min_r);
+    return s.inv_r * d;
+  }
+};
+struct UnitOrZ {
+  float min_r;
+  uint32_t i;
+  __device__ float3 operator()(float3 d, Separation s, uint32_t j) const { return unit_or_z(d, s, min_r, j, i); }
+};
+
 // The neighbours at x come from the last substep's lists (or its grid, with
 // the reach widened by the motion since), before this substep's sort.
 __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, DeviceGrid g, DeviceParams c, float dt,
@@ -108,17 +127,23 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
     float3 dv = make_float3(0.0f, 0.0f, 0.0f);
     if (c.viscosity_linear > 0.0f || c.viscosity_quadratic > 0.0f) {
       const float half_dt = 0.5f * dt;
-      for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x, [&](uint32_t j, float3 xj) {
-        const float3 d = xj - xi;
-        const Separation sep = separation(d);
-        const float r = sep.r;
-        // A pair past h (w = 0) adds exact zeros (zero-weight pairs, above).
-        const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
-        const float3 e = unit_or_z(d, sep, kMinSeparation * c.h, j, static_cast<uint32_t>(i));
-        // Inward-only: separating pairs (u < 0) feel no viscosity.
-        const float u = fmaxf(dot(vi - xyz(__ldg(&p.v[j])), e), 0.0f);
-        dv -= (half_dt * w * (c.viscosity_linear * u + c.viscosity_quadratic * u * u)) * e;
-      });
+      const auto pairs = [&](auto unit) {
+        dv = make_float3(0.0f, 0.0f, 0.0f);
+        for_each_close(p, g, i, xi, c.h + list_drift(totals), c.h, fresh, p.x, [&](uint32_t j, float3 xj) {
+          const float3 d = xj - xi;
+          const Separation sep = separation(d);
+          const float r = sep.r;
+          // A pair past h (w = 0) adds exact zeros (zero-weight pairs, above).
+          const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
+          const float3 e = unit(d, sep, j);
+          // Inward-only: separating pairs (u < 0) feel no viscosity.
+          const float u = fmaxf(dot(vi - xyz(__ldg(&p.v[j])), e), 0.0f);
+          dv -= (half_dt * w * (c.viscosity_linear * u + c.viscosity_quadratic * u * u)) * e;
+        });
+      };
+      bool near = false;
+      pairs(UnitNotingNear{kMinSeparation * c.h, near});
+      if (near) pairs(UnitOrZ{kMinSeparation * c.h, static_cast<uint32_t>(i)});
     }
     const float3 v_new = vi + dv + dt * make_float3(c.gravity[0], c.gravity[1], c.gravity[2]);
     const float3 x_new = xi + dt * v_new;

@@ -19,6 +19,7 @@
 #include "cuda/sim/cuda_backend.hpp"
 #include "runtime/errors.hpp"
 #include "sim/backend_choice.hpp"
+#include "sim/cpu_backend.hpp"
 #include "sim/simulation.hpp"
 #include "sim/tests/surface_tension_checks.hpp"
 #include "sim/tests/validation.hpp"
@@ -202,6 +203,56 @@ TEST(CudaSim, OscillatingDropR1Point5cmAt1Point5mmHasRayleighsPeriod) {
 TEST(CudaSim, CubeRelaxesToASphereLosingNoParticle) {
   REQUIRE_GPU();
   arfluid::sim::surface_tension_checks::cube_relaxes_to_a_sphere_losing_no_particle(arfluid::cuda::sim::make_cuda_backend);
+}
+
+// Particles at one point (closer than 1e-5 h) have no direction between
+// them; every pass takes ±z for such a pair (unit_or_z, clavet2005.cu),
+// which the GPU's passes reach only by running a particle's pairs a second
+// time (UnitNotingNear). Some particles of the dam break are put onto a
+// neighbour's point before the first step, on both backends, the two moving
+// towards each other along that z (+z the way to the higher index: both
+// backends sort stably, so the pair keeps its fill order), so that the
+// viscosity's first pass acts on the pair too; over the first steps each
+// pair parts as on the CPU. A pair is compared by its midpoint and its
+// separation, every other particle by its position.
+TEST(CudaSim, ParticlesAtOnePointPartAsOnTheCpu) {
+  REQUIRE_GPU();
+  constexpr size_t kEvery = 97;  // particle k·97 onto particle k·97 + 1
+  auto at_one_point = [](BackendFactory make) {
+    return [make](const SolverSetup& setup) {
+      for (size_t k = 0; k + 1 < setup.state.x.size(); k += kEvery) {
+        setup.state.x[k] = setup.state.x[k + 1];
+        setup.state.v[k] = Vector3f(0, 0, 0.2f);
+        setup.state.v[k + 1] = Vector3f(0, 0, -0.2f);
+      }
+      return make(setup);
+    };
+  };
+  const SceneDesc scene = dam_break();
+  Simulation cpu(scene, "cpu", at_one_point(make_cpu_backend));
+  Simulation gpu(scene, "gpu", at_one_point(arfluid::cuda::sim::make_cuda_backend));
+  const ById a0 = by_id(cpu), b0 = by_id(gpu);
+  size_t pairs = 0;
+  for (size_t k = 0; k + 1 < a0.x.size(); k += kEvery) pairs += a0.x[k] == a0.x[k + 1] && b0.x[k] == b0.x[k + 1];
+  ASSERT_GT(pairs, 5u) << "no particles at one point: the test would prove nothing";
+  run_steps(cpu, 3);
+  run_steps(gpu, 3);
+  const ById a = by_id(cpu), b = by_id(gpu);
+  float worst = 0, parted = INFINITY, pair_worst = 0;
+  for (size_t i = 0; i < a.x.size(); ++i) {
+    if (i % kEvery == 0 && i + 1 < a.x.size()) {
+      const float sa = (a.x[i] - a.x[i + 1]).norm(), sb = (b.x[i] - b.x[i + 1]).norm();
+      parted = std::min({parted, sa, sb});
+      pair_worst = std::max({pair_worst, std::abs(sa - sb), (0.5f * (a.x[i] + a.x[i + 1] - b.x[i] - b.x[i + 1])).norm()});
+    } else if (i % kEvery != 1) {
+      worst = std::max(worst, (a.x[i] - b.x[i]).norm());
+    }
+  }
+  std::printf("%zu pairs at one point, 3 steps: smallest separation %.3g m; CPU-GPU: pairs %.3g m, others %.3g m\n", pairs,
+              parted, pair_worst, worst);
+  EXPECT_GT(parted, 0.01f * scene.particle_spacing) << "a pair at one point did not part";
+  EXPECT_LT(pair_worst, 1e-3f * scene.particle_spacing);
+  EXPECT_LT(worst, 1e-3f * scene.particle_spacing);
 }
 
 // Gathers in a sorted order and integer reductions: the same bits every run.
