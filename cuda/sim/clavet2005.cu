@@ -100,7 +100,9 @@ __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t
 // whether any pair lay within min_r (where unit_or_z gives ±z instead); only
 // a particle with such a pair runs its pairs again through unit_or_z. The
 // same e for every other pair, so the same bits, where unit_or_z's selects
-// in every entry cost about six instructions (profiling/cuda.md, session 26).
+// in every entry cost about six instructions (at 1 M particles on an H100 the
+// pass 0.160 against 0.163 ms, and its wide kernel no longer spills; the same
+// done in the relaxation lost there: profiling/cuda.md, session 26).
 struct UnitNotingNear {
   float min_r;
   bool& near;
