@@ -34,7 +34,7 @@ bool programmatic(const DeviceParams& c) { return c.programmatic_launch != 0; }
 // profiling/cuda.md, session 17). For such scenes (CudaOptions::wide_particles
 // and more) the `wide` kernels are built for kWideBlocks blocks an SM: ptxas keeps
 // them to 48 registers (the relaxation: kRelaxationWideBlocks below), and the
-// list-making pass stages 40 slots in shared memory instead of 48. At 1 M
+// list-making pass stages 40 slots in shared memory instead of 47. At 1 M
 // particles: 1.60 against 1.69 ms a substep; at 100 k the spills cost more
 // than the occupancy gives (0.44 against 0.37–0.41 ms), so smaller scenes
 // keep the kernels without bounds.
@@ -162,9 +162,9 @@ __device__ __forceinline__ void viscosity_and_predict_body(DeviceParticles p, De
 // line (close_slot); written as found, each store went to its own line. 47
 // slots and the spare row (24 KB a block) hold nearly every list; the wide
 // kernel keeps 40 and the spare (20.5 KB), so that kWideBlocks blocks fit in
-// an SM's shared memory (at 1 M particles its pass takes 0.473 ms against
-// 0.482 with 32 slots; 48 slots at 8 or 9 blocks an SM 0.479 / 0.487;
-// profiling/cuda.md, session 21).
+// an SM's shared memory (measured before the spare row: at 1 M particles
+// its pass took 0.473 ms against 0.482 with 32 slots; 48 slots at 8 or 9
+// blocks an SM 0.479 / 0.487; profiling/cuda.md, session 21).
 constexpr uint32_t kStagedSlots = 47, kWideStagedSlots = 40;
 
 // MakeLists: the substep's first density pass, which searches the grid and
@@ -175,7 +175,8 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   constexpr bool make_lists = MakeLists;
   constexpr uint32_t kStagedSlots = StagedSlots;
   // One row more than the staged slots: a list's entries past them are
-  // staged there too, and overwritten (they go to global memory as found),
+  // staged there too, and overwritten (they go to global memory as found, up
+  // to kCloseSlots; a longer list is marked kNoList),
   // so that staging needs no branch (at 1 M particles on an H100 the pass
   // 0.368 against 0.385 ms; profiling/cuda.md, session 26).
   __shared__ uint32_t staged[MakeLists ? kStagedSlots + 1 : 1][kBlock];

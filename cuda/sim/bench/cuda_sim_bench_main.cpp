@@ -253,8 +253,8 @@ int main(int argc, char** argv) {
       options.list_margin = static_cast<float>(std::atof(m));
       std::printf("bench cuda sim: list margin %.3f h\n", options.list_margin);
     }
-    // ARFLUID_CUDA_CELLS=C: the grid's cells per h (CudaOptions::cells_per_h).
-    if (const char* cells = std::getenv("ARFLUID_CUDA_CELLS")) {
+    // ARFLUID_CUDA_CELLS=C: the grid's cells per h (CudaOptions::cells_per_h; 0, the default, by scene size).
+    if (const char* cells = std::getenv("ARFLUID_CUDA_CELLS"); cells && std::atoi(cells) > 0) {
       options.cells_per_h = std::atoi(cells);
       std::printf("bench cuda sim: cells of h/%d\n", options.cells_per_h);
     }

@@ -207,13 +207,15 @@ TEST(CudaSim, CubeRelaxesToASphereLosingNoParticle) {
 
 // Particles at one point (closer than 1e-5 h) have no direction between
 // them; every pass takes ±z for such a pair (unit_or_z, clavet2005.cu),
-// which the GPU's passes reach only by running a particle's pairs a second
-// time (UnitNotingNear). Some particles of the dam break are put onto a
-// neighbour's point before the first step, on both backends, the two moving
+// which the GPU's viscosity reaches only by running a particle's pairs a
+// second time (UnitNotingNear). Some particles of the dam break are put onto
+// a neighbour's point before the first step, on both backends, the two moving
 // towards each other along that z (+z the way to the higher index: both
 // backends sort stably, so the pair keeps its fill order), so that the
-// viscosity's first pass acts on the pair too; over the first steps each
-// pair parts as on the CPU. A pair is compared by its midpoint and its
+// viscosity's first pass acts on the pair; over the first steps each pair
+// parts as on the CPU. (The first prediction parts the pair by far more than
+// 1e-5 h, so the relaxation, which calls unit_or_z directly, meets no such
+// pair here.) A pair is compared by its midpoint and its
 // separation, every other particle by its position.
 TEST(CudaSim, ParticlesAtOnePointPartAsOnTheCpu) {
   REQUIRE_GPU();
