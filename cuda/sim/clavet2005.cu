@@ -176,9 +176,9 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   constexpr uint32_t kStagedSlots = StagedSlots;
   // One row more than the staged slots: a list's entries past them are
   // staged there too, and overwritten (they go to global memory as found, up
-  // to kCloseSlots; a longer list is marked kNoList),
-  // so that staging needs no branch (at 1 M particles on an H100 the pass
-  // 0.368 against 0.385 ms; profiling/cuda.md, session 26).
+  // to kCloseSlots; a longer list is marked kNoList), so that staging needs
+  // no branch (at 1 M particles on an H100 the pass 0.368 against 0.385 ms;
+  // profiling/cuda.md, session 26).
   __shared__ uint32_t staged[MakeLists ? kStagedSlots + 1 : 1][kBlock];
   uint32_t* const staged_slots = &staged[0][threadIdx.x];  // slot k at staged_slots[k * kBlock]
   const bool all_fresh = !make_lists && lists_fresh_counted(totals, c);

@@ -215,8 +215,8 @@ TEST(CudaSim, CubeRelaxesToASphereLosingNoParticle) {
 // viscosity's first pass acts on the pair; over the first steps each pair
 // parts as on the CPU. (The first prediction parts the pair by far more than
 // 1e-5 h, so the relaxation, which calls unit_or_z directly, meets no such
-// pair here.) A pair is compared by its midpoint and its
-// separation, every other particle by its position.
+// pair here.) A pair is compared by its midpoint and its separation, every
+// other particle by its position.
 TEST(CudaSim, ParticlesAtOnePointPartAsOnTheCpu) {
   REQUIRE_GPU();
   constexpr size_t kEvery = 97;  // particle k·97 onto particle k·97 + 1
