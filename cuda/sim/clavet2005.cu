@@ -180,7 +180,14 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
   // no branch (at 1 M particles on an H100 the pass 0.368 against 0.385 ms;
   // profiling/cuda.md, session 26).
   __shared__ uint32_t staged[MakeLists ? kStagedSlots + 1 : 1][kBlock];
-  uint32_t* const staged_slots = &staged[0][threadIdx.x];  // slot k at staged_slots[k * kBlock]
+  // Slot k's address in the shared window (a 32-bit offset), stored to with
+  // st.shared: through a pointer the compiler rebuilt the window's base from
+  // SR_CgaCtaId at every store, four instructions a listed entry (at 1 M
+  // particles on an H200 the pass 0.351 against 0.367 ms; profiling/cuda.md,
+  // session 27). The asm is volatile with a memory clobber, so the flush's
+  // reads below come after every store.
+  const uint32_t staged_slots =
+      static_cast<uint32_t>(__cvta_generic_to_shared(&staged[0][threadIdx.x]));  // slot k at + 4 k kBlock
   const bool all_fresh = !make_lists && lists_fresh_counted(totals, c);
   const int i = blockIdx.x * blockDim.x + threadIdx.x;
   if (i >= p.n) return;
@@ -213,7 +220,8 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
     // branch and its barrier (at 1 M particles on an H200 the pass 0.383
     // against 0.407 ms; profiling/cuda.md, session 26).
     if (make_lists) {
-      staged_slots[min(listed, kStagedSlots) * kBlock] = j;
+      asm volatile("st.shared.u32 [%0], %1;" ::"r"(staged_slots + min(listed, kStagedSlots) * (4u * kBlock)), "r"(j)
+                   : "memory");
       if (listed >= kStagedSlots && listed < kCloseSlots) p.close[close_slot(p, i, listed)] = j;
       ++listed;
     }
