@@ -91,6 +91,19 @@ __device__ inline Separation separation(float3 d) {
   return {d2 * inv_r, inv_r};
 }
 
+// The density kernel's weight w = max(1 − r/h, 0) from |d|² alone, as
+// 1 − √(|d|²/h²) with the hardware square root (MUFU.SQRT, within 2 ulp; 0 at
+// d = 0): the density passes need no 1/r, and separation()'s guard of a tiny
+// d², its reciprocal square root, the product r = d² · 1/r and the load of 1/h
+// were seven instructions a pair where this is four (profiling/cuda.md,
+// session 27). The CPU takes r = √|d|² correctly rounded; the tests compare
+// the two within float tolerance.
+__device__ inline float density_weight(float d2, const DeviceParams& c) {
+  float q;
+  asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(q) : "f"(d2 * c.inv_h2));
+  return fmaxf(1.0f - q, 0.0f);
+}
+
 __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t j, uint32_t i) {
   if (s.r > min_r) return s.inv_r * d;
   return make_float3(0.0f, 0.0f, j > i ? 1.0f : -1.0f);
@@ -211,8 +224,6 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
     // tested here, after the distance, the ~4/5 of candidates beyond reach
     // skip the test (at 1 M particles 0.425 against 0.433 ms).
     if (make_lists && j == static_cast<uint32_t>(i)) return;
-    const Separation sep = separation(d);
-    const float r = sep.r;
     // Every candidate not beyond() the lists' radius is listed: those past
     // it by less than beyond()'s 1e-5 widening too, which lie past h and add
     // exact zeros in the passes that read the lists, so the same bits, where
@@ -225,7 +236,7 @@ __device__ __forceinline__ void densities_body(DeviceParticles p, DeviceGrid g, 
       if (listed >= kStagedSlots && listed < kCloseSlots) p.close[close_slot(p, i, listed)] = j;
       ++listed;
     }
-    const float w = fmaxf(1.0f - r * c.inv_h, 0.0f);
+    const float w = density_weight(dot(d, d), c);
     rho += w * w;
     rho_near += w * w * w;
     if (tension) {

@@ -116,6 +116,7 @@ CudaBackend::CudaBackend(const host::SolverSetup& setup, const CudaOptions& opti
 
   params_.h = sp.h;
   params_.inv_h = 1.0f / sp.h;
+  params_.inv_h2 = params_.inv_h * params_.inv_h;
   params_.pressure_density = sp.pressure_density;
   params_.stiffness = sp.stiffness;
   params_.near_stiffness = sp.near_stiffness;

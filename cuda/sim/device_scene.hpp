@@ -61,7 +61,7 @@ struct DeviceGrid {
 };
 
 struct DeviceParams {
-  float h, inv_h;
+  float h, inv_h, inv_h2;  // inv_h2 = 1/h², the density passes' (clavet2005.cu, density_weight)
   float pressure_density, stiffness, near_stiffness;  // P = k (ρ − pressure_density), SimParameters'
   float viscosity_linear, viscosity_quadratic;
   float friction, restitution, max_speed;
