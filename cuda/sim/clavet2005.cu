@@ -95,9 +95,11 @@ __device__ inline Separation separation(float3 d) {
 // 1 − √(|d|²/h²) with the hardware square root (MUFU.SQRT, within 2 ulp; 0 at
 // d = 0): the density passes need no 1/r, and separation()'s guard of a tiny
 // d², its reciprocal square root, the product r = d² · 1/r and the load of 1/h
-// were seven instructions a pair where this is four (profiling/cuda.md,
-// session 27). The CPU takes r = √|d|² correctly rounded; the tests compare
-// the two within float tolerance.
+// were seven instructions a pair where this is four (at 1 M particles on an
+// H200 the list-making pass 0.340 against 0.352 ms, a substep 1.023 against
+// 1.036; the same done in the relaxation and the viscosity gained nothing
+// there: profiling/cuda.md, session 27). The CPU takes r = √|d|² correctly
+// rounded; the tests compare the two within float tolerance.
 __device__ inline float density_weight(float d2, const DeviceParams& c) {
   float q;
   asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(q) : "f"(d2 * c.inv_h2));
