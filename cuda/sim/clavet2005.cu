@@ -101,9 +101,7 @@ __device__ inline Separation separation(float3 d) {
 // there: profiling/cuda.md, session 27). The CPU takes r = √|d|² correctly
 // rounded; the tests compare the two within float tolerance.
 __device__ inline float density_weight(float d2, const DeviceParams& c) {
-  float q;
-  asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(q) : "f"(d2 * c.inv_h2));
-  return fmaxf(1.0f - q, 0.0f);
+  return fmaxf(1.0f - approx_sqrt(d2 * c.inv_h2), 0.0f);
 }
 
 __device__ inline float3 unit_or_z(float3 d, Separation s, float min_r, uint32_t j, uint32_t i) {

@@ -35,15 +35,7 @@ __host__ __device__ inline float gap_to_cell(float x, float origin, float cell, 
 // reach, so every pass sees the same pairs in the same order (the same
 // bits); IEEE sqrtf was about eight instructions a row (at 1 M particles the
 // list-making pass 0.412 against 0.415 ms, profiling/cuda.md, session 23).
-__host__ __device__ inline float row_half_width(float across2) {
-#ifdef __CUDA_ARCH__
-  float half;
-  asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(half) : "f"(across2));
-  return half;
-#else
-  return sqrtf(across2);
-#endif
-}
+__host__ __device__ inline float row_half_width(float across2) { return approx_sqrt(across2); }
 
 // Calls f(begin, end) for every row of cells that may hold a point within
 // `reach` of p, its candidates being the sorted indices begin ≤ j < end: rows

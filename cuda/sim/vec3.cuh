@@ -27,6 +27,18 @@ __host__ __device__ inline float3 cross(float3 a, float3 b) {
   return make_float3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
 __host__ __device__ inline float norm(float3 a) { return sqrtf(dot(a, a)); }
+// √x from the hardware approximation on the device (MUFU.SQRT, within 2 ulp;
+// denormals flushed to zero, so 0 for them), without the scaling sqrtf wraps
+// it in; the correctly rounded one on the host.
+__host__ __device__ inline float approx_sqrt(float x) {
+#ifdef __CUDA_ARCH__
+  float root;
+  asm("sqrt.approx.ftz.f32 %0, %1;" : "=f"(root) : "f"(x));
+  return root;
+#else
+  return sqrtf(x);
+#endif
+}
 __host__ __device__ inline float3 xyz(float4 a) { return make_float3(a.x, a.y, a.z); }
 __host__ __device__ inline float4 record(float3 a) { return make_float4(a.x, a.y, a.z, 0.0f); }
 __host__ __device__ inline float component(float3 a, int axis) { return axis == 0 ? a.x : axis == 1 ? a.y : a.z; }
